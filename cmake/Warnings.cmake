@@ -1,0 +1,16 @@
+# Warning flags for the project's own targets (never for third-party code, which is included as SYSTEM).
+add_library(uamp_warnings INTERFACE)
+target_compile_options(uamp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                       -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
+                       -Wimplicit-fallthrough -Wno-missing-field-initializers)
+if(UAMP_WARNINGS_AS_ERRORS)
+  target_compile_options(uamp_warnings INTERFACE -Werror)
+endif()
+add_library(uamp::warnings ALIAS uamp_warnings)
+
+# Sanitizers: -DUAMP_SANITIZE=address,undefined (or thread). Applied to every target.
+set(UAMP_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined or thread")
+if(UAMP_SANITIZE)
+  add_compile_options(-fsanitize=${UAMP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${UAMP_SANITIZE})
+endif()

@@ -1,0 +1,10 @@
+# planner: model, URDF import, VKC, kinematics, collision, sampling, optimisation, tasks.
+# Knows nothing of JSON, sockets or ODE.
+uamp_add_module(planner
+  SOURCES
+    src/math.cpp
+    src/model.cpp
+    src/kinematics.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS Threads::Threads)
+target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")

@@ -1,0 +1,164 @@
+// Property tests of forward kinematics, point Jacobians and the pose residual on random trees.
+
+#include "uamp/planner/kinematics.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "test_util.h"
+#include "uamp/planner/math.h"
+
+namespace uamp::planner {
+namespace {
+
+Eigen::Isometry3d RandomPose(std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  return PoseFromXyzRpy({scale * u(rng), scale * u(rng), scale * u(rng)},
+                        {M_PI * u(rng), 0.5 * M_PI * u(rng), M_PI * u(rng)});
+}
+
+// A random tree of `n` links with every joint type, non-identity X_JC and a mimic joint.
+Model RandomTree(std::mt19937& rng, int n) {
+  Model model("random");
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  model.AddLink(Link{.name = "l0"});
+  for (int i = 1; i < n; ++i) {
+    const int child = model.AddLink(Link{.name = "l" + std::to_string(i)});
+    Joint joint;
+    joint.name = "j" + std::to_string(i);
+    joint.type = static_cast<JointType>(i % 4);
+    joint.parent_link = std::uniform_int_distribution<int>(0, i - 1)(rng);
+    joint.child_link = child;
+    joint.X_PJ = RandomPose(rng, 0.3);
+    joint.X_JC = (i % 3 == 0) ? RandomPose(rng, 0.2) : Eigen::Isometry3d::Identity();
+    joint.axis_J = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    joint.limits = {-2.0, 2.0, 1.0, 1.0};
+    model.AddJoint(joint);
+  }
+  // The last non-fixed joint mimics the first revolute one.
+  Joint& last = model.mutable_joint(model.num_joints() - 1);
+  if (last.type != JointType::kFixed) last.mimic = Mimic{0, -0.7, 0.1};
+  model.Finalize();
+  return model;
+}
+
+TEST(Kinematics, PointJacobianMatchesCentralDifferences) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double step = 1e-6;
+  // Central differences: truncation O(step²)·|third derivative| plus rounding ~1e-16/step.
+  const double tolerance = 1e-7;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Model model = RandomTree(rng, 3 + trial % 10);
+    KinematicsData data = MakeKinematicsData(model);
+    const int n = model.num_positions();
+    Eigen::VectorXd q(n);
+    for (int i = 0; i < n; ++i) q[i] = 2.0 * u(rng);
+    const Eigen::Isometry3d X_WR = RandomPose(rng, 1.0);
+    const int link = std::uniform_int_distribution<int>(0, model.num_links() - 1)(rng);
+    const Eigen::Vector3d p_LP(u(rng), u(rng), u(rng));
+    CalcForwardKinematics(model, X_WR, q, &data);
+    Eigen::MatrixXd J(6, n);
+    CalcPointJacobian(model, data, link, p_LP, J);
+    Eigen::MatrixXd J_fd(6, n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[i] += step;
+      qm[i] -= step;
+      CalcForwardKinematics(model, X_WR, qp, &data);
+      const Eigen::Isometry3d Xp = data.X_WL[link];
+      CalcForwardKinematics(model, X_WR, qm, &data);
+      const Eigen::Isometry3d Xm = data.X_WL[link];
+      J_fd.block<3, 1>(0, i) = (Xp * p_LP - Xm * p_LP) / (2 * step);
+      J_fd.block<3, 1>(3, i) = LogSO3(Xp.linear() * Xm.linear().transpose()) / (2 * step);
+    }
+    ASSERT_TRUE(test::MatricesNear(J, J_fd, tolerance)) << "trial " << trial;
+  }
+}
+
+TEST(Kinematics, PoseResidualJacobianMatchesCentralDifferences) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double step = 1e-6;
+  const double tolerance = 1e-6;
+  Eigen::Matrix<double, 6, 1> weights;
+  weights << 1.0, 2.0, 0.5, 1.0, 3.0, 0.25;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Model model = RandomTree(rng, 4 + trial % 8);
+    KinematicsData data = MakeKinematicsData(model);
+    const int n = model.num_positions();
+    Eigen::VectorXd q(n);
+    for (int i = 0; i < n; ++i) q[i] = 2.0 * u(rng);
+    const int link = model.num_links() - 1;
+    const Eigen::Isometry3d X_target = RandomPose(rng, 1.0);
+    CalcForwardKinematics(model, Eigen::Isometry3d::Identity(), q, &data);
+    Eigen::MatrixXd dh(6, n);
+    CalcPoseResidual(model, data, link, X_target, weights, dh);
+    const Eigen::Vector3d e = LogSO3(X_target.linear().transpose() * data.X_WL[link].linear());
+    if (e.norm() > M_PI - 0.05) continue;  // log is not differentiable at π.
+    Eigen::MatrixXd dh_fd(6, n);
+    Eigen::MatrixXd none(0, 0);
+    for (int i = 0; i < n; ++i) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[i] += step;
+      qm[i] -= step;
+      CalcForwardKinematics(model, Eigen::Isometry3d::Identity(), qp, &data);
+      const auto hp = CalcPoseResidual(model, data, link, X_target, weights, none);
+      CalcForwardKinematics(model, Eigen::Isometry3d::Identity(), qm, &data);
+      const auto hm = CalcPoseResidual(model, data, link, X_target, weights, none);
+      dh_fd.col(i) = (hp - hm) / (2 * step);
+    }
+    ASSERT_TRUE(test::MatricesNear(dh, dh_fd, tolerance)) << "trial " << trial;
+  }
+}
+
+TEST(Math, LogExpRoundTripIncludingNearPi) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10000; ++trial) {
+    Eigen::Vector3d axis(u(rng), u(rng), u(rng));
+    axis.normalize();
+    const double angle = (trial % 10 == 0) ? M_PI - 1e-7 * (trial % 7) : M_PI * std::abs(u(rng));
+    const Eigen::Matrix3d R = ExpSO3(angle * axis);
+    ASSERT_TRUE(test::MatricesNear(ExpSO3(LogSO3(R)), R, 1e-9)) << "angle " << angle;
+  }
+}
+
+TEST(Math, RpyRoundTrip) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 10000; ++trial) {
+    const Eigen::Vector3d rpy(M_PI * u(rng), 0.49 * M_PI * u(rng), M_PI * u(rng));
+    ASSERT_TRUE(test::MatricesNear(RpyFromRotation(RotationFromRpy(rpy)), rpy, 1e-9));
+  }
+}
+
+TEST(Model, RejectsCyclesDuplicatesAndSecondParents) {
+  Model model("bad");
+  model.AddLink(Link{.name = "a"});
+  model.AddLink(Link{.name = "b"});
+  EXPECT_THROW(model.AddLink(Link{.name = "a"}), std::invalid_argument);
+  Joint j;
+  j.name = "ab";
+  j.parent_link = 0;
+  j.child_link = 1;
+  model.AddJoint(j);
+  j.name = "ba";
+  j.parent_link = 1;
+  j.child_link = 0;
+  try {
+    model.AddJoint(j);
+    FAIL() << "a cycle was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("loop"), std::string::npos) << e.what();
+  }
+  model.AddLink(Link{.name = "c"});
+  j.name = "ab2";
+  j.parent_link = 2;
+  j.child_link = 1;
+  EXPECT_THROW(model.AddJoint(j), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uamp::planner

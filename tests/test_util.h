@@ -1,0 +1,46 @@
+#pragma once
+
+// Shared test helpers: seeded random inputs and numerical comparisons that print both values, the
+// difference and the tolerance.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <string>
+
+namespace uamp::test {
+
+/// Root of the source tree (set by CTest; falls back to the compile-time path).
+inline std::string SourceDir() {
+  const char* dir = std::getenv("UAMP_SOURCE_DIR");
+  return dir ? dir : UAMP_TEST_SOURCE_DIR;
+}
+
+/// The shared assets folder next to the repository (../shared/assets).
+inline std::string SharedAssetsDir() {
+  const char* dir = std::getenv("UAMP_SHARED_ASSETS_DIR");
+  return dir ? dir : SourceDir() + "/../shared/assets";
+}
+
+/// Max-abs comparison of two matrices, with a message that shows both, the difference and tol.
+template <typename A, typename B>
+::testing::AssertionResult MatricesNear(const Eigen::MatrixBase<A>& actual,
+                                        const Eigen::MatrixBase<B>& expected, double tolerance) {
+  if (actual.rows() != expected.rows() || actual.cols() != expected.cols()) {
+    return ::testing::AssertionFailure() << "size " << actual.rows() << "x" << actual.cols()
+                                         << " vs " << expected.rows() << "x" << expected.cols();
+  }
+  const double difference = (actual - expected).cwiseAbs().maxCoeff();
+  if (difference <= tolerance && std::isfinite(difference)) return ::testing::AssertionSuccess();
+  std::ostringstream s;
+  const Eigen::IOFormat format(Eigen::StreamPrecision, 0, ", ", "\n", "[", "]");
+  s << "max |difference| " << difference << " > tolerance " << tolerance << "\nactual:\n"
+    << actual.format(format) << "\nexpected:\n"
+    << expected.format(format);
+  return ::testing::AssertionFailure() << s.str();
+}
+
+}  // namespace uamp::test
