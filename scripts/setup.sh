@@ -12,7 +12,7 @@ packages=(
   libeigen3-dev libompl-dev libfcl-dev libnlopt-cxx-dev liburdfdom-dev liburdfdom-tools libode-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   nlohmann-json3-dev libasio-dev libcli11-dev libspdlog-dev
-  libassimp-dev libqhull-dev liborocos-kdl-dev
+  libassimp-dev libqhull-dev liborocos-kdl-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   ompl-demos python3 python3-matplotlib
   clang libclang-rt-14-dev
