@@ -6,42 +6,15 @@
 
 #include <random>
 
+#include "random_models.h"
 #include "test_util.h"
 #include "uamp/planner/math.h"
 
 namespace uamp::planner {
 namespace {
 
-Eigen::Isometry3d RandomPose(std::mt19937& rng, double scale) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  return PoseFromXyzRpy({scale * u(rng), scale * u(rng), scale * u(rng)},
-                        {M_PI * u(rng), 0.5 * M_PI * u(rng), M_PI * u(rng)});
-}
-
-// A random tree of `n` links with every joint type, non-identity X_JC and a mimic joint.
-Model RandomTree(std::mt19937& rng, int n) {
-  Model model("random");
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  model.AddLink(Link{.name = "l0"});
-  for (int i = 1; i < n; ++i) {
-    const int child = model.AddLink(Link{.name = "l" + std::to_string(i)});
-    Joint joint;
-    joint.name = "j" + std::to_string(i);
-    joint.type = static_cast<JointType>(i % 4);
-    joint.parent_link = std::uniform_int_distribution<int>(0, i - 1)(rng);
-    joint.child_link = child;
-    joint.X_PJ = RandomPose(rng, 0.3);
-    joint.X_JC = (i % 3 == 0) ? RandomPose(rng, 0.2) : Eigen::Isometry3d::Identity();
-    joint.axis_J = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
-    joint.limits = {-2.0, 2.0, 1.0, 1.0};
-    model.AddJoint(joint);
-  }
-  // The last non-fixed joint mimics the first revolute one.
-  Joint& last = model.mutable_joint(model.num_joints() - 1);
-  if (last.type != JointType::kFixed) last.mimic = Mimic{0, -0.7, 0.1};
-  model.Finalize();
-  return model;
-}
+using test::RandomPose;
+using test::RandomTree;
 
 TEST(Kinematics, PointJacobianMatchesCentralDifferences) {
   std::mt19937 rng(7);
@@ -73,7 +46,7 @@ TEST(Kinematics, PointJacobianMatchesCentralDifferences) {
       J_fd.block<3, 1>(0, i) = (Xp * p_LP - Xm * p_LP) / (2 * step);
       J_fd.block<3, 1>(3, i) = LogSO3(Xp.linear() * Xm.linear().transpose()) / (2 * step);
     }
-    ASSERT_TRUE(test::MatricesNear(J, J_fd, tolerance)) << "trial " << trial;
+    ASSERT_TRUE(uamp::test::MatricesNear(J, J_fd, tolerance)) << "trial " << trial;
   }
 }
 
@@ -109,7 +82,7 @@ TEST(Kinematics, PoseResidualJacobianMatchesCentralDifferences) {
       const auto hm = CalcPoseResidual(model, data, link, X_target, weights, none);
       dh_fd.col(i) = (hp - hm) / (2 * step);
     }
-    ASSERT_TRUE(test::MatricesNear(dh, dh_fd, tolerance)) << "trial " << trial;
+    ASSERT_TRUE(uamp::test::MatricesNear(dh, dh_fd, tolerance)) << "trial " << trial;
   }
 }
 
@@ -121,7 +94,7 @@ TEST(Math, LogExpRoundTripIncludingNearPi) {
     axis.normalize();
     const double angle = (trial % 10 == 0) ? M_PI - 1e-7 * (trial % 7) : M_PI * std::abs(u(rng));
     const Eigen::Matrix3d R = ExpSO3(angle * axis);
-    ASSERT_TRUE(test::MatricesNear(ExpSO3(LogSO3(R)), R, 1e-9)) << "angle " << angle;
+    ASSERT_TRUE(uamp::test::MatricesNear(ExpSO3(LogSO3(R)), R, 1e-9)) << "angle " << angle;
   }
 }
 
@@ -130,7 +103,7 @@ TEST(Math, RpyRoundTrip) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int trial = 0; trial < 10000; ++trial) {
     const Eigen::Vector3d rpy(M_PI * u(rng), 0.49 * M_PI * u(rng), M_PI * u(rng));
-    ASSERT_TRUE(test::MatricesNear(RpyFromRotation(RotationFromRpy(rpy)), rpy, 1e-9));
+    ASSERT_TRUE(uamp::test::MatricesNear(RpyFromRotation(RotationFromRpy(rpy)), rpy, 1e-9));
   }
 }
 
