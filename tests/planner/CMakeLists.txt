@@ -2,3 +2,5 @@ uamp_add_test(planner_kinematics_test SOURCES kinematics_test.cpp LIBS uamp::pla
 target_compile_definitions(planner_kinematics_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_vkc_test SOURCES vkc_test.cpp LIBS uamp::planner LABELS planner)
 target_compile_definitions(planner_vkc_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(planner_world_test SOURCES world_test.cpp LIBS uamp::planner LABELS planner)
+target_compile_definitions(planner_world_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
