@@ -4,3 +4,5 @@ uamp_add_test(planner_vkc_test SOURCES vkc_test.cpp LIBS uamp::planner LABELS pl
 target_compile_definitions(planner_vkc_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_world_test SOURCES world_test.cpp LIBS uamp::planner LABELS planner)
 target_compile_definitions(planner_world_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(planner_ik_test SOURCES ik_test.cpp LIBS uamp::planner LABELS planner)
+target_compile_definitions(planner_ik_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
