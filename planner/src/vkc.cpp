@@ -105,7 +105,7 @@ Eigen::Isometry3d PoseFromBaseConfiguration(const Eigen::Ref<const Eigen::Vector
   return X;
 }
 
-Vkc Vkc::Build(const RobotSpec& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
+Vkc Vkc::Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
                const std::vector<Attachment>& attachments, const BaseLimits& base_limits) {
   if (!robot.model || !robot.model->finalized()) {
     throw std::invalid_argument("the VKC needs a finalized robot model");

@@ -47,7 +47,7 @@ void CalcObjectLinkPoses(const WorldState& world, int object, KinematicsData* da
   CalcForwardKinematics(*o.model, ObjectRootPose(world, object), o.q, data);
 }
 
-Vkc BuildVkc(const WorldState& world, const RobotSpec& robot, const ChainOptions& options) {
+Vkc BuildVkc(const WorldState& world, const ChainRobot& robot, const ChainOptions& options) {
   std::vector<Attachment> attachments;
   for (std::size_t k = 0; k < world.held.size(); ++k) {
     const HeldObject& h = world.held[k];
@@ -92,7 +92,7 @@ void ApplyConfiguration(const Vkc& vkc, const Eigen::Ref<const Eigen::VectorXd>&
   }
 }
 
-void Grasp(const RobotSpec& robot, int object, int link, WorldState* world,
+void Grasp(const ChainRobot& robot, int object, int link, WorldState* world,
            const std::string& attach_to) {
   if (object < 0 || object >= static_cast<int>(world->objects.size())) {
     throw std::invalid_argument("no such object to grasp");

@@ -61,8 +61,8 @@ std::shared_ptr<Model> MiniRobot() {
   return model;
 }
 
-RobotSpec MiniSpec() {
-  return RobotSpec{MiniRobot(), "ee_link", "gripper", {"arm_1", "arm_2"}};
+ChainRobot MiniRobotChain() {
+  return ChainRobot{MiniRobot(), "ee_link", "gripper", {"arm_1", "arm_2"}};
 }
 
 Eigen::Isometry3d RandomBasePose(std::mt19937& rng) {
@@ -76,7 +76,7 @@ Eigen::Isometry3d RandomBasePose(std::mt19937& rng) {
 }
 
 TEST(Vkc, RobotOnlyChainHasBaseArmAndGripper) {
-  const RobotSpec spec = MiniSpec();
+  const ChainRobot spec = MiniRobotChain();
   const Vkc vkc = Vkc::Build(spec, spec.model->HomePositions(), {});
   EXPECT_EQ(vkc.num_positions(), 6 + 3);
   const std::vector<std::string> expected = {"base_x",     "base_y",   "base_z", "base_roll",
@@ -91,7 +91,7 @@ TEST(Vkc, RobotOnlyChainHasBaseArmAndGripper) {
 
 TEST(Vkc, RobotLinkPosesMatchTheRobotsOwnKinematics) {
   std::mt19937 rng(21);
-  const RobotSpec spec = MiniSpec();
+  const ChainRobot spec = MiniRobotChain();
   const Model& robot = *spec.model;
   KinematicsData robot_data = MakeKinematicsData(robot);
   for (int trial = 0; trial < 1000; ++trial) {
@@ -131,7 +131,7 @@ TEST(Vkc, BaseConfigurationRoundTrip) {
 // the object's own tree puts them, for random trees, grasped links and configurations.
 TEST(Vkc, InversionRoundTripOnRandomTrees) {
   std::mt19937 rng(99);
-  const RobotSpec spec = MiniSpec();
+  const ChainRobot spec = MiniRobotChain();
   int inverted_total = 0;
   for (int trial = 0; trial < 1000; ++trial) {
     auto object = std::make_shared<Model>(
@@ -222,7 +222,7 @@ TEST(Vkc, InvertedLimitsAreMirrored) {
   lever.limits = {0.0, 0.8, 1.0, 1.0};
   object->AddJoint(lever);
   object->Finalize();
-  const RobotSpec spec = MiniSpec();
+  const ChainRobot spec = MiniRobotChain();
   Attachment a{.object_name = "door", .model = object, .grasped_link = 2};
   a.q = Eigen::Vector2d(0.5, 0.2);
   a.movable_joints = {"hinge", "lever"};
@@ -265,7 +265,7 @@ TEST(Vkc, RejectsAMovableJointOffTheInvertedPath) {
   a.q = Eigen::Vector2d::Zero();
   a.movable_joints = {"slider"};
   try {
-    Vkc::Build(MiniSpec(), MiniSpec().model->HomePositions(), {a});
+    Vkc::Build(MiniRobotChain(), MiniRobotChain().model->HomePositions(), {a});
     FAIL() << "expected an error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("'slider' is not between the grasped link"),

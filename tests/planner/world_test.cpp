@@ -62,7 +62,7 @@ void ExpectSamePoses(const std::vector<Eigen::Isometry3d>& a,
 
 TEST(World, GraspMoveReleaseIntoContainerKeepsPoses) {
   std::mt19937 rng(5);
-  const RobotSpec robot{ArmRobot(), "ee_link", "", {"arm_1"}};
+  const ChainRobot robot{ArmRobot(), "ee_link", "", {"arm_1"}};
   for (int trial = 0; trial < 1000; ++trial) {
     WorldState world;
     world.X_W_base = RandomPose(rng, 1.0);
@@ -129,7 +129,7 @@ TEST(World, GraspMoveReleaseIntoContainerKeepsPoses) {
 
 TEST(World, StackOfHeldObjects) {
   std::mt19937 rng(8);
-  const RobotSpec robot{ArmRobot(), "ee_link", "", {"arm_1"}};
+  const ChainRobot robot{ArmRobot(), "ee_link", "", {"arm_1"}};
   WorldState world;
   world.robot_q = robot.model->HomePositions();
   for (int i = 0; i < 2; ++i) {

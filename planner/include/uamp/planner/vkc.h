@@ -45,7 +45,7 @@ inline constexpr std::array<const char*, 6> kVirtualBaseJointNames = {
     "base_x", "base_y", "base_z", "base_roll", "base_pitch", "base_yaw"};
 
 /// The robot as the VKC needs it: the model and which of its joints the planner may move.
-struct RobotSpec {
+struct ChainRobot {
   std::shared_ptr<const Model> model;
   std::string end_effector_link;        ///< e.g. "ee_link".
   std::string gripper_joint;            ///< e.g. "gripper"; may be empty.
@@ -114,7 +114,7 @@ class Vkc {
   /// for the locked joints) holding `attachments` (a stack: each hangs from the previous one's
   /// link, or from `attach_to`). Throws std::invalid_argument for unknown names, a movable
   /// object joint off the inverted path, or a closed chain on an attachment that is not last.
-  static Vkc Build(const RobotSpec& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
+  static Vkc Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
                    const std::vector<Attachment>& attachments,
                    const BaseLimits& base_limits = BaseLimits::Default());
 

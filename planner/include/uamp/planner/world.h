@@ -67,7 +67,7 @@ struct ChainOptions {
 };
 
 /// The VKC of the world's robot and held objects.
-Vkc BuildVkc(const WorldState& world, const RobotSpec& robot, const ChainOptions& options = {});
+Vkc BuildVkc(const WorldState& world, const ChainRobot& robot, const ChainOptions& options = {});
 
 /// The VKC configuration of the world's current state.
 Eigen::VectorXd CurrentConfiguration(const WorldState& world, const Vkc& vkc);
@@ -80,7 +80,7 @@ void ApplyConfiguration(const Vkc& vkc, const Eigen::Ref<const Eigen::VectorXd>&
 /// Grasps link `link` of `object` where it is now: pushes it on the held stack with X_TL measured
 /// from the current poses, and re-parents it to the world (keeping its pose). Throws
 /// std::invalid_argument if the object is already held.
-void Grasp(const RobotSpec& robot, int object, int link, WorldState* world,
+void Grasp(const ChainRobot& robot, int object, int link, WorldState* world,
            const std::string& attach_to = "");
 
 /// Releases the top of the held stack and re-parents it to the world (`parent_object` = -1) or to
