@@ -1,0 +1,54 @@
+#pragma once
+
+/// @file
+/// Sequential task planning: each step of a task (task.h) is planned on its virtual kinematic
+/// chain — sampling stage (OMPL) then optimisation stage (NLopt) then time parameterisation — and
+/// the world state is carried from one step to the next.
+///
+/// Steps and the segments they are made of (every segment starts where the previous ended; the
+/// ee frame E has +z along the approach):
+///  - goto:       one free segment to the base and/or end-effector pose.
+///  - pick:       free segment to the pre-grasp pose (E backed off `kApproachDistance` along −z,
+///                gripper open); straight approach to the grasp pose; gripper closes; attach.
+///                A free object (no joint between the grasped link and its root) is then lifted
+///                straight up by `kLiftHeight`.
+///  - place:      free segment to the pre-place pose (`kPlaceClearance` above the target, or, with
+///                `straight`, `kStraightDistance` back along the target's −z), straight segment to
+///                the target; then (release = true) as `release` into the `into` container.
+///  - move_joint: one free segment on the closed-chain manifold until the joint reaches its target.
+///  - release:    gripper opens; detach (re-parent to the world or a container); straight retreat
+///                of E along −z by `retreat`.
+/// Contacts by design are allowed during the segments that make them: the hand against the object
+/// being grasped or released during the approach, closing, opening and retreat; the held object and
+/// the hand against whatever the object touches at the start of a lift or the end of a placement.
+///
+/// Determinism: the same task with the same planner seed gives the same plan in a fresh process
+/// (see sampling.h for OMPL's process-global RNG).
+
+#include <atomic>
+#include <functional>
+#include <string>
+
+#include "uamp/planner/plan.h"
+#include "uamp/planner/task.h"
+
+namespace uamp::planner {
+
+inline constexpr double kApproachDistance = 0.08;  ///< [m] pre-grasp back-off along E's −z.
+inline constexpr double kLiftHeight = 0.05;        ///< [m] lift after grasping a free object.
+inline constexpr double kPlaceClearance = 0.03;    ///< [m] pre-place height above the target.
+inline constexpr double kStraightDistance = 0.06;  ///< [m] straight final segment of `place`.
+inline constexpr int kAttemptsPerSegment = 4;      ///< Sampling/optimisation attempts (seeds).
+
+struct PlanningContext {
+  /// Set to true from another thread to stop; the result is then "cancelled".
+  const std::atomic<bool>* cancel = nullptr;
+  /// Called after each step (index, total); may be empty.
+  std::function<void(int step, int total, const StepPlan& plan)> on_step;
+};
+
+/// Plans every step of a validated task. Never throws for planning outcomes; a task that cannot be
+/// set up (a model that fails to load) gives status kInvalidTask with the reason.
+PlanResult PlanTask(const Task& task, const PlanningContext& context = {});
+
+}  // namespace uamp::planner
