@@ -63,6 +63,15 @@ add_library(uamp_dep_qhull INTERFACE)
 target_link_libraries(uamp_dep_qhull INTERFACE Qhull::qhull_r)
 add_library(uamp::dep::qhull ALIAS uamp_dep_qhull)
 
+# tinyxml2 reads the uamp extension elements of URDF files (urdfdom drops unknown elements).
+# Guarded: more than one module may ask for it.
+if(NOT TARGET uamp_dep_tinyxml2)
+  pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+  add_library(uamp_dep_tinyxml2 INTERFACE)
+  target_link_libraries(uamp_dep_tinyxml2 INTERFACE PkgConfig::TINYXML2)
+  add_library(uamp::dep::tinyxml2 ALIAS uamp_dep_tinyxml2)
+endif()
+
 find_package(orocos_kdl REQUIRED)
 add_library(uamp_dep_kdl INTERFACE)
 target_include_directories(uamp_dep_kdl SYSTEM INTERFACE ${orocos_kdl_INCLUDE_DIRS})

@@ -5,6 +5,10 @@ uamp_add_module(planner
     src/math.cpp
     src/model.cpp
     src/kinematics.cpp
+    src/mesh.cpp
+    src/urdf.cpp
+    src/urdf_check.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS Threads::Threads)
+  PRIVATE_DEPS Threads::Threads uamp::dep::urdfdom uamp::dep::assimp uamp::dep::qhull
+               uamp::dep::tinyxml2)
 target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")

@@ -1,0 +1,3 @@
+uamp_add_benchmark(planner_urdf_benchmark SOURCES urdf_benchmark.cpp LIBS uamp::planner)
+target_compile_definitions(planner_urdf_benchmark PRIVATE
+                           UAMP_BENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/../shared/assets")
