@@ -5,6 +5,9 @@ uamp_add_module(planner
     src/math.cpp
     src/model.cpp
     src/kinematics.cpp
+    src/vkc.cpp
+    src/world.cpp
+    src/ik.cpp
     src/mesh.cpp
     src/urdf.cpp
     src/urdf_check.cpp
