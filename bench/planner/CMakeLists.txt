@@ -1,3 +1,5 @@
 uamp_add_benchmark(planner_urdf_benchmark SOURCES urdf_benchmark.cpp LIBS uamp::planner)
 target_compile_definitions(planner_urdf_benchmark PRIVATE
                            UAMP_BENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/../shared/assets")
+uamp_add_benchmark(planner_kinematics_benchmark SOURCES kinematics_benchmark.cpp LIBS uamp::planner)
+target_compile_definitions(planner_kinematics_benchmark PRIVATE UAMP_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")
