@@ -1,5 +1,6 @@
 #include "uamp/planner/sampling.h"
 
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +28,8 @@
 #include <ompl/util/RandomNumbers.h>
 #include <random>
 #include <sstream>
+
+#include "uamp/planner/math.h"
 
 namespace uamp::planner {
 

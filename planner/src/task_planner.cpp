@@ -181,16 +181,21 @@ class TaskPlanner {
 
   void SetUp() {
     std::shared_ptr<const Model> robot_model = task_.robot.model;
-    RobotDeclaration declaration;
-    {
+    RobotDeclaration declaration{task_.robot.end_effector, task_.robot.gripper_joint,
+                                 task_.robot.arm_joints};
+    if (!robot_model) {
       UrdfImport imported = LoadUrdfFile(task_.robot.urdf_path);
-      declaration = imported.robot;
-      if (!robot_model) robot_model = imported.model;
+      robot_model = imported.model;
       for (const std::string& w : imported.warnings) result_.warnings.push_back(w);
+      if (declaration.end_effector.empty()) declaration.end_effector = imported.robot.end_effector;
+      if (declaration.gripper_joint.empty()) {
+        declaration.gripper_joint = imported.robot.gripper_joint;
+      }
+      if (declaration.arm_joints.empty()) declaration.arm_joints = imported.robot.arm_joints;
     }
     robot_.model = robot_model;
-    robot_.end_effector_link = task_.robot.end_effector.value_or(declaration.end_effector);
-    robot_.gripper_joint = task_.robot.gripper_joint.value_or(declaration.gripper_joint);
+    robot_.end_effector_link = declaration.end_effector;
+    robot_.gripper_joint = declaration.gripper_joint;
     robot_.arm_joints = declaration.arm_joints;
     if (robot_.end_effector_link.empty()) {
       throw std::invalid_argument("the robot declares no end-effector link");
