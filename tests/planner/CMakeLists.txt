@@ -11,3 +11,5 @@ target_compile_definitions(planner_urdf_test PRIVATE UAMP_TEST_SOURCE_DIR="${PRO
                            UAMP_EXPECTED_DATA_DIR="${UAMP_DATA_DIR}")
 uamp_add_test(planner_vkc_assets_test SOURCES vkc_assets_test.cpp LIBS uamp::planner LABELS planner)
 target_compile_definitions(planner_vkc_assets_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(planner_sampling_test SOURCES sampling_test.cpp LIBS uamp::planner LABELS planner)
+target_compile_definitions(planner_sampling_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
