@@ -11,7 +11,13 @@ uamp_add_module(planner
     src/mesh.cpp
     src/urdf.cpp
     src/urdf_check.cpp
+    src/collision_geometry.cpp
+    src/collision_world.cpp
+    src/collision_query.cpp
+    src/collision_narrow.cpp
+    src/checker.cpp
+    src/sampling.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS Threads::Threads uamp::dep::urdfdom uamp::dep::assimp uamp::dep::qhull
-               uamp::dep::tinyxml2)
+               uamp::dep::tinyxml2 uamp::dep::fcl uamp::dep::ompl)
 target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")
