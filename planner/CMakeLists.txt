@@ -8,6 +8,9 @@ uamp_add_module(planner
     src/vkc.cpp
     src/world.cpp
     src/ik.cpp
+    src/optimization_path.cpp
+    src/optimization_problem.cpp
+    src/optimization_nlopt.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS Threads::Threads)
+  PRIVATE_DEPS Threads::Threads uamp::dep::nlopt)
 target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")
