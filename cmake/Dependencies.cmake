@@ -48,15 +48,6 @@ add_library(uamp_dep_ode INTERFACE)
 target_link_libraries(uamp_dep_ode INTERFACE PkgConfig::ODE)
 add_library(uamp::dep::ode ALIAS uamp_dep_ode)
 
-# --- tinyxml2 9: pkg-config only. Reads the URDF extension elements (<uamp .../>) that urdfdom
-# skips.
-if(NOT TARGET uamp_dep_tinyxml2)
-  pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
-  add_library(uamp_dep_tinyxml2 INTERFACE)
-  target_link_libraries(uamp_dep_tinyxml2 INTERFACE PkgConfig::TINYXML2)
-  add_library(uamp::dep::tinyxml2 ALIAS uamp_dep_tinyxml2)
-endif()
-
 # --- Well-kept helpers.
 find_package(assimp REQUIRED)
 add_library(uamp_dep_assimp INTERFACE)
