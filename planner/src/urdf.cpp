@@ -6,6 +6,7 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <Eigen/Eigenvalues>
 #include <cctype>
 #include <cstdlib>
 #include <filesystem>
@@ -115,6 +116,26 @@ Inertial ToInertial(const urdf::Inertial& in) {
   return out;
 }
 
+// Why an inertia matrix about the centre of mass is not physically possible, if it is not:
+// principal moments must be non-negative and obey the triangle inequality (a + b >= c).
+std::optional<std::string> InertiaProblem(const Eigen::Matrix3d& I) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(I, Eigen::EigenvaluesOnly);
+  const Eigen::Vector3d& moments = solver.eigenvalues();  // Ascending.
+  const double tolerance = 1e-9 * moments.cwiseAbs().maxCoeff();
+  std::ostringstream s;
+  s << "the inertia is not physically possible (principal moments " << moments[0] << ", "
+    << moments[1] << ", " << moments[2] << " kg*m^2: ";
+  if (moments[0] < -tolerance) {
+    s << "a negative moment)";
+    return s.str();
+  }
+  if (moments[0] + moments[1] < moments[2] - tolerance) {
+    s << "the two smaller sum to less than the largest)";
+    return s.str();
+  }
+  return std::nullopt;
+}
+
 // Mesh problems of one import, one per (link, file), turned into warnings or a strict error.
 class MeshProblems {
  public:
@@ -124,8 +145,7 @@ class MeshProblems {
   void Report(const std::string& link, int line, const std::string& mesh,
               const std::string& problem) {
     if (!reported_.insert({link, mesh}).second) return;
-    const std::string text =
-        problem + "; the link's shapes that use it have no mesh";
+    const std::string text = problem + "; the link's shapes that use it have no mesh";
     if (options_.strict) throw UrdfError(file_, line, Quoted("link", link), problem);
     warnings_.push_back(Compose(file_, line, Quoted("link", link), text));
   }
@@ -253,8 +273,8 @@ std::string ResolveResourceUri(const std::string& uri, const std::string& base_d
     if (package.empty()) throw fail("package:// URI names no package");
     const std::string root = PackageRoot(options);
     if (package != "uamp") {
-      throw fail("unknown package '" + package + "': only package://uamp/ is known (it resolves to '" +
-                 root + "')");
+      throw fail("unknown package '" + package +
+                 "': only package://uamp/ is known (it resolves to '" + root + "')");
     }
     if (slash == std::string::npos || slash + 1 >= rest.size()) {
       throw fail("package:// URI names no file inside the package");
@@ -278,8 +298,7 @@ std::string ResolveResourceUri(const std::string& uri, const std::string& base_d
     return Normalized(*path);
   }
   const std::size_t scheme_end = uri.find("://");
-  if (scheme_end != std::string::npos && scheme_end > 0 &&
-      uri.find('/') == scheme_end + 1) {
+  if (scheme_end != std::string::npos && scheme_end > 0 && uri.find('/') == scheme_end + 1) {
     throw fail("unsupported URI scheme '" + uri.substr(0, scheme_end) +
                "' (uamp reads package://uamp/, file:// and paths)");
   }
@@ -316,7 +335,12 @@ UrdfImport LoadUrdfString(const std::string& xml, const std::string& base_dir,
     if (!in) throw UrdfError(document_name, line, Quoted("link", name), "lost by urdfdom");
     Link link;
     link.name = name;
-    if (in->inertial) link.inertial = ToInertial(*in->inertial);
+    if (in->inertial) {
+      link.inertial = ToInertial(*in->inertial);
+      if (const std::optional<std::string> problem = InertiaProblem(link.inertial.I_Cm_L)) {
+        result.warnings.push_back(Compose(document_name, line, Quoted("link", name), *problem));
+      }
+    }
     // The line of a shape's geometry element, for messages (the link's line if unknown).
     const auto shape_line = [&](const std::vector<std::vector<int>>& lines, std::size_t s) {
       return s < lines[i].size() ? lines[i][s] : line;
@@ -324,9 +348,10 @@ UrdfImport LoadUrdfString(const std::string& xml, const std::string& base_dir,
     for (std::size_t s = 0; s < in->visual_array.size(); ++s) {
       const urdf::VisualSharedPtr& visual = in->visual_array[s];
       if (!visual || !visual->geometry) continue;
-      link.visuals.push_back(Shape{visual->name, ToIsometry(visual->origin),
-                                   ToGeometry(*visual->geometry, name, shape_line(doc.visual_lines, s),
-                                              base_dir, options, &problems)});
+      link.visuals.push_back(
+          Shape{visual->name, ToIsometry(visual->origin),
+                ToGeometry(*visual->geometry, name, shape_line(doc.visual_lines, s), base_dir,
+                           options, &problems)});
     }
     for (std::size_t s = 0; s < in->collision_array.size(); ++s) {
       const urdf::CollisionSharedPtr& collision = in->collision_array[s];

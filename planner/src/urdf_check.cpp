@@ -60,18 +60,19 @@ class Checker {
   }
 
   void Warn(const XMLElement* at, const std::string& element, const std::string& problem) {
-    warnings_.push_back(UrdfError(file_, at != nullptr ? at->GetLineNum() : 0, element, problem)
-                            .what());
+    warnings_.push_back(
+        UrdfError(file_, at != nullptr ? at->GetLineNum() : 0, element, problem).what());
   }
   std::vector<std::string>& warnings() { return warnings_; }
 
   // A required, non-empty attribute.
-  std::string Required(const XMLElement* e, const char* attribute, const std::string& element) const {
+  std::string Required(const XMLElement* e, const char* attribute,
+                       const std::string& element) const {
     const char* value = e->Attribute(attribute);
     if (value == nullptr) {
-      Fail(e, element,
-           std::string("<") + e->Name() + "> is missing the required attribute '" + attribute +
-               "'");
+      Fail(
+          e, element,
+          std::string("<") + e->Name() + "> is missing the required attribute '" + attribute + "'");
     }
     if (*value == '\0') {
       Fail(e, element, std::string("<") + e->Name() + "> attribute '" + attribute + "' is empty");
@@ -87,8 +88,8 @@ class Checker {
     if (value == nullptr) {
       if (required) {
         Fail(e, element,
-             std::string("<") + e->Name() + "> is missing the required attribute '" +
-                 attribute + "'");
+             std::string("<") + e->Name() + "> is missing the required attribute '" + attribute +
+                 "'");
       }
       fallback.resize(count, 0.0);
       return fallback;
@@ -98,8 +99,9 @@ class Checker {
     bool ok = static_cast<int>(tokens.size()) == count;
     for (std::size_t i = 0; ok && i < tokens.size(); ++i) {
       const std::optional<double> number = ParseNumber(tokens[i]);
-      ok = number.has_value() && (sign == Sign::kAny || (sign == Sign::kNonNegative && *number >= 0) ||
-                                  (sign == Sign::kPositive && *number > 0));
+      ok = number.has_value() &&
+           (sign == Sign::kAny || (sign == Sign::kNonNegative && *number >= 0) ||
+            (sign == Sign::kPositive && *number > 0));
       if (ok) numbers.push_back(*number);
     }
     if (!ok) {
@@ -219,7 +221,8 @@ std::string XmlError(const tinyxml2::XMLDocument& doc) {
   const std::string full = doc.ErrorStr() != nullptr ? doc.ErrorStr() : "";
   const std::size_t line = full.find("Line number=");
   const std::size_t colon = line == std::string::npos ? line : full.find(": ", line);
-  if (colon != std::string::npos && colon + 2 < full.size()) what += " (" + full.substr(colon + 2) + ")";
+  if (colon != std::string::npos && colon + 2 < full.size())
+    what += " (" + full.substr(colon + 2) + ")";
   return what;
 }
 
@@ -241,8 +244,9 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
   XMLElement* robot = doc.RootElement();
   if (robot == nullptr) throw UrdfError(file, 0, "", "the document has no root element");
   if (std::string(robot->Name()) != "robot") {
-    c.Fail(robot, "", std::string("the root element is <") + robot->Name() +
-                          ">; a URDF's root element is <robot>");
+    c.Fail(robot, "",
+           std::string("the root element is <") + robot->Name() +
+               ">; a URDF's root element is <robot>");
   }
   UrdfDocument result;
   result.robot_name = c.Required(robot, "name", "robot");
@@ -262,8 +266,8 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
     result.link_names.push_back(name);
     result.link_lines.push_back(link->GetLineNum());
     for (const bool visual : {true, false}) {
-      std::vector<int>& lines = visual ? result.visual_lines.emplace_back()
-                                       : result.collision_lines.emplace_back();
+      std::vector<int>& lines =
+          visual ? result.visual_lines.emplace_back() : result.collision_lines.emplace_back();
       const char* kind = visual ? "visual" : "collision";
       for (const XMLElement* shape = link->FirstChildElement(kind); shape != nullptr;
            shape = shape->NextSiblingElement(kind)) {
@@ -314,7 +318,8 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
     }
     c.Origin(joint, element);
     if (const XMLElement* axis = joint->FirstChildElement("axis"); axis != nullptr) {
-      const std::vector<double> a = c.Numbers(axis, "xyz", 3, element, false, Sign::kAny, {1, 0, 0});
+      const std::vector<double> a =
+          c.Numbers(axis, "xyz", 3, element, false, Sign::kAny, {1, 0, 0});
       if (movable && std::hypot(a[0], a[1], a[2]) < 1e-12) {
         c.Fail(axis, element, "<axis> xyz must not be zero");
       }
@@ -327,8 +332,9 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
       const double lower = c.Number(limit, "lower", element, false, Sign::kAny);
       const double upper = c.Number(limit, "upper", element, false, Sign::kAny);
       if (info.type != "continuous" && info.type != "fixed" && lower > upper) {
-        c.Fail(limit, element, "<limit> lower " + std::to_string(lower) + " is above upper " +
-                                   std::to_string(upper));
+        c.Fail(
+            limit, element,
+            "<limit> lower " + std::to_string(lower) + " is above upper " + std::to_string(upper));
       }
       for (const char* a : {"effort", "velocity"}) {
         c.Number(limit, a, element, false, Sign::kNonNegative);
@@ -354,9 +360,9 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
         if (attribute == "passive") {
           bool passive = false;
           if (!ParseBool(a->Value(), &passive)) {
-            c.Fail(ext, element,
-                   std::string("<uamp> passive must be 'true' or 'false', got '") + a->Value() +
-                       "'");
+            c.Fail(
+                ext, element,
+                std::string("<uamp> passive must be 'true' or 'false', got '") + a->Value() + "'");
           }
           if (passive) {
             result.passive_joints.insert(info.name);
@@ -397,8 +403,8 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
     const JointInfo& info = joints[j];
     if (auto it = parent_joint.find(info.child); it != parent_joint.end()) {
       c.Fail(info.xml, Quoted("joint", info.name),
-             "link '" + info.child + "' already has the parent joint '" +
-                 joints[it->second].name + "' (a link has one parent)");
+             "link '" + info.child + "' already has the parent joint '" + joints[it->second].name +
+                 "' (a link has one parent)");
     }
     parent_joint[info.child] = j;
   }
@@ -437,12 +443,13 @@ UrdfDocument CheckUrdfDocument(const std::string& xml, const std::string& file) 
     const auto movable_joint = [&](const std::string& name, const char* attribute) {
       auto it = joint_index.find(name);
       if (it == joint_index.end()) {
-        c.Fail(ext, "robot", std::string("<uamp> ") + attribute + " names joint '" + name +
-                                 "', which does not exist");
+        c.Fail(ext, "robot",
+               std::string("<uamp> ") + attribute + " names joint '" + name +
+                   "', which does not exist");
       }
       if (joints[it->second].type == "fixed") {
-        c.Fail(ext, "robot", std::string("<uamp> ") + attribute + " names joint '" + name +
-                                 "', which is fixed");
+        c.Fail(ext, "robot",
+               std::string("<uamp> ") + attribute + " names joint '" + name + "', which is fixed");
       }
     };
     for (const tinyxml2::XMLAttribute* a = ext->FirstAttribute(); a != nullptr; a = a->Next()) {

@@ -6,9 +6,11 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,8 +18,6 @@
 #include <random>
 #include <set>
 #include <thread>
-
-#include <unistd.h>
 
 #include "test_util.h"
 #include "uamp/planner/math.h"
@@ -158,7 +158,8 @@ const Shape* FindShapeWithMesh(const Link& link, const std::string& file_suffix)
   for (const Eigen::Vector3d& v : hull.vertices) {
     bool found = false;
     for (const Eigen::Vector3d& p : points) found = found || p == v;
-    if (!found) return ::testing::AssertionFailure() << "hull vertex " << v.transpose() << " is new";
+    if (!found)
+      return ::testing::AssertionFailure() << "hull vertex " << v.transpose() << " is new";
   }
   return ::testing::AssertionSuccess();
 }
@@ -211,13 +212,13 @@ TEST(UrdfPartNet, CabinetLoadsWithoutWarnings) {
   const Joint& j2 = JointNamed(model, "joint_2");
   EXPECT_EQ(j2.type, JointType::kFixed);
   EXPECT_EQ(model.link(j2.parent_link).name, "base");
-  EXPECT_TRUE(test::MatricesNear(j2.X_PJ.linear(),
-                                 RotationFromRpy({1.570796326794897, 0, -1.570796326794897}),
-                                 1e-15));
+  EXPECT_TRUE(test::MatricesNear(
+      j2.X_PJ.linear(), RotationFromRpy({1.570796326794897, 0, -1.570796326794897}), 1e-15));
   EXPECT_TRUE(test::MatricesNear(j2.X_PJ.translation(), Eigen::Vector3d::Zero(), 0.0));
 
   // Every shape is a mesh that loaded, with its convex pieces.
-  const std::map<std::string, int> shapes{{"base", 0}, {"link_0", 2}, {"link_1", 2}, {"link_2", 13}};
+  const std::map<std::string, int> shapes{
+      {"base", 0}, {"link_0", 2}, {"link_1", 2}, {"link_2", 13}};
   for (const auto& [name, count] : shapes) {
     const Link& link = LinkNamed(model, name);
     ASSERT_EQ(static_cast<int>(link.visuals.size()), count) << name;
@@ -255,9 +256,8 @@ TEST(UrdfPartNet, DoorWarnsOnceForEachMissingMeshAndLoads) {
 
   const Joint& j0 = JointNamed(model, "joint_0");
   EXPECT_EQ(j0.type, JointType::kFixed);
-  EXPECT_TRUE(test::MatricesNear(j0.X_PJ.linear(),
-                                 RotationFromRpy({1.570796326794897, 0, -1.570796326794897}),
-                                 1e-15));
+  EXPECT_TRUE(test::MatricesNear(
+      j0.X_PJ.linear(), RotationFromRpy({1.570796326794897, 0, -1.570796326794897}), 1e-15));
   const Joint& j1 = JointNamed(model, "joint_1");
   EXPECT_EQ(j1.type, JointType::kRevolute);
   EXPECT_EQ(model.link(j1.parent_link).name, "link_0");
@@ -345,8 +345,9 @@ TEST(UrdfPartNet, ConvexPiecesAreConvexAndContainTheirSourcePieces) {
 // Errors that name the element.
 
 TEST(UrdfErrors, MalformedXmlReportsTheLine) {
-  const CaughtError e = ErrorOf("<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"a\">\n"
-                                "  <joint name=\"j\">\n</robot>\n");
+  const CaughtError e = ErrorOf(
+      "<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"a\">\n"
+      "  <joint name=\"j\">\n</robot>\n");
   EXPECT_GT(e.line, 2);
   EXPECT_THAT(e.what, AllOf(HasSubstr("test.urdf:" + std::to_string(e.line) + ":"),
                             HasSubstr("malformed XML")));
@@ -376,17 +377,17 @@ TEST(UrdfErrors, FileErrorsNameTheFile) {
 }
 
 TEST(UrdfErrors, MissingParentLink) {
-  const CaughtError e = ErrorOf(Robot(
-      "<link name=\"a\"/>\n<link name=\"b\"/>\n<joint name=\"j2\" type=\"fixed\">\n"
-      "  <parent link=\"nope\"/>\n  <child link=\"b\"/>\n</joint>\n"));
+  const CaughtError e =
+      ErrorOf(Robot("<link name=\"a\"/>\n<link name=\"b\"/>\n<joint name=\"j2\" type=\"fixed\">\n"
+                    "  <parent link=\"nope\"/>\n  <child link=\"b\"/>\n</joint>\n"));
   EXPECT_EQ(e.element, "joint 'j2'");
   EXPECT_EQ(e.line, 6);
   EXPECT_THAT(e.what, HasSubstr("test.urdf:6: joint 'j2': parent link 'nope' does not exist"));
 }
 
 TEST(UrdfErrors, MissingChildElement) {
-  const CaughtError e = ErrorOf(Robot(
-      "<link name=\"a\"/>\n<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/></joint>\n"));
+  const CaughtError e = ErrorOf(
+      Robot("<link name=\"a\"/>\n<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/></joint>\n"));
   EXPECT_THAT(e.what, HasSubstr("joint 'j': has no <child> link"));
 }
 
@@ -399,37 +400,36 @@ TEST(UrdfErrors, DuplicateLink) {
 }
 
 TEST(UrdfErrors, DuplicateJoint) {
-  const CaughtError e = ErrorOf(Robot(
-      "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
-      "<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n"
-      "<joint name=\"j\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"));
+  const CaughtError e = ErrorOf(
+      Robot("<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
+            "<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n"
+            "<joint name=\"j\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"));
   EXPECT_THAT(e.what, HasSubstr("joint 'j': duplicate joint name (first defined at line 4)"));
 }
 
 TEST(UrdfErrors, Cycle) {
-  const CaughtError e = ErrorOf(Robot(
-      "<link name=\"root\"/><link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
-      "<joint name=\"j0\" type=\"fixed\"><parent link=\"root\"/><child link=\"a\"/></joint>\n"
-      "<joint name=\"j1\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"
-      "<joint name=\"j2\" type=\"fixed\"><parent link=\"c\"/><child link=\"b\"/></joint>\n"));
+  const CaughtError e = ErrorOf(
+      Robot("<link name=\"root\"/><link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
+            "<joint name=\"j0\" type=\"fixed\"><parent link=\"root\"/><child link=\"a\"/></joint>\n"
+            "<joint name=\"j1\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"
+            "<joint name=\"j2\" type=\"fixed\"><parent link=\"c\"/><child link=\"b\"/></joint>\n"));
   EXPECT_EQ(e.element, "joint 'j1'");
-  EXPECT_THAT(e.what, AllOf(HasSubstr("joint 'j1': closes a kinematic loop"),
-                            HasSubstr("c -> b -> c")));
+  EXPECT_THAT(e.what,
+              AllOf(HasSubstr("joint 'j1': closes a kinematic loop"), HasSubstr("c -> b -> c")));
   // A loop through every link (no root at all).
-  const CaughtError all = ErrorOf(Robot(
-      "<link name=\"a\"/><link name=\"b\"/>\n"
-      "<joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n"
-      "<joint name=\"ba\" type=\"fixed\"><parent link=\"b\"/><child link=\"a\"/></joint>\n"));
+  const CaughtError all = ErrorOf(
+      Robot("<link name=\"a\"/><link name=\"b\"/>\n"
+            "<joint name=\"ab\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n"
+            "<joint name=\"ba\" type=\"fixed\"><parent link=\"b\"/><child link=\"a\"/></joint>\n"));
   EXPECT_THAT(all.what, HasSubstr("joint 'ab': closes a kinematic loop"));
 }
 
 TEST(UrdfErrors, SecondParentAndTwoRoots) {
-  const CaughtError second = ErrorOf(Robot(
-      "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
-      "<joint name=\"j1\" type=\"fixed\"><parent link=\"a\"/><child link=\"c\"/></joint>\n"
-      "<joint name=\"j2\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"));
-  EXPECT_THAT(second.what,
-              HasSubstr("joint 'j2': link 'c' already has the parent joint 'j1'"));
+  const CaughtError second = ErrorOf(
+      Robot("<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>\n"
+            "<joint name=\"j1\" type=\"fixed\"><parent link=\"a\"/><child link=\"c\"/></joint>\n"
+            "<joint name=\"j2\" type=\"fixed\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"));
+  EXPECT_THAT(second.what, HasSubstr("joint 'j2': link 'c' already has the parent joint 'j1'"));
   const CaughtError roots = ErrorOf(Robot("<link name=\"a\"/><link name=\"b\"/>\n"));
   EXPECT_THAT(roots.what, HasSubstr("robot: links 'a' and 'b' are both roots"));
 }
@@ -468,21 +468,22 @@ TEST(UrdfErrors, MissingRequiredAttributes) {
       HasSubstr("link 'a': <box> is missing the required attribute 'size'"));
   EXPECT_THAT(ErrorOf(Robot("<link name=\"a\"><visual><origin/></visual></link>\n")).what,
               HasSubstr("link 'a': <visual> has no <geometry>"));
-  EXPECT_THAT(ErrorOf(Robot("<link name=\"a\"><inertial><mass value=\"1\"/></inertial></link>\n"))
-                  .what,
-              HasSubstr("link 'a': <inertial> has no <inertia>"));
-  const std::string revolute_without_limit =
-      Robot("<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent "
-            "link=\"a\"/><child link=\"b\"/></joint>\n");
+  EXPECT_THAT(
+      ErrorOf(Robot("<link name=\"a\"><inertial><mass value=\"1\"/></inertial></link>\n")).what,
+      HasSubstr("link 'a': <inertial> has no <inertia>"));
+  const std::string revolute_without_limit = Robot(
+      "<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"revolute\"><parent "
+      "link=\"a\"/><child link=\"b\"/></joint>\n");
   EXPECT_THAT(ErrorOf(revolute_without_limit).what,
               HasSubstr("joint 'j': a revolute joint needs a <limit>"));
 }
 
 TEST(UrdfErrors, BadNumbersNameTheElement) {
   const auto joint_origin = [](const std::string& xyz) {
-    return Robot("<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"fixed\"><parent "
-                 "link=\"a\"/><child link=\"b\"/>\n<origin xyz=\"" +
-                 xyz + "\"/></joint>\n");
+    return Robot(
+        "<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"fixed\"><parent "
+        "link=\"a\"/><child link=\"b\"/>\n<origin xyz=\"" +
+        xyz + "\"/></joint>\n");
   };
   for (const std::string bad : {"nan 0 0", "0 inf 0", "1 2", "1 2 3 4", "a b c", "1e999 0 0", ""}) {
     EXPECT_THAT(ErrorOf(joint_origin(bad)).what,
@@ -510,17 +511,18 @@ TEST(UrdfErrors, BadNumbersNameTheElement) {
               HasSubstr("link 'base': <mesh> attribute 'scale' must be 3 positive numbers"));
   EXPECT_THAT(ErrorOf(shape("<capsule radius=\"1\" length=\"1\"/>")).what,
               HasSubstr("link 'base': unknown geometry type <capsule>"));
-  EXPECT_THAT(ErrorOf(Robot("<link name=\"m\"><inertial><mass value=\"-1\"/><inertia ixx=\"1\" "
-                            "ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"))
-                  .what,
-              HasSubstr("link 'm': <mass> attribute 'value' must be 1 non-negative finite number"));
-  const std::string zero_axis =
-      Robot("<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"continuous\"><parent "
-            "link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 0\"/></joint>\n");
+  EXPECT_THAT(
+      ErrorOf(Robot("<link name=\"m\"><inertial><mass value=\"-1\"/><inertia ixx=\"1\" "
+                    "ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link>"))
+          .what,
+      HasSubstr("link 'm': <mass> attribute 'value' must be 1 non-negative finite number"));
+  const std::string zero_axis = Robot(
+      "<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"continuous\"><parent "
+      "link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 0\"/></joint>\n");
   EXPECT_THAT(ErrorOf(zero_axis).what, HasSubstr("joint 'j': <axis> xyz must not be zero"));
-  const std::string inverted_limits =
-      Robot("<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"prismatic\"><parent "
-            "link=\"a\"/><child link=\"b\"/><limit lower=\"1\" upper=\"-1\"/></joint>\n");
+  const std::string inverted_limits = Robot(
+      "<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"prismatic\"><parent "
+      "link=\"a\"/><child link=\"b\"/><limit lower=\"1\" upper=\"-1\"/></joint>\n");
   EXPECT_THAT(ErrorOf(inverted_limits).what, HasSubstr("joint 'j': <limit> lower 1"));
 }
 
@@ -546,8 +548,8 @@ TEST(UrdfErrors, UrdfdomOnlyProblemsAreReportedWithoutConsoleNoise) {
       "link=\"a\"/><child link=\"b\"/><limit lower=\"0\" upper=\"1\"/>"
       "<safety_controller soft_lower_limit=\"0\"/></joint>\n");
   // A malformed robot-level material only makes urdfdom complain: that becomes a warning.
-  const std::string material = Robot(
-      "<material name=\"m\"><color rgba=\"1 2\"/></material>\n<link name=\"a\"/>\n");
+  const std::string material =
+      Robot("<material name=\"m\"><color rgba=\"1 2\"/></material>\n<link name=\"a\"/>\n");
   ::testing::internal::CaptureStderr();
   ::testing::internal::CaptureStdout();
   const CaughtError e = ErrorOf(xml);
@@ -647,8 +649,8 @@ TEST(UrdfResources, MeshesLoadThroughPackageFileAndRelativePaths) {
     EXPECT_EQ(s.geometry.mesh->triangles.size(), 12u);
     ASSERT_EQ(s.geometry.convex_pieces.size(), 1u);
   }
-  EXPECT_TRUE(test::MatricesNear(l.visuals[1].geometry.mesh->vertices[0], Eigen::Vector3d(5, 0, 0),
-                                 0.0));
+  EXPECT_TRUE(
+      test::MatricesNear(l.visuals[1].geometry.mesh->vertices[0], Eigen::Vector3d(5, 0, 0), 0.0));
 
   // An unknown package is a warning naming the link (an error when strict).
   const std::string other = Robot(
@@ -691,6 +693,25 @@ TEST(UrdfModel, InertialRotationIsApplied) {
   EXPECT_DOUBLE_EQ(import.model->TotalMass(), 2.5);
 }
 
+TEST(UrdfModel, ImpossibleInertiaIsAWarning) {
+  const auto link = [](const std::string& name, const std::string& moments) {
+    return "<link name=\"" + name + "\"><inertial><mass value=\"1\"/><inertia " + moments +
+           "/></inertial></link>\n";
+  };
+  const std::string xml = Robot(
+      link("ok", "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"2\"") +
+      link("negative", "ixx=\"-1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"") +
+      link("triangle", "ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"3\"") +
+      "<joint name=\"a\" type=\"fixed\"><parent link=\"ok\"/><child link=\"negative\"/></joint>\n"
+      "<joint name=\"b\" type=\"fixed\"><parent link=\"ok\"/><child link=\"triangle\"/></joint>\n");
+  const UrdfImport import = LoadUrdfString(xml, "/", {}, "i.urdf");
+  ASSERT_EQ(import.warnings.size(), 2u) << ::testing::PrintToString(import.warnings);
+  EXPECT_THAT(import.warnings[0],
+              AllOf(HasSubstr("i.urdf:4: link 'negative'"), HasSubstr("a negative moment")));
+  EXPECT_THAT(import.warnings[1], AllOf(HasSubstr("i.urdf:5: link 'triangle'"),
+                                        HasSubstr("sum to less than the largest")));
+}
+
 TEST(UrdfModel, PrimitivesJointsDynamicsMimicAndExtensions) {
   const std::string xml = Robot(
       "<uamp end_effector=\"tip\" gripper_joint=\"slide\" arm_joints=\"elbow  wrist\"/>\n"
@@ -723,11 +744,11 @@ TEST(UrdfModel, PrimitivesJointsDynamicsMimicAndExtensions) {
   ASSERT_EQ(base.collisions.size(), 2u);
   EXPECT_EQ(base.visuals[0].name, "body");
   EXPECT_EQ(base.visuals[0].geometry.type, GeometryType::kBox);
-  EXPECT_TRUE(test::MatricesNear(base.visuals[0].geometry.box_size, Eigen::Vector3d(0.1, 0.2, 0.3),
-                                 0.0));
+  EXPECT_TRUE(
+      test::MatricesNear(base.visuals[0].geometry.box_size, Eigen::Vector3d(0.1, 0.2, 0.3), 0.0));
   EXPECT_TRUE(test::MatricesNear(base.visuals[0].X_LG.translation(), Eigen::Vector3d(1, 2, 3), 0));
-  EXPECT_TRUE(test::MatricesNear(base.visuals[0].X_LG.linear(),
-                                 RotationFromRpy({0, 0, M_PI / 2}), 1e-15));
+  EXPECT_TRUE(
+      test::MatricesNear(base.visuals[0].X_LG.linear(), RotationFromRpy({0, 0, M_PI / 2}), 1e-15));
   EXPECT_EQ(base.collisions[0].geometry.type, GeometryType::kCylinder);
   EXPECT_EQ(base.collisions[0].geometry.radius, 0.05);
   EXPECT_EQ(base.collisions[0].geometry.length, 0.4);
@@ -788,9 +809,9 @@ TEST(UrdfModel, RobotDeclarationIsEmptyWhenAbsentAndValidated) {
               HasSubstr("<uamp> arm_joints names joint 'j' twice"));
   EXPECT_THAT(ErrorOf(Robot("<uamp/><uamp/>\n" + body)).what,
               HasSubstr("more than one robot-level <uamp> element"));
-  const std::string bad_passive =
-      Robot("<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"continuous\"><parent "
-            "link=\"a\"/><child link=\"b\"/><uamp passive=\"yes\"/></joint>\n");
+  const std::string bad_passive = Robot(
+      "<link name=\"a\"/><link name=\"b\"/>\n<joint name=\"j\" type=\"continuous\"><parent "
+      "link=\"a\"/><child link=\"b\"/><uamp passive=\"yes\"/></joint>\n");
   EXPECT_THAT(ErrorOf(bad_passive).what,
               HasSubstr("joint 'j': <uamp> passive must be 'true' or 'false', got 'yes'"));
   const UrdfImport unknown = LoadUrdfString(Robot("<uamp colour=\"red\"/>\n" + body), "/");
@@ -894,8 +915,8 @@ TEST(Mesh, MissingAndUnreadableFilesAreWarningsNamingFileAndLink) {
       "</link>\n");
   const UrdfImport import = LoadUrdfString(xml, dir.path().string(), {}, "m.urdf");
   ASSERT_EQ(import.warnings.size(), 3u) << ::testing::PrintToString(import.warnings);
-  EXPECT_THAT(import.warnings[0], AllOf(HasSubstr("m.urdf:4: link 'body'"),
-                                        HasSubstr(dir / "garbage.stl")));
+  EXPECT_THAT(import.warnings[0],
+              AllOf(HasSubstr("m.urdf:4: link 'body'"), HasSubstr(dir / "garbage.stl")));
   EXPECT_THAT(import.warnings[1], AllOf(HasSubstr("link 'body'"), HasSubstr(dir / "empty.obj")));
   EXPECT_THAT(import.warnings[2], AllOf(HasSubstr("link 'body'"), HasSubstr(dir / "gone.obj"),
                                         HasSubstr("does not exist")));
@@ -903,10 +924,9 @@ TEST(Mesh, MissingAndUnreadableFilesAreWarningsNamingFileAndLink) {
 
   UrdfImportOptions strict;
   strict.strict = true;
-  const CaughtError e = ErrorOf(
-      Robot("<link name=\"body\"><visual><geometry><mesh filename=\"" + (dir / "garbage.stl") +
-            "\"/></geometry></visual></link>"),
-      strict);
+  const CaughtError e = ErrorOf(Robot("<link name=\"body\"><visual><geometry><mesh filename=\"" +
+                                      (dir / "garbage.stl") + "\"/></geometry></visual></link>"),
+                                strict);
   EXPECT_EQ(e.element, "link 'body'");
   EXPECT_THAT(e.what, AllOf(HasSubstr("cannot read mesh file"), HasSubstr("garbage.stl")));
 }
@@ -921,7 +941,7 @@ TEST(Mesh, ConvexHullPropertiesOnRandomClouds) {
     std::vector<Eigen::Vector3d> points;
     for (int i = 0; i < n; ++i) {
       Eigen::Vector3d p(u(rng), u(rng), u(rng));
-      if (trial % 3 == 1) p.normalize();  // Every point on a sphere: all are hull vertices.
+      if (trial % 3 == 1) p.normalize();         // Every point on a sphere: all are hull vertices.
       if (trial % 3 == 2) p = p.array().sign();  // Cube corners, repeated: coplanar faces.
       points.push_back(centre + scale * p);
     }
@@ -948,6 +968,102 @@ TEST(Mesh, DegeneratePointSetsHaveNoHull) {
   with_nan.emplace_back(std::nan(""), 0, 0);
   EXPECT_EQ(ConvexHull(with_nan), nullptr);
   EXPECT_THROW(LoadMesh("/x.obj", {1, 0, 1}), std::invalid_argument);
+}
+
+TEST(MeshFuzz, CorruptedFilesLoadOrThrowMeshError) {
+  TempDir dir;
+  // Valid starting points in four formats (binary STL: 80-byte header, count, 50 bytes a facet).
+  std::string binary_stl(80, ' ');
+  const auto put = [&](auto value) {
+    binary_stl.append(reinterpret_cast<const char*>(&value), sizeof(value));
+  };
+  put(std::uint32_t{4});
+  const float tet[4][3][3] = {{{0, 0, 0}, {0, 1, 0}, {1, 0, 0}},
+                              {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}},
+                              {{0, 0, 0}, {0, 0, 1}, {0, 1, 0}},
+                              {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  for (const auto& facet : tet) {
+    for (int k = 0; k < 3; ++k) put(0.0f);
+    for (const auto& v : facet) {
+      for (float x : v) put(x);
+    }
+    put(std::uint16_t{0});
+  }
+  const std::vector<std::pair<std::string, std::string>> seeds{
+      {"obj", ObjCube("a", {0, 0, 0}, 1) + ObjCube("b", {2, 0, 0}, 9)},
+      {"stl",
+       "solid t\nfacet normal 0 0 -1\n outer loop\n  vertex 0 0 0\n  vertex 0 1 0\n  vertex 1 0 "
+       "0\n endloop\nendfacet\nfacet normal 1 1 1\n outer loop\n  vertex 1 0 0\n  vertex 0 1 "
+       "0\n  vertex 0 0 1\n endloop\nendfacet\nendsolid t\n"},
+      {"stl", binary_stl},
+      {"dae",
+       "<?xml version=\"1.0\"?><COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" "
+       "version=\"1.4.1\"><library_geometries><geometry id=\"g\"><mesh><source id=\"p\">"
+       "<float_array id=\"pa\" count=\"12\">0 0 0 1 0 0 0 1 0 0 0 1</float_array>"
+       "<technique_common><accessor source=\"#pa\" count=\"4\" stride=\"3\"><param name=\"X\" "
+       "type=\"float\"/><param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/>"
+       "</accessor></technique_common></source><vertices id=\"v\"><input semantic=\"POSITION\" "
+       "source=\"#p\"/></vertices><triangles count=\"4\"><input semantic=\"VERTEX\" "
+       "source=\"#v\" offset=\"0\"/><p>0 2 1 0 1 3 0 3 2 1 2 3</p></triangles></mesh></geometry>"
+       "</library_geometries><library_visual_scenes><visual_scene id=\"s\"><node id=\"n\">"
+       "<instance_geometry url=\"#g\"/></node></visual_scene></library_visual_scenes><scene>"
+       "<instance_visual_scene url=\"#s\"/></scene></COLLADA>"}};
+  for (const auto& [extension, text] : seeds) {
+    const std::string path = dir / ("seed." + extension);
+    WriteFile(path, text);
+    ASSERT_NO_THROW(LoadMesh(path, {1, 1, 1}, false)) << path;
+  }
+  const std::vector<std::string> nasty{"nan",      "-inf", "1e999", "-",
+                                       "99999999", "#",    "\n",    "f 1 2 999"};
+  std::mt19937 rng(5);
+  int loaded = 0;
+  int rejected = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const auto& [extension, seed] = seeds[trial % seeds.size()];
+    std::string bytes = seed;
+    for (int m = 0; m < 1 + trial % 4; ++m) {
+      std::uniform_int_distribution<std::size_t> at(0, bytes.size() - 1);
+      switch (std::uniform_int_distribution<int>(0, 3)(rng)) {
+        case 0:
+          bytes[at(rng)] = static_cast<char>(std::uniform_int_distribution<int>(0, 255)(rng));
+          break;
+        case 1:
+          bytes.resize(at(rng));
+          break;
+        case 2:
+          bytes.insert(at(rng),
+                       nasty[std::uniform_int_distribution<std::size_t>(0, nasty.size() - 1)(rng)]);
+          break;
+        default:
+          bytes.erase(at(rng), std::uniform_int_distribution<std::size_t>(1, 20)(rng));
+          break;
+      }
+      if (bytes.empty()) bytes = " ";
+    }
+    const std::string path = dir / ("fuzz." + extension);
+    WriteFile(path, bytes);
+    try {
+      const std::shared_ptr<const MeshAsset> mesh = LoadMesh(path, {1, 2, 3}, false);
+      for (const Eigen::Vector3d& v : mesh->mesh->vertices) ASSERT_TRUE(v.allFinite());
+      for (const Eigen::Vector3i& t : mesh->mesh->triangles) {
+        ASSERT_TRUE(t.minCoeff() >= 0 &&
+                    t.maxCoeff() < static_cast<int>(mesh->mesh->vertices.size()));
+      }
+      for (std::size_t i = 0; i < mesh->convex_pieces.size(); ++i) {
+        ASSERT_TRUE(IsConvexHullOf(*mesh->convex_pieces[i],
+                                   mesh->pieces[mesh->convex_piece_source[i]]->vertices))
+            << "trial " << trial;
+      }
+      ++loaded;
+    } catch (const MeshError& e) {
+      ASSERT_THAT(e.what(), HasSubstr(path));
+      ++rejected;
+    } catch (const std::exception& e) {
+      FAIL() << "trial " << trial << ": not a MeshError: " << e.what();
+    }
+  }
+  EXPECT_GT(loaded, 20);
+  EXPECT_GT(rejected, 20);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1050,9 +1166,9 @@ TEST(UrdfFuzz, MutatedDocumentsLoadOrThrowUrdfError) {
       "<mimic joint=\"j1\" multiplier=\"2\" offset=\"0\"/></joint>\n"
       "<uamp end_effector=\"c\" gripper_joint=\"j2\" arm_joints=\"j1 j2\"/>\n");
   ASSERT_NO_THROW(LoadUrdfString(valid, "/"));
-  const std::vector<std::string> nasty{"nan", "inf", "-1", "0", "", "1 2", "abc", "1e400",
-                                       "-0", "base", "j1", "fixed", "planar", "0 0 0", "\"",
-                                       "<", "&amp;", std::string(300, '9')};
+  const std::vector<std::string> nasty{
+      "nan",  "inf", "-1",    "0",      "",      "1 2", "abc", "1e400", "-0",
+      "base", "j1",  "fixed", "planar", "0 0 0", "\"",  "<",   "&amp;", std::string(300, '9')};
   std::mt19937 rng(99);
   int loaded = 0;
   int rejected = 0;
@@ -1087,8 +1203,8 @@ TEST(UrdfFuzz, MutatedDocumentsLoadOrThrowUrdfError) {
         xml.insert(starts[k], xml.substr(starts[k], starts[k + 1] - starts[k]));
       } else {
         // Rename an element.
-        const std::size_t at = xml.find('<', std::uniform_int_distribution<std::size_t>(
-                                                 0, xml.size() - 1)(rng));
+        const std::size_t at =
+            xml.find('<', std::uniform_int_distribution<std::size_t>(0, xml.size() - 1)(rng));
         if (at != std::string::npos && at + 1 < xml.size() && xml[at + 1] != '/' &&
             xml[at + 1] != '?') {
           xml.insert(at + 1, "x");

@@ -33,7 +33,7 @@ class MeshError : public std::runtime_error {
 
 /// A loaded mesh file. Immutable once returned; safe to share between threads.
 struct MeshAsset {
-  std::string path;                        ///< Absolute, lexically normalised path.
+  std::string path;  ///< Absolute, lexically normalised path.
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   /// Every piece merged into one mesh (scale applied).
   std::shared_ptr<const TriangleMesh> mesh;
