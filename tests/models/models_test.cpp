@@ -425,6 +425,25 @@ TEST_F(UamModel, NoSelfCollisionAtHome) {
   }
 }
 
+TEST_F(UamModel, StraightArmClearsTheRotorsAndFrameUpToTheShoulderLimits) {
+  // At arm_1's limits (10 degrees above the horizontal, forward and backward) the straight arm
+  // passes between two rotors and below the frame.
+  for (const double q1 :
+       {robot_->getJoint("arm_1")->limits->lower, robot_->getJoint("arm_1")->limits->upper}) {
+    const std::vector<Body> bodies =
+        Bodies(*robot_, ComputeLinkPoses(*robot_, {{"arm_1", q1}, {"gripper", 0.0175}}), "uam");
+    for (const Body& arm : bodies) {
+      if (arm.link.starts_with("gen") || arm.link == "base_link") continue;
+      for (const Body& other : bodies) {
+        if (!other.link.starts_with("gen") && other.link != "base_link") continue;
+        if (Adjacent(*robot_, arm.link, other.link)) continue;
+        EXPECT_GE(Distance(arm, other), 0.01)
+            << "arm_1 = " << q1 << ": " << Describe(arm) << " vs " << Describe(other);
+      }
+    }
+  }
+}
+
 TEST_F(UamModel, RotorsStayClearOfEachOtherAndTheFrameForAnyGimbalAngles) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> alpha(-kPi, kPi);
