@@ -5,6 +5,26 @@
 
 namespace uamp::planner {
 
+std::vector<AllowedPair> RobotAllowedPairs(const ChainRobot& robot) {
+  std::vector<AllowedPair> pairs;
+  if (robot.gripper_joint.empty() || !robot.model) return pairs;
+  const Model& m = *robot.model;
+  const auto gripper = m.FindJoint(robot.gripper_joint);
+  if (!gripper) return pairs;
+  std::vector<std::string> fingers;
+  for (const Joint& j : m.joints()) {
+    const bool driven = j.name == robot.gripper_joint ||
+                        (j.mimic && j.mimic->source_joint == *gripper);
+    if (driven && !m.link(j.child_link).collisions.empty()) {
+      fingers.push_back(m.link(j.child_link).name);
+    }
+  }
+  for (std::size_t a = 0; a < fingers.size(); ++a) {
+    for (std::size_t b = a + 1; b < fingers.size(); ++b) pairs.push_back({fingers[a], fingers[b]});
+  }
+  return pairs;
+}
+
 struct ConfigurationChecker::Workspace {
   Workspace(const Model& model, const CollisionWorld& world)
       : kinematics(MakeKinematicsData(model)), collision(world) {}

@@ -344,9 +344,26 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
     ob::RealVectorBounds bounds(n);
     const Eigen::VectorXd lower = model.PositionLowerLimits();
     const Eigen::VectorXd upper = model.PositionUpperLimits();
+    // The base's bounds: the box around the start and the goals, widened by
+    // options.base_translation_margin (position) and base_rotation_margin (angles), within the
+    // joint limits. Sampling the whole ±10 m range would waste nearly every sample.
+    Eigen::VectorXd low = start;
+    Eigen::VectorXd high = start;
+    for (const Eigen::VectorXd& g : result.goals) {
+      low = low.cwiseMin(g);
+      high = high.cwiseMax(g);
+    }
     for (int i = 0; i < n; ++i) {
-      bounds.setLow(i, std::isfinite(lower[i]) ? lower[i] : start[i] - 2.0 * M_PI);
-      bounds.setHigh(i, std::isfinite(upper[i]) ? upper[i] : start[i] + 2.0 * M_PI);
+      double lo = std::isfinite(lower[i]) ? lower[i] : start[i] - 2.0 * M_PI;
+      double hi = std::isfinite(upper[i]) ? upper[i] : start[i] + 2.0 * M_PI;
+      if (vkc.variables()[i].source == VkcVariable::Source::kBase) {
+        const double margin =
+            i < 3 ? options.base_translation_margin : options.base_rotation_margin;
+        lo = std::max(lo, low[i] - margin);
+        hi = std::min(hi, high[i] + margin);
+      }
+      bounds.setLow(i, lo);
+      bounds.setHigh(i, hi);
     }
     ambient->setBounds(bounds);
 
@@ -401,56 +418,75 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
     planner->setup();
 
     const std::atomic<bool>* cancel = options.cancel;
-    ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
-        ob::timedPlannerTerminationCondition(options.time_s),
-        ob::PlannerTerminationCondition([cancel] { return cancel && cancel->load(); }));
-    const ob::PlannerStatus status = planner->solve(ptc);
-    result.valid_motions = static_cast<std::int64_t>(si->getMotionValidator()->getValidMotionCount());
-    result.invalid_motions =
-        static_cast<std::int64_t>(si->getMotionValidator()->getInvalidMotionCount());
-    if (cancel && cancel->load()) {
-      result.status = SamplingStatus::kCancelled;
-      result.message = "cancelled";
-      result.planner_time_s = SecondsSince(plan_start);
-      return result;
-    }
-    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-      result.status = SamplingStatus::kNoPath;
-      std::ostringstream s;
-      s << options.planner << " found no path in " << Format("%.2f", options.time_s) << " s ("
-        << result.goals.size() << " goal configurations; " << result.valid_motions
-        << " valid and " << result.invalid_motions << " invalid motions)";
-      const std::vector<std::string> blocking = checker.MostFrequentCollisions(3);
-      if (!blocking.empty()) {
-        s << "; most frequent collisions:";
-        for (const std::string& b : blocking) s << " " << b << ";";
+    const Clock::time_point deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(options.time_s));
+    // OMPL checks motions at motion_resolution; a path that clips an obstacle between those checks
+    // fails the dense re-validation and is planned again, within the same time budget.
+    for (int attempt = 0;; ++attempt) {
+      pdef->clearSolutionPaths();
+      planner->clear();
+      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
+      ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
+          ob::timedPlannerTerminationCondition(std::max(remaining, 0.0)),
+          ob::PlannerTerminationCondition([cancel] { return cancel && cancel->load(); }));
+      const ob::PlannerStatus status = planner->solve(ptc);
+      result.valid_motions =
+          static_cast<std::int64_t>(si->getMotionValidator()->getValidMotionCount());
+      result.invalid_motions =
+          static_cast<std::int64_t>(si->getMotionValidator()->getInvalidMotionCount());
+      if (cancel && cancel->load()) {
+        result.status = SamplingStatus::kCancelled;
+        result.message = "cancelled";
+        result.planner_time_s = SecondsSince(plan_start);
+        return result;
       }
-      result.message = s.str();
+      if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+        result.status = SamplingStatus::kNoPath;
+        std::ostringstream s;
+        s << options.planner << " found no path in " << Format("%.2f", options.time_s) << " s ("
+          << result.goals.size() << " goal configurations";
+        if (!constrained) {
+          s << "; " << result.valid_motions << " valid and " << result.invalid_motions
+            << " invalid motions";
+        }
+        s << ")";
+        if (attempt > 0) s << " after " << attempt << " paths failed dense re-validation";
+        const std::vector<std::string> blocking = checker.MostFrequentCollisions(3);
+        if (!blocking.empty()) {
+          s << "; most frequent collisions:";
+          for (const std::string& b : blocking) s << " " << b << ";";
+        }
+        result.message = s.str();
+        result.planner_time_s = SecondsSince(plan_start);
+        return result;
+      }
+      auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
+      if (options.simplify) {
+        og::PathSimplifier simplifier(si);
+        simplifier.simplifyMax(*path);
+        result.simplified = true;
+      }
+      if (constrained) path->interpolate();
+      result.path.clear();
+      result.path.reserve(path->getStateCount());
+      for (std::size_t i = 0; i < path->getStateCount(); ++i) {
+        const double* values = space->getValueAddressAtIndex(path->getState(i), 0);
+        result.path.emplace_back(Eigen::Map<const Eigen::VectorXd>(values, n));
+      }
       result.planner_time_s = SecondsSince(plan_start);
-      return result;
-    }
-    auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
-    if (options.simplify) {
-      og::PathSimplifier simplifier(si);
-      simplifier.simplifyMax(*path);
-      result.simplified = true;
-    }
-    if (constrained) path->interpolate();
-    result.path.reserve(path->getStateCount());
-    for (std::size_t i = 0; i < path->getStateCount(); ++i) {
-      const double* values = space->getValueAddressAtIndex(path->getState(i), 0);
-      result.path.emplace_back(Eigen::Map<const Eigen::VectorXd>(values, n));
-    }
-    result.planner_time_s = SecondsSince(plan_start);
-
-    Eigen::VectorXd where;
-    const int bad = FirstInvalidSegment(checker, result.path, options.check_resolution, &where);
-    if (bad >= 0) {
-      result.status = SamplingStatus::kNoPath;
-      result.message = "the sampled path is invalid between waypoints " + std::to_string(bad) +
-                       " and " + std::to_string(bad + 1) + " on dense re-validation: " +
-                       checker.Explain(where);
-      return result;
+      Eigen::VectorXd where;
+      const int bad =
+          FirstInvalidSegment(checker, result.path, options.check_resolution, &where);
+      if (bad < 0) break;
+      if (Clock::now() >= deadline) {
+        result.status = SamplingStatus::kNoPath;
+        result.message = "the sampled path is invalid between waypoints " +
+                         std::to_string(bad) + " and " + std::to_string(bad + 1) +
+                         " on dense re-validation: " + checker.Explain(where);
+        result.path.clear();
+        return result;
+      }
     }
     result.status = SamplingStatus::kSuccess;
     return result;

@@ -71,10 +71,13 @@ inline std::vector<StaticBody> GroveScene() {
   return scene;
 }
 
-inline CollisionWorldOptions SceneOptions() {
+inline CollisionWorldOptions SceneOptions(const ChainRobot& robot,
+                                          std::vector<AllowedPair> extra = {}) {
   CollisionWorldOptions options;
   options.safety_margin = 0.005;
   options.allow_overlaps_at_reference = false;
+  options.allowed_pairs = RobotAllowedPairs(robot);
+  for (AllowedPair& p : extra) options.allowed_pairs.push_back(std::move(p));
   return options;
 }
 
@@ -90,7 +93,7 @@ inline FreeFlight MakeFreeFlight(std::vector<StaticBody> scene, const Eigen::Vec
   FreeFlight f;
   f.vkc = std::make_shared<const Vkc>(Vkc::Build(f.robot, f.robot.model->HomePositions(), {}));
   f.checker = std::make_unique<ConfigurationChecker>(
-      f.vkc, CollisionWorld(f.vkc->shared_model(), std::move(scene), SceneOptions()));
+      f.vkc, CollisionWorld(f.vkc->shared_model(), std::move(scene), SceneOptions(f.robot)));
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.translation() = p_start;
   f.start = f.vkc->ToConfiguration(X, f.robot.model->HomePositions(), {});
@@ -130,7 +133,9 @@ inline DoorOpening MakeDoorOpening() {
   options.closed_chain = true;
   d.vkc = std::make_shared<const Vkc>(BuildVkc(d.world, d.robot, options));
   d.checker = std::make_unique<ConfigurationChecker>(
-      d.vkc, CollisionWorld(d.vkc->shared_model(), {Floor()}, SceneOptions()));
+      d.vkc, CollisionWorld(d.vkc->shared_model(), {Floor()},
+                            // The cabinet stands on the floor by design.
+                            SceneOptions(d.robot, {{"cabinet/cabinet", "floor"}})));
   d.start = CurrentConfiguration(d.world, *d.vkc);
   const std::vector<std::string> names = d.vkc->model().PositionNames();
   for (int i = 0; i < static_cast<int>(names.size()); ++i) {

@@ -20,6 +20,10 @@
 
 namespace uamp::planner {
 
+/// Pairs of robot links that touch by design and are never checked: the links moved by the gripper
+/// joint and by the joints that mimic it (the fingers close onto each other).
+std::vector<AllowedPair> RobotAllowedPairs(const ChainRobot& robot);
+
 class ConfigurationChecker {
  public:
   /// `world`'s moving model must be `vkc`'s model. `chain_tolerance` [m, rad]: the largest

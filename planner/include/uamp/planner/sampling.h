@@ -6,7 +6,8 @@
 /// (ProjectedStateSpace with the analytic chain Jacobian) when the chain is closed. The path is
 /// re-validated densely before it is returned.
 ///
-/// State space: a contiguous real vector over the VKC variables, bounded by the joint limits
+/// State space: a contiguous real vector over the VKC variables, bounded by the joint limits (the
+/// base by a box around the start and the goals, SamplingOptions)
 /// (continuous joints by ±2π around the start, which covers every angle from there, so no
 /// wrapping is needed). Reproducibility: the goal sampler uses its own RNG seeded from
 /// SamplingOptions::seed; OMPL's RNG is process-global and is seeded once per process
@@ -15,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -45,9 +47,13 @@ struct SamplingOptions {
   /// Run OMPL's simplifier (shortcutting + smoothing) on the found path.
   bool simplify = false;
   /// Dense re-validation step along every segment [VKC units, max-norm].
-  double check_resolution = 0.01;
+  double check_resolution = 0.005;
   /// Largest state-space segment OMPL's motion validator leaves unchecked [VKC units].
-  double motion_resolution = 0.02;
+  double motion_resolution = 0.01;
+  /// The base is sampled within the box around the start and the goal configurations, widened by
+  /// these margins [m] and [rad] (and within its limits).
+  double base_translation_margin = 1.5;
+  double base_rotation_margin = M_PI / 2;
   /// Set to true from another thread to stop (the result is then kCancelled).
   const std::atomic<bool>* cancel = nullptr;
 };
