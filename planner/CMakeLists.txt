@@ -8,6 +8,7 @@ uamp_add_module(planner
     src/vkc.cpp
     src/world.cpp
     src/ik.cpp
+    src/trajectory.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS Threads::Threads)
 target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")

@@ -6,3 +6,7 @@ uamp_add_test(planner_world_test SOURCES world_test.cpp LIBS uamp::planner LABEL
 target_compile_definitions(planner_world_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_ik_test SOURCES ik_test.cpp LIBS uamp::planner LABELS planner)
 target_compile_definitions(planner_ik_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(planner_trajectory_test
+  SOURCES trajectory_test.cpp ${PROJECT_SOURCE_DIR}/tests/allocation_counter.cpp
+  LIBS uamp::planner LABELS planner)
+target_compile_definitions(planner_trajectory_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,1 @@
+uamp_add_benchmark(planner_trajectory_benchmark SOURCES trajectory_benchmark.cpp LIBS uamp::planner)
