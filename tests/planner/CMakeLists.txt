@@ -10,3 +10,6 @@ uamp_add_test(planner_trajectory_test
   SOURCES trajectory_test.cpp ${PROJECT_SOURCE_DIR}/tests/allocation_counter.cpp
   LIBS uamp::planner LABELS planner)
 target_compile_definitions(planner_trajectory_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(planner_urdf_test SOURCES urdf_test.cpp LIBS uamp::planner LABELS planner)
+target_compile_definitions(planner_urdf_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           UAMP_EXPECTED_DATA_DIR="${UAMP_DATA_DIR}")
