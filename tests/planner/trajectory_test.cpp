@@ -15,6 +15,7 @@
 
 #include "allocation_counter.h"
 #include "test_util.h"
+#include "uamp/planner/urdf.h"
 #include "uamp/planner/vkc.h"
 
 namespace uamp::planner {
@@ -680,6 +681,33 @@ TEST(MakeTimingLimits, VehicleLimitsForTheBaseUrdfOrDefaultsForJoints) {
   const Trajectory trajectory =
       TimeParameterize({Eigen::VectorXd::Zero(10), Eigen::VectorXd::Constant(10, 0.01)}, limits);
   EXPECT_EQ(trajectory.variable_names(), model.PositionNames());
+}
+
+TEST(MakeTimingLimits, BundledRobotChain) {
+  UrdfImportOptions import_options;
+  import_options.load_meshes = false;
+  const UrdfImport robot = LoadUrdfFile(test::SourceDir() + "/models/uam.urdf", import_options);
+  const ChainRobot chain{robot.model, robot.robot.end_effector, robot.robot.gripper_joint,
+                         robot.robot.arm_joints};
+  const Vkc vkc = Vkc::Build(chain, robot.model->HomePositions(), {});
+  const TimingLimits limits = MakeTimingLimits(vkc.model());
+  const std::vector<std::string> names = {"base_x",   "base_y", "base_z", "base_roll", "base_pitch",
+                                          "base_yaw", "arm_1",  "arm_2",  "arm_3",     "gripper"};
+  ASSERT_EQ(limits.variable_names, names);
+  Eigen::VectorXd v(10);
+  v << 0.5, 0.5, 0.5, 1.0, 1.0, 1.0, 10.9, 10.9, 10.9, 0.05;  // URDF velocity for the arm
+  EXPECT_TRUE(MatricesNear(limits.max_velocity, v, 0.0));
+  EXPECT_EQ(limits.max_acceleration[6], kDefaultRevoluteAcceleration);
+  EXPECT_EQ(limits.max_acceleration[9], kDefaultPrismaticAcceleration);
+  // A short step of the whole chain.
+  Eigen::VectorXd goal = Eigen::VectorXd::Zero(10);
+  goal << 1.0, -0.5, 0.3, 0.1, -0.1, 0.5, 0.4, -0.6, 0.2, 0.01;
+  const Trajectory trajectory =
+      TimeParameterize({Eigen::VectorXd::Zero(10), 0.5 * goal, goal}, limits);
+  EXPECT_EQ(trajectory.variable_names(), names);
+  EXPECT_TRUE(WithinLimit(trajectory.PeakVelocity(), limits.max_velocity, "velocity", 0));
+  EXPECT_TRUE(
+      WithinLimit(trajectory.PeakAcceleration(), limits.max_acceleration, "acceleration", 0));
 }
 
 TEST(MakeTimingLimits, BadInputThrows) {
