@@ -24,6 +24,10 @@
 ///     compile-time UAMP_DEFAULT_DATA_DIR (the source tree). No other package is known.
 ///   - `file:///abs/path` → `/abs/path` (percent-escapes decoded).
 ///   - an absolute path is used as is; anything else is relative to the URDF file's folder.
+/// A mesh that cannot be resolved or loaded adds one warning per (link, file), naming both; its
+/// shapes stay in the model with a null Geometry::mesh (Geometry::mesh_file keeps the resolved
+/// path, or the URI as written when it could not be resolved). Strict mode throws instead.
+/// Flat mesh pieces (fewer than 4 non-coplanar points) get no convex piece, silently.
 
 #include <memory>
 #include <stdexcept>
