@@ -342,6 +342,57 @@ TEST(UrdfPartNet, ConvexPiecesAreConvexAndContainTheirSourcePieces) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The bundled robot, through package://uamp/.
+
+TEST(UrdfBundled, UamLoadsWithPassiveGimbalsAndTheRobotDeclaration) {
+  UrdfImportOptions options;
+  options.package_root = test::SourceDir();
+  options.strict = true;
+  const std::string path = ResolveResourceUri("package://uamp/models/uam.urdf", "", options);
+  EXPECT_EQ(path, fs::path(test::SourceDir() + "/models/uam.urdf").lexically_normal().string());
+  const UrdfImport import = LoadUrdfFile(path, options);
+  EXPECT_TRUE(import.warnings.empty()) << ::testing::PrintToString(import.warnings);
+  const Model& model = *import.model;
+  EXPECT_EQ(model.link(model.root_link()).name, "base_link");
+  EXPECT_NEAR(model.TotalMass(), 1.21, 1e-12);
+
+  EXPECT_EQ(import.robot.end_effector, "ee_link");
+  EXPECT_EQ(import.robot.gripper_joint, "gripper");
+  EXPECT_EQ(import.robot.arm_joints, (std::vector<std::string>{"arm_1", "arm_2", "arm_3"}));
+
+  // Generator i: tilt α_i about x at d_i = Rz(ψ_i)[0.21, 0, 0] with yaw ψ_i, then twist β_i about y.
+  for (int i = 1; i <= 4; ++i) {
+    const double psi = M_PI / 4 + (i - 1) * M_PI / 2;
+    const Joint& tilt = JointNamed(model, "gen" + std::to_string(i) + "_tilt");
+    const Joint& twist = JointNamed(model, "gen" + std::to_string(i) + "_twist");
+    EXPECT_TRUE(tilt.passive);
+    EXPECT_TRUE(twist.passive);
+    EXPECT_EQ(tilt.type, JointType::kRevolute);
+    EXPECT_EQ(model.link(tilt.parent_link).name, "base_link");
+    EXPECT_EQ(model.link(tilt.child_link).name, "gen" + std::to_string(i) + "_gimbal");
+    EXPECT_TRUE(test::MatricesNear(tilt.axis_J, Eigen::Vector3d::UnitX(), 0.0));
+    EXPECT_TRUE(test::MatricesNear(twist.axis_J, Eigen::Vector3d::UnitY(), 0.0));
+    EXPECT_TRUE(test::MatricesNear(tilt.X_PJ.translation(),
+                                   Eigen::Vector3d(0.21 * std::cos(psi), 0.21 * std::sin(psi), 0),
+                                   1e-11));
+    EXPECT_TRUE(test::MatricesNear(tilt.X_PJ.linear(), RotationFromRpy({0, 0, psi}), 1e-11));
+    EXPECT_EQ(model.link(twist.child_link).inertial.mass, 0.222);
+  }
+  for (const Joint& joint : model.joints()) {
+    const bool gimbal = joint.name.ends_with("_tilt") || joint.name.ends_with("_twist");
+    EXPECT_EQ(joint.passive, gimbal) << joint.name;
+  }
+  const Joint& gripper = JointNamed(model, "gripper");
+  EXPECT_EQ(gripper.type, JointType::kPrismatic);
+  EXPECT_DOUBLE_EQ(gripper.limits.lower, 0.002);
+  EXPECT_DOUBLE_EQ(gripper.limits.upper, 0.0175);
+  // The end-effector frame hangs on a fixed joint.
+  const Link& ee = LinkNamed(model, "ee_link");
+  ASSERT_GE(ee.parent_joint, 0);
+  EXPECT_EQ(model.joint(ee.parent_joint).type, JointType::kFixed);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Errors that name the element.
 
 TEST(UrdfErrors, MalformedXmlReportsTheLine) {
