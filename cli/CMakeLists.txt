@@ -1,0 +1,14 @@
+# The `uamp` command line. One source file per subcommand (src/<name>_command.cpp); each registers itself
+# with UAMP_REGISTER_COMMAND, so adding a command is a new file plus one line in SOURCES below.
+add_executable(uamp
+  src/main.cpp
+  src/command.cpp
+  src/task_input.cpp
+  src/validate_command.cpp)
+target_include_directories(uamp PRIVATE src)
+target_link_libraries(uamp PRIVATE uamp::proto uamp::planner uamp::dep::cli11 uamp::warnings)
+target_compile_definitions(uamp PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
+# GCC 12 reports a false -Wnull-dereference inside libstdc++ strings inlined into CLI11 2.1.2's parser
+# (source options come after the target's warning flags, so this one wins).
+get_target_property(_uamp_cli_sources uamp SOURCES)
+set_source_files_properties(${_uamp_cli_sources} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)

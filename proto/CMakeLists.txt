@@ -1,0 +1,12 @@
+# proto: the JSON documents (task, plan, simulation result), their schemas and their conversion to and
+# from the domain types. JSON stays private: public headers use std types and planner types only.
+uamp_add_module(proto
+  SOURCES
+    src/problem.cpp
+    src/json_checks.cpp
+    src/paths.cpp
+    src/model_loader.cpp
+    src/task_parser.cpp
+  PUBLIC_DEPS uamp::planner
+  PRIVATE_DEPS uamp::dep::json)
+target_compile_definitions(uamp_proto PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")

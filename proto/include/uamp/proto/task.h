@@ -1,0 +1,74 @@
+#pragma once
+
+/// @file
+/// The task document `uamp.task/1` (proto/README.md, proto/schema/task.schema.json): parsing and validation
+/// into planner::Task. Validation reports every problem at once, each with a JSON Pointer and a sentence the
+/// user can act on; a document with any problem yields no Task.
+///
+/// Checks, in order: the JSON itself (syntax, duplicate keys); structure (types, required fields, unknown
+/// keys anywhere except inside "extensions", enum values, pose forms, finite numbers, positive sizes,
+/// unique names, planner/sampler names); paths (every file exists; in model-root mode none escapes the
+/// root); models (each URDF loads; link and joint names exist; joint values within limits); and the step
+/// sequence (what is held at each step).
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uamp/planner/model.h"
+#include "uamp/planner/task.h"
+#include "uamp/proto/problem.h"
+
+namespace uamp::proto {
+
+/// The task format this version of uamp reads.
+inline constexpr const char* kTaskFormat = "uamp.task/1";
+
+/// Loads the model of a URDF at an absolute, existing path. Throws std::exception with a message naming the
+/// problem when the file cannot be imported. Must be safe to call from several threads if the context is
+/// shared between threads (a caching server loader, for instance).
+using ModelLoader =
+    std::function<std::shared_ptr<const planner::Model>(const std::string& resolved_path)>;
+
+/// How paths other than `package://uamp/...` resolve.
+enum class PathPolicy {
+  /// Relative to `base_dir` (the task file's folder); absolute paths and file:// URIs are allowed.
+  kRelativeToTaskFile,
+  /// Relative to `base_dir` (the server's model root) and must stay inside it, also through `..` and
+  /// symbolic links; absolute paths and file:// URIs are rejected. An empty root rejects every such path.
+  kInsideModelRoot,
+};
+
+/// Where a document comes from: how its paths resolve and how its models load.
+struct TaskContext {
+  PathPolicy path_policy = PathPolicy::kRelativeToTaskFile;
+  /// The task file's folder or the model root; empty with kRelativeToTaskFile means the working directory.
+  std::string base_dir;
+  /// Root of `package://uamp/`; empty means DataDir().
+  std::string data_dir;
+  /// Imports URDFs for the model-dependent checks; empty means the planner's URDF importer.
+  ModelLoader load_model;
+};
+
+/// Context of a task file on disk: paths relative to its folder.
+TaskContext TaskFileContext(const std::string& task_file);
+/// Context of a document received by the server: paths inside `model_root` (may be empty: no root).
+TaskContext ModelRootContext(const std::string& model_root);
+
+struct TaskParseResult {
+  std::optional<planner::Task> task;  ///< Set iff `problems` is empty.
+  std::vector<Problem> problems;      ///< In document order, structure before semantics.
+  bool ok() const { return task.has_value(); }
+};
+
+/// Parses and validates a task document given as JSON text. Never throws for bad input: malformed JSON is
+/// one problem at pointer "" whose message gives the line and column.
+TaskParseResult ParseTask(const std::string& json_text, const TaskContext& context);
+
+/// Reads and parses a task file with TaskFileContext(path) (its `load_model` replaced by `load_model` when
+/// that is non-empty). An unreadable file is one problem at pointer "".
+TaskParseResult ParseTaskFile(const std::string& path, const ModelLoader& load_model = {});
+
+}  // namespace uamp::proto

@@ -1,0 +1,993 @@
+// Parsing and validation of the task document uamp.task/1: structure first (every field of the document),
+// then paths, models and the step sequence. Every problem is collected; nothing stops at the first.
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "json_checks.h"
+#include "uamp/proto/paths.h"
+#include "uamp/proto/task.h"
+#include "model_loader.h"
+
+namespace uamp::proto {
+namespace {
+
+using detail::Bound;
+using detail::Checker;
+using detail::Describe;
+using detail::FormatNumber;
+using detail::JoinNames;
+using detail::Json;
+using detail::Quote;
+using planner::Joint;
+using planner::JointType;
+using planner::Model;
+using planner::ObjectKind;
+using planner::SceneObject;
+using planner::Step;
+using planner::Task;
+
+constexpr std::string_view kTopKeys[] = {"format", "name",    "robot",      "start",     "scene",
+                                         "steps",  "planner", "simulation", "extensions"};
+constexpr std::string_view kRobotKeys[] = {"urdf", "end_effector", "gripper_joint", "base"};
+constexpr std::string_view kRobotBases[] = {"floating"};
+constexpr std::string_view kStartKeys[] = {"base", "joints"};
+constexpr std::string_view kObjectKinds[] = {"urdf", "box", "cylinder", "sphere", "mesh"};
+constexpr std::string_view kAnyObjectKeys[] = {"name", "urdf",  "box",    "cylinder", "sphere",
+                                               "mesh", "pose", "joints", "movable",  "fixed"};
+constexpr std::string_view kUrdfObjectKeys[] = {"name", "urdf", "pose", "joints", "movable", "fixed"};
+constexpr std::string_view kBoxObjectKeys[] = {"name", "box", "pose", "movable", "fixed"};
+constexpr std::string_view kCylinderObjectKeys[] = {"name", "cylinder", "pose", "movable", "fixed"};
+constexpr std::string_view kSphereObjectKeys[] = {"name", "sphere", "pose", "movable", "fixed"};
+constexpr std::string_view kMeshObjectKeys[] = {"name", "mesh", "pose", "movable", "fixed"};
+constexpr std::string_view kBoxKeys[] = {"size"};
+constexpr std::string_view kCylinderKeys[] = {"radius", "length"};
+constexpr std::string_view kSphereKeys[] = {"radius"};
+constexpr std::string_view kMeshKeys[] = {"file", "scale"};
+constexpr std::string_view kActions[] = {"goto", "pick", "place", "move_joint", "release"};
+constexpr std::string_view kGotoKeys[] = {"action", "base", "ee", "tolerance"};
+constexpr std::string_view kPickKeys[] = {"action", "object", "link", "grasp"};
+constexpr std::string_view kPlaceKeys[] = {"action", "object",  "pose",    "tolerance",
+                                           "into",   "release", "straight"};
+constexpr std::string_view kMoveJointKeys[] = {"action", "object", "joint", "to", "tolerance"};
+constexpr std::string_view kReleaseKeys[] = {"action", "retreat"};
+constexpr std::string_view kToleranceKeys[] = {"position", "orientation"};
+constexpr std::string_view kPlannerKeys[] = {
+    "seed",         "sampler",         "sampling_time_s", "optimizer",           "waypoints",
+    "time_limit_s", "safety_distance", "velocity_weight", "acceleration_weight", "mode"};
+constexpr std::string_view kSimulationKeys[] = {"seed",    "duration_margin_s", "noise",
+                                                "delay_s", "wind",              "physics_step_s"};
+
+constexpr std::int64_t kMaxSeed = std::numeric_limits<std::uint32_t>::max();
+
+using JointValues = std::vector<std::pair<std::string, double>>;
+
+struct DraftObject {
+  std::string pointer;
+  std::optional<std::string> name;  // When the name itself is valid.
+  bool valid = false;               // Every field structurally valid.
+  SceneObject object;
+  std::string path_pointer;  // The "urdf" or "mesh/file" field.
+  std::string written_path;
+  bool path_ok = false;
+  JointValues joints;
+};
+
+struct DraftStep {
+  std::string pointer;
+  std::string action;        // Empty when the action itself is invalid.
+  std::optional<Step> step;  // Set when every field is structurally valid.
+  std::optional<bool> release;  // place: the release flag, when readable.
+};
+
+// What the gripper holds between steps, as far as validation can tell.
+struct Held {
+  enum class State { kNothing, kObject, kUnknown };
+  State state = State::kNothing;
+  std::string object;
+  std::string link;
+  std::string since;  // Pointer of the pick step.
+};
+
+const char* JointUnit(const Joint& joint) {
+  return joint.type == JointType::kPrismatic ? "m" : "rad";
+}
+
+bool IsSettable(const Joint& joint) {
+  return joint.type != JointType::kFixed && !joint.mimic.has_value();
+}
+
+std::vector<std::string> LinkNames(const Model& model) {
+  std::vector<std::string> names;
+  for (const planner::Link& link : model.links()) names.push_back(link.name);
+  return names;
+}
+
+std::vector<std::string> SettableJointNames(const Model& model) {
+  std::vector<std::string> names;
+  for (const Joint& joint : model.joints()) {
+    if (IsSettable(joint)) names.push_back(joint.name);
+  }
+  return names;
+}
+
+class TaskParser {
+ public:
+  TaskParser(const TaskContext& context, std::vector<Problem>* problems)
+      : context_(context), problems_(problems), check_(problems) {
+    load_model_ = context.load_model ? context.load_model : detail::DefaultModelLoader();
+  }
+
+  std::optional<Task> Parse(const Json& document) {
+    ParseStructure(document);
+    ResolvePaths();
+    LoadModels();
+    CheckRobotModel();
+    CheckObjectModels();
+    CheckSteps();
+    if (!problems_->empty()) return std::nullopt;
+    return Assemble();
+  }
+
+ private:
+  // --- Structure ------------------------------------------------------------------------------------
+
+  void ParseStructure(const Json& document) {
+    if (!check_.Object(document, "", kTopKeys, "the document to be a JSON object")) return;
+    if (const Json* format = check_.Required(document, "", "format",
+                                             " (the first key of a task is \"format\": \"uamp.task/1\")")) {
+      if (!format->is_string()) {
+        check_.Report("/format", "expected the string \"uamp.task/1\", got " + Describe(*format));
+      } else if (format->get<std::string>() != kTaskFormat) {
+        check_.Report("/format", "unsupported format " + Describe(*format) +
+                                     " (this version of uamp reads \"uamp.task/1\")");
+      }
+    }
+    if (const Json* name = Checker::Member(document, "name")) {
+      if (auto text = check_.String(*name, "/name")) task_.name = *text;
+    }
+    ParseRobot(Checker::Member(document, "robot"));
+    if (const Json* start = Checker::Member(document, "start")) ParseStart(*start);
+    if (const Json* scene = Checker::Member(document, "scene")) ParseScene(*scene);
+    if (const Json* steps = Checker::Member(document, "steps")) ParseSteps(*steps);
+    if (const Json* planner = Checker::Member(document, "planner")) ParsePlanner(*planner);
+    if (const Json* simulation = Checker::Member(document, "simulation")) ParseSimulation(*simulation);
+    if (const Json* extensions = Checker::Member(document, "extensions")) {
+      if (!extensions->is_object()) {
+        check_.Report("/extensions", "expected an object (its content is free), got " +
+                                         Describe(*extensions));
+      } else {
+        task_.extensions_json = extensions->dump();
+      }
+    }
+  }
+
+  void ParseRobot(const Json* robot) {
+    std::vector<std::string_view> builtin_names;
+    for (const planner::BuiltinRobot& b : planner::kBuiltinRobots) builtin_names.push_back(b.name);
+    if (robot == nullptr) {
+      // Default: the first built-in robot.
+      task_.robot.builtin_name = std::string(planner::kBuiltinRobots[0].name);
+      robot_pointer_ = "/robot";
+      robot_written_ = std::string(planner::kBuiltinRobots[0].urdf_uri);
+      robot_valid_ = true;
+      return;
+    }
+    if (robot->is_string()) {
+      const std::string name = robot->get<std::string>();
+      for (const planner::BuiltinRobot& b : planner::kBuiltinRobots) {
+        if (b.name == name) {
+          task_.robot.builtin_name = name;
+          robot_pointer_ = "/robot";
+          robot_written_ = std::string(b.urdf_uri);
+          robot_valid_ = true;
+          return;
+        }
+      }
+      check_.Report("/robot", "unknown robot " + Quote(name) + " (built-in robots: " +
+                                  JoinNames(builtin_names) +
+                                  R"(; for your own model write {"urdf": "path/to/robot.urdf"}))");
+      return;
+    }
+    if (!check_.Object(*robot, "/robot", kRobotKeys,
+                       R"(a built-in robot name (e.g. "uam") or {"urdf": "path/to/robot.urdf"})")) {
+      return;
+    }
+    const std::size_t before = check_.problem_count();
+    if (const Json* urdf = check_.Required(*robot, "/robot", "urdf", " (the robot's URDF file)")) {
+      if (auto path = check_.String(*urdf, "/robot/urdf")) {
+        robot_written_ = *path;
+        robot_pointer_ = "/robot/urdf";
+      }
+    }
+    if (const Json* ee = Checker::Member(*robot, "end_effector")) {
+      task_.robot.end_effector = check_.String(*ee, "/robot/end_effector");
+    }
+    if (const Json* gripper = Checker::Member(*robot, "gripper_joint")) {
+      task_.robot.gripper_joint = check_.String(*gripper, "/robot/gripper_joint");
+    }
+    if (const Json* base = Checker::Member(*robot, "base")) {
+      check_.Enum(*base, "/robot/base", kRobotBases, "base", "bases");
+    }
+    robot_valid_ = check_.problem_count() == before;
+  }
+
+  void ParseStart(const Json& start) {
+    if (!check_.Object(start, "/start", kStartKeys)) return;
+    if (const Json* base = Checker::Member(start, "base")) {
+      if (auto X_WB = check_.Pose(*base, "/start/base")) task_.start.X_WB = *X_WB;
+    }
+    if (const Json* joints = Checker::Member(start, "joints")) {
+      if (auto values = check_.NumberMap(*joints, "/start/joints")) {
+        start_joints_ = *values;
+        start_joints_valid_ = true;
+      }
+    }
+  }
+
+  void ParseScene(const Json& scene) {
+    if (!scene.is_array()) {
+      check_.Report("/scene", "expected an array of objects, got " + Describe(scene));
+      return;
+    }
+    for (std::size_t i = 0; i < scene.size(); ++i) {
+      objects_.push_back(ParseObject(scene[i], PointerAppend("/scene", i)));
+    }
+    // Unique names.
+    for (std::size_t i = 0; i < objects_.size(); ++i) {
+      if (!objects_[i].name) continue;
+      for (std::size_t j = 0; j < i; ++j) {
+        if (objects_[j].name == objects_[i].name) {
+          check_.Report(objects_[i].pointer + "/name",
+                        "duplicate object name " + Quote(*objects_[i].name) + " (also " +
+                            objects_[j].pointer + "/name); names must be unique");
+          objects_[i].valid = false;
+          break;
+        }
+      }
+    }
+  }
+
+  DraftObject ParseObject(const Json& value, const std::string& pointer) {
+    DraftObject draft;
+    draft.pointer = pointer;
+    if (!value.is_object()) {
+      check_.Report(pointer, "expected an object (a scene object), got " + Describe(value));
+      return draft;
+    }
+    const std::size_t before = check_.problem_count();
+    // Which kind? Exactly one of the kind keys.
+    std::vector<std::string> kinds;
+    for (const std::string_view kind : kObjectKinds) {
+      if (Checker::Member(value, kind) != nullptr) kinds.emplace_back(kind);
+    }
+    SceneObject& object = draft.object;
+    std::span<const std::string_view> keys = kAnyObjectKeys;
+    std::string kind_context;
+    if (kinds.size() == 1) {
+      const std::string& kind = kinds[0];
+      kind_context = " for a " + kind + " object";
+      if (kind == "urdf") {
+        object.kind = ObjectKind::kUrdf;
+        keys = kUrdfObjectKeys;
+      } else if (kind == "box") {
+        object.kind = ObjectKind::kBox;
+        keys = kBoxObjectKeys;
+      } else if (kind == "cylinder") {
+        object.kind = ObjectKind::kCylinder;
+        keys = kCylinderObjectKeys;
+      } else if (kind == "sphere") {
+        object.kind = ObjectKind::kSphere;
+        keys = kSphereObjectKeys;
+      } else {
+        object.kind = ObjectKind::kMesh;
+        keys = kMeshObjectKeys;
+      }
+    }
+    check_.Object(value, pointer, keys, "an object", kind_context);
+
+    if (const Json* name = check_.Required(value, pointer, "name", " (every scene object needs a unique name)")) {
+      const std::string name_pointer = pointer + "/name";
+      if (auto text = check_.String(*name, name_pointer)) {
+        if (text->find('/') != std::string::npos) {
+          check_.Report(name_pointer, "object names must not contain '/' (it separates object and link "
+                                      "in \"into\"), got " + Quote(*text));
+        } else {
+          draft.name = *text;
+          object.name = *text;
+        }
+      }
+    }
+
+    if (kinds.empty()) {
+      check_.Report(pointer, R"(an object needs one of "urdf", "box", "cylinder", "sphere" or "mesh")");
+    } else if (kinds.size() > 1) {
+      std::vector<std::string> quoted;
+      for (const std::string& k : kinds) quoted.push_back(Quote(k));
+      check_.Report(pointer, "an object has exactly one shape, but this one has " + JoinNames(quoted) +
+                                 "; keep one");
+    } else {
+      ParseShape(value, pointer, &draft);
+    }
+
+    if (const Json* pose = Checker::Member(value, "pose")) {
+      if (auto X_WO = check_.Pose(*pose, pointer + "/pose")) object.X_WO = *X_WO;
+    }
+    if (kinds.size() == 1 && object.kind == ObjectKind::kUrdf) {
+      if (const Json* joints = Checker::Member(value, "joints")) {
+        if (auto values = check_.NumberMap(*joints, pointer + "/joints")) draft.joints = *values;
+      }
+    }
+    // Movable: URDF objects unless "fixed": true; primitives only with "movable": true.
+    std::optional<bool> movable;
+    std::optional<bool> fixed;
+    if (const Json* m = Checker::Member(value, "movable")) movable = check_.Bool(*m, pointer + "/movable");
+    if (const Json* f = Checker::Member(value, "fixed")) fixed = check_.Bool(*f, pointer + "/fixed");
+    object.movable = object.kind == ObjectKind::kUrdf;
+    if (movable && fixed && *movable == *fixed) {
+      check_.Report(pointer + "/fixed", std::string("\"movable\": ") + (*movable ? "true" : "false") +
+                                            " contradicts \"fixed\": " + (*fixed ? "true" : "false") +
+                                            "; keep one of them");
+    } else if (movable) {
+      object.movable = *movable;
+    } else if (fixed) {
+      object.movable = !*fixed;
+    }
+    draft.valid = check_.problem_count() == before;
+    return draft;
+  }
+
+  void ParseShape(const Json& value, const std::string& pointer, DraftObject* draft) {
+    SceneObject& object = draft->object;
+    switch (object.kind) {
+      case ObjectKind::kUrdf: {
+        const Json& urdf = *Checker::Member(value, "urdf");
+        draft->path_pointer = pointer + "/urdf";
+        if (auto path = check_.String(urdf, draft->path_pointer)) draft->written_path = *path;
+        break;
+      }
+      case ObjectKind::kBox: {
+        const std::string p = pointer + "/box";
+        const Json& box = *Checker::Member(value, "box");
+        if (!check_.Object(box, p, kBoxKeys, R"(a box ({"size": [x, y, z]}))")) break;
+        if (const Json* size = check_.Required(box, p, "size", " (full extents [x, y, z] in metres)")) {
+          if (auto s = check_.Vector3(*size, p + "/size", Bound::kPositive)) object.box_size = *s;
+        }
+        break;
+      }
+      case ObjectKind::kCylinder: {
+        const std::string p = pointer + "/cylinder";
+        const Json& cylinder = *Checker::Member(value, "cylinder");
+        if (!check_.Object(cylinder, p, kCylinderKeys, R"(a cylinder ({"radius": r, "length": l}))")) {
+          break;
+        }
+        if (const Json* r = check_.Required(cylinder, p, "radius", " (metres)")) {
+          if (auto x = check_.Number(*r, p + "/radius", Bound::kPositive)) object.radius = *x;
+        }
+        if (const Json* l = check_.Required(cylinder, p, "length", " (metres, along the object's z axis)")) {
+          if (auto x = check_.Number(*l, p + "/length", Bound::kPositive)) object.length = *x;
+        }
+        break;
+      }
+      case ObjectKind::kSphere: {
+        const std::string p = pointer + "/sphere";
+        const Json& sphere = *Checker::Member(value, "sphere");
+        if (!check_.Object(sphere, p, kSphereKeys, R"(a sphere ({"radius": r}))")) break;
+        if (const Json* r = check_.Required(sphere, p, "radius", " (metres)")) {
+          if (auto x = check_.Number(*r, p + "/radius", Bound::kPositive)) object.radius = *x;
+        }
+        break;
+      }
+      case ObjectKind::kMesh: {
+        const std::string p = pointer + "/mesh";
+        const Json& mesh = *Checker::Member(value, "mesh");
+        if (!check_.Object(mesh, p, kMeshKeys, R"(a mesh ({"file": "path", "scale": [x, y, z]}))")) break;
+        if (const Json* file = check_.Required(mesh, p, "file", " (an STL, OBJ or DAE file)")) {
+          draft->path_pointer = p + "/file";
+          if (auto path = check_.String(*file, draft->path_pointer)) draft->written_path = *path;
+        }
+        if (const Json* scale = Checker::Member(mesh, "scale")) {
+          if (auto s = check_.Vector3(*scale, p + "/scale", Bound::kPositive)) object.mesh_scale = *s;
+        }
+        break;
+      }
+    }
+  }
+
+  void ParseSteps(const Json& steps) {
+    if (!steps.is_array()) {
+      check_.Report("/steps", "expected an array of steps, got " + Describe(steps));
+      return;
+    }
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      steps_.push_back(ParseStep(steps[i], PointerAppend("/steps", i)));
+    }
+  }
+
+  std::optional<planner::PoseTolerance> ParsePoseTolerance(const Json& step, const std::string& pointer) {
+    planner::PoseTolerance tolerance;
+    const Json* value = Checker::Member(step, "tolerance");
+    if (value == nullptr) return tolerance;
+    const std::string p = pointer + "/tolerance";
+    if (!check_.Object(*value, p, kToleranceKeys,
+                       R"(a pose tolerance ({"position": metres, "orientation": radians}))")) {
+      return std::nullopt;
+    }
+    const std::size_t before = check_.problem_count();
+    if (const Json* position = Checker::Member(*value, "position")) {
+      if (auto x = check_.Number(*position, p + "/position", Bound::kPositive)) tolerance.position = *x;
+    }
+    if (const Json* orientation = Checker::Member(*value, "orientation")) {
+      if (auto x = check_.Number(*orientation, p + "/orientation", Bound::kPositive)) {
+        tolerance.orientation = *x;
+      }
+    }
+    if (check_.problem_count() != before) return std::nullopt;
+    return tolerance;
+  }
+
+  DraftStep ParseStep(const Json& value, const std::string& pointer) {
+    DraftStep draft;
+    draft.pointer = pointer;
+    if (!value.is_object()) {
+      check_.Report(pointer, R"(expected a step object ({"action": ...}), got )" + Describe(value));
+      return draft;
+    }
+    const Json* action = check_.Required(value, pointer, "action",
+                                         " (one of goto, pick, place, move_joint, release)");
+    if (action == nullptr) return draft;  // Without an action there is no list of valid keys.
+    const auto name = check_.Enum(*action, pointer + "/action", kActions, "action", "actions");
+    if (!name) return draft;
+    draft.action = *name;
+    const std::string key_context = " for action " + Quote(*name);
+    const std::size_t before = check_.problem_count();
+    if (*name == "goto") {
+      check_.Object(value, pointer, kGotoKeys, "", key_context);
+      planner::GotoStep step;
+      if (const Json* base = Checker::Member(value, "base")) step.X_WB = check_.Pose(*base, pointer + "/base");
+      if (const Json* ee = Checker::Member(value, "ee")) step.X_WE = check_.Pose(*ee, pointer + "/ee");
+      if (Checker::Member(value, "base") == nullptr && Checker::Member(value, "ee") == nullptr) {
+        check_.Report(pointer, R"("goto" needs a "base" pose, an "ee" pose, or both)");
+      }
+      if (auto tolerance = ParsePoseTolerance(value, pointer)) step.tolerance = *tolerance;
+      if (check_.problem_count() == before) draft.step = step;
+    } else if (*name == "pick") {
+      check_.Object(value, pointer, kPickKeys, "", key_context);
+      planner::PickStep step;
+      if (const Json* object = check_.Required(value, pointer, "object", " (the name of a scene object)")) {
+        if (auto text = check_.String(*object, pointer + "/object")) step.object = *text;
+      }
+      if (const Json* link = Checker::Member(value, "link")) {
+        if (auto text = check_.String(*link, pointer + "/link")) step.link = *text;
+      }
+      if (const Json* grasp = Checker::Member(value, "grasp")) step.X_LE = check_.Pose(*grasp, pointer + "/grasp");
+      if (check_.problem_count() == before) draft.step = step;
+    } else if (*name == "place") {
+      check_.Object(value, pointer, kPlaceKeys, "", key_context);
+      planner::PlaceStep step;
+      if (const Json* object = check_.Required(value, pointer, "object", " (the held object)")) {
+        if (auto text = check_.String(*object, pointer + "/object")) step.object = *text;
+      }
+      if (const Json* pose = check_.Required(value, pointer, "pose", " (the target pose of the object)")) {
+        if (auto X_WO = check_.Pose(*pose, pointer + "/pose")) step.X_WO = *X_WO;
+      }
+      if (auto tolerance = ParsePoseTolerance(value, pointer)) step.tolerance = *tolerance;
+      if (const Json* release = Checker::Member(value, "release")) {
+        if (auto flag = check_.Bool(*release, pointer + "/release")) {
+          step.release = *flag;
+          draft.release = *flag;
+        }
+      } else {
+        draft.release = true;
+      }
+      if (const Json* straight = Checker::Member(value, "straight")) {
+        if (auto flag = check_.Bool(*straight, pointer + "/straight")) step.straight = *flag;
+      }
+      if (const Json* into = Checker::Member(value, "into")) {
+        const std::string p = pointer + "/into";
+        if (auto text = check_.String(*into, p)) {
+          const std::size_t slash = text->find('/');
+          step.into_object = text->substr(0, slash);
+          if (slash != std::string::npos) step.into_link = text->substr(slash + 1);
+          if (step.into_object->empty() || (step.into_link && step.into_link->empty())) {
+            check_.Report(p, R"(expected "object/link" (or just "object" for its root link), got )" +
+                                 Quote(*text));
+          }
+        }
+        if (draft.release == false) {
+          check_.Report(p, R"("into" is the parent after the release, so it needs "release": true)");
+        }
+      }
+      if (check_.problem_count() == before) draft.step = step;
+    } else if (*name == "move_joint") {
+      check_.Object(value, pointer, kMoveJointKeys, "", key_context);
+      planner::MoveJointStep step;
+      if (const Json* object = check_.Required(value, pointer, "object", " (the held articulated object)")) {
+        if (auto text = check_.String(*object, pointer + "/object")) step.object = *text;
+      }
+      if (const Json* joint = check_.Required(value, pointer, "joint", " (a joint of the object)")) {
+        if (auto text = check_.String(*joint, pointer + "/joint")) step.joint = *text;
+      }
+      if (const Json* to = check_.Required(value, pointer, "to", " (the joint's target value, rad or m)")) {
+        if (auto x = check_.Number(*to, pointer + "/to")) step.to = *x;
+      }
+      if (const Json* tolerance = Checker::Member(value, "tolerance")) {
+        if (auto x = check_.Number(*tolerance, pointer + "/tolerance", Bound::kPositive)) step.tolerance = *x;
+      }
+      if (check_.problem_count() == before) draft.step = step;
+    } else {
+      check_.Object(value, pointer, kReleaseKeys, "", key_context);
+      planner::ReleaseStep step;
+      if (const Json* retreat = Checker::Member(value, "retreat")) {
+        if (auto x = check_.Number(*retreat, pointer + "/retreat", Bound::kNonNegative)) step.retreat = *x;
+      }
+      if (check_.problem_count() == before) draft.step = step;
+    }
+    return draft;
+  }
+
+  void ParsePlanner(const Json& value) {
+    if (!check_.Object(value, "/planner", kPlannerKeys)) return;
+    planner::PlannerOptions& options = task_.planner;
+    if (const Json* x = Checker::Member(value, "seed")) {
+      if (auto seed = check_.Integer(*x, "/planner/seed", 0, kMaxSeed)) {
+        options.seed = static_cast<std::uint32_t>(*seed);
+      }
+    }
+    if (const Json* x = Checker::Member(value, "sampler")) {
+      if (auto name = check_.Enum(*x, "/planner/sampler", planner::kSamplerNames, "sampler", "samplers")) {
+        options.sampler = *name;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "sampling_time_s")) {
+      if (auto t = check_.Number(*x, "/planner/sampling_time_s", Bound::kPositive)) options.sampling_time_s = *t;
+    }
+    if (const Json* x = Checker::Member(value, "optimizer")) {
+      if (auto name = check_.Enum(*x, "/planner/optimizer", planner::kOptimizerNames, "optimizer",
+                                  "optimizers")) {
+        options.optimizer = *name;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "waypoints")) {
+      if (auto n = check_.Integer(*x, "/planner/waypoints", 2, planner::kMaxWaypoints)) {
+        options.waypoints = static_cast<int>(*n);
+      }
+    }
+    if (const Json* x = Checker::Member(value, "time_limit_s")) {
+      if (auto t = check_.Number(*x, "/planner/time_limit_s", Bound::kPositive)) options.time_limit_s = *t;
+    }
+    if (const Json* x = Checker::Member(value, "safety_distance")) {
+      if (auto d = check_.Number(*x, "/planner/safety_distance", Bound::kNonNegative)) {
+        options.safety_distance = *d;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "velocity_weight")) {
+      if (auto w = check_.Number(*x, "/planner/velocity_weight", Bound::kNonNegative)) {
+        options.velocity_weight = *w;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "acceleration_weight")) {
+      if (auto w = check_.Number(*x, "/planner/acceleration_weight", Bound::kNonNegative)) {
+        options.acceleration_weight = *w;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "mode")) {
+      if (auto mode = check_.Enum(*x, "/planner/mode", planner::kPlanningModeNames, "mode", "modes")) {
+        options.mode = *mode;
+      }
+    }
+  }
+
+  void ParseSimulation(const Json& value) {
+    if (!check_.Object(value, "/simulation", kSimulationKeys)) return;
+    planner::SimulationOptions& options = task_.simulation;
+    if (const Json* x = Checker::Member(value, "seed")) {
+      if (auto seed = check_.Integer(*x, "/simulation/seed", 0, kMaxSeed)) {
+        options.seed = static_cast<std::uint32_t>(*seed);
+      }
+    }
+    if (const Json* x = Checker::Member(value, "duration_margin_s")) {
+      if (auto t = check_.NumberIn(*x, "/simulation/duration_margin_s", 0.0, planner::kMaxDurationMargin,
+                                   " s")) {
+        options.duration_margin_s = *t;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "noise")) {
+      if (auto flag = check_.Bool(*x, "/simulation/noise")) options.noise = *flag;
+    }
+    if (const Json* x = Checker::Member(value, "delay_s")) {
+      if (auto t = check_.Number(*x, "/simulation/delay_s", Bound::kNonNegative)) options.delay_s = *t;
+    }
+    if (const Json* x = Checker::Member(value, "wind")) {
+      if (auto f = check_.Vector3(*x, "/simulation/wind")) options.wind_W = *f;
+    }
+    if (const Json* x = Checker::Member(value, "physics_step_s")) {
+      if (auto t = check_.NumberIn(*x, "/simulation/physics_step_s", planner::kMinPhysicsStep,
+                                   planner::kMaxPhysicsStep, " s")) {
+        options.physics_step_s = *t;
+      }
+    }
+  }
+
+  // --- Paths and models -----------------------------------------------------------------------------
+
+  void ResolvePaths() {
+    if (robot_valid_ && !robot_written_.empty()) {
+      const PathResolution resolved = ResolveTaskPath(robot_written_, context_);
+      if (resolved.ok()) {
+        task_.robot.urdf_path = resolved.path;
+        robot_path_ok_ = true;
+      } else if (!task_.robot.builtin_name.empty()) {
+        check_.Report(robot_pointer_, "the built-in robot " + Quote(task_.robot.builtin_name) +
+                                          " is not installed: " + resolved.error +
+                                          " (set UAMP_DATA_DIR to uamp's data folder)");
+      } else {
+        check_.Report(robot_pointer_, resolved.error);
+      }
+    }
+    for (DraftObject& draft : objects_) {
+      if (draft.written_path.empty()) continue;
+      const PathResolution resolved = ResolveTaskPath(draft.written_path, context_);
+      if (!resolved.ok()) {
+        check_.Report(draft.path_pointer, resolved.error);
+        draft.valid = false;
+        continue;
+      }
+      draft.path_ok = true;
+      if (draft.object.kind == ObjectKind::kUrdf) {
+        draft.object.urdf_path = resolved.path;
+      } else {
+        draft.object.mesh_path = resolved.path;
+      }
+    }
+  }
+
+  std::shared_ptr<const Model> Load(const std::string& path, const std::string& written,
+                                    const std::string& pointer) {
+    try {
+      std::shared_ptr<const Model> model = load_model_(path);
+      if (model == nullptr) throw std::runtime_error("the importer returned no model");
+      return model;
+    } catch (const std::exception& error) {
+      check_.Report(pointer, "cannot import " + Quote(written) + ": " + error.what());
+      return nullptr;
+    }
+  }
+
+  void LoadModels() {
+    if (!load_model_) return;
+    if (robot_path_ok_) {
+      task_.robot.model = Load(task_.robot.urdf_path, robot_written_, robot_pointer_);
+    }
+    for (DraftObject& draft : objects_) {
+      if (!draft.path_ok || draft.object.kind != ObjectKind::kUrdf) continue;
+      draft.object.model = Load(draft.object.urdf_path, draft.written_path, draft.path_pointer);
+      if (draft.object.model == nullptr) draft.valid = false;
+    }
+  }
+
+  // The joint `name` of `model` that a value can be given to, or null with the problem reported.
+  const Joint* SettableJoint(const Model& model, const std::string& owner, const std::string& name,
+                             const std::string& pointer) {
+    const std::optional<int> index = model.FindJoint(name);
+    if (!index) {
+      check_.Report(pointer, owner + " has no joint " + Quote(name) +
+                                 " (joints: " + JoinNames(SettableJointNames(model)) + ")");
+      return nullptr;
+    }
+    const Joint& joint = model.joint(*index);
+    if (joint.type == JointType::kFixed) {
+      check_.Report(pointer, "joint " + Quote(name) + " of " + owner + " is fixed and has no value (joints: " +
+                                 JoinNames(SettableJointNames(model)) + ")");
+      return nullptr;
+    }
+    if (joint.mimic) {
+      const std::string& source = model.joint(joint.mimic->source_joint).name;
+      check_.Report(pointer, "joint " + Quote(name) + " of " + owner + " follows joint " + Quote(source) +
+                                 " (a mimic joint); set " + Quote(source) + " instead");
+      return nullptr;
+    }
+    return &joint;
+  }
+
+  void CheckLimits(const Joint& joint, double value, const std::string& pointer) {
+    if (value >= joint.limits.lower && value <= joint.limits.upper) return;
+    check_.Report(pointer, FormatNumber(value) + " is outside the limits of joint " + Quote(joint.name) +
+                               " [" + FormatNumber(joint.limits.lower) + ", " +
+                               FormatNumber(joint.limits.upper) + "] " + JointUnit(joint));
+  }
+
+  void CheckRobotModel() {
+    const Model* model = task_.robot.model.get();
+    if (model == nullptr) return;
+    if (task_.robot.end_effector && !model->FindLink(*task_.robot.end_effector)) {
+      check_.Report("/robot/end_effector", "the robot has no link " + Quote(*task_.robot.end_effector) +
+                                               " (links: " + JoinNames(LinkNames(*model)) + ")");
+    }
+    if (task_.robot.gripper_joint) {
+      SettableJoint(*model, "the robot", *task_.robot.gripper_joint, "/robot/gripper_joint");
+    }
+    for (const auto& [name, value] : start_joints_) {
+      const std::string pointer = PointerAppend("/start/joints", name);
+      if (const Joint* joint = SettableJoint(*model, "the robot", name, pointer)) {
+        CheckLimits(*joint, value, pointer);
+      }
+    }
+  }
+
+  void CheckObjectModels() {
+    for (DraftObject& draft : objects_) {
+      const Model* model = draft.object.model.get();
+      if (model == nullptr) continue;
+      const std::string owner = "object " + Quote(draft.object.name);
+      for (const auto& [name, value] : draft.joints) {
+        const std::string pointer = PointerAppend(draft.pointer + "/joints", name);
+        if (const Joint* joint = SettableJoint(*model, owner, name, pointer)) {
+          CheckLimits(*joint, value, pointer);
+        } else {
+          draft.valid = false;
+        }
+      }
+    }
+  }
+
+  // --- Step sequence --------------------------------------------------------------------------------
+
+  std::vector<std::string> ObjectNames(bool movable_only) const {
+    std::vector<std::string> names;
+    for (const DraftObject& draft : objects_) {
+      if (draft.name && (!movable_only || draft.object.movable) &&
+          std::find(names.begin(), names.end(), *draft.name) == names.end()) {
+        names.push_back(*draft.name);
+      }
+    }
+    return names;
+  }
+
+  // The object named `name`, or null with "no object named ..." reported at `pointer`. `known` is set
+  // when the name belongs to an object (even a structurally broken one, which then yields null too).
+  const DraftObject* FindObject(const std::string& name, const std::string& pointer, bool* known) {
+    for (const DraftObject& draft : objects_) {
+      if (draft.name == name) {
+        *known = true;
+        return draft.valid ? &draft : nullptr;
+      }
+    }
+    *known = false;
+    check_.Report(pointer, "no object named " + Quote(name) + " in the scene (objects: " +
+                               JoinNames(ObjectNames(false)) + ")");
+    return nullptr;
+  }
+
+  // The link of `object` named `link` exists? Reports at `pointer` when not.
+  bool CheckLink(const DraftObject& object, const std::string& link, const std::string& pointer) {
+    if (object.object.kind != ObjectKind::kUrdf) {
+      if (link == object.object.name) return true;
+      check_.Report(pointer, "object " + Quote(object.object.name) + " is a " +
+                                 planner::ObjectKindName(object.object.kind) + " with one link, named " +
+                                 Quote(object.object.name) + "; leave the link out");
+      return false;
+    }
+    const Model* model = object.object.model.get();
+    if (model == nullptr || model->FindLink(link)) return true;
+    check_.Report(pointer, "object " + Quote(object.object.name) + " has no link " + Quote(link) +
+                               " (links: " + JoinNames(LinkNames(*model)) + ")");
+    return false;
+  }
+
+  std::string RootLinkName(const DraftObject& object) const {
+    if (object.object.kind != ObjectKind::kUrdf) return object.object.name;
+    const Model* model = object.object.model.get();
+    return model == nullptr ? std::string() : model->link(model->root_link()).name;
+  }
+
+  // Is `name` held at this point? Reports at `pointer` when it is certainly not.
+  bool CheckHeld(const std::string& name, const std::string& action, const std::string& pointer) {
+    switch (held_.state) {
+      case Held::State::kUnknown:
+        return false;
+      case Held::State::kNothing:
+        check_.Report(pointer, Quote(name) + " is not held (nothing is held at this step); " + action +
+                                   " needs a \"pick\" of " + Quote(name) + " before it");
+        return false;
+      case Held::State::kObject:
+        if (held_.object == name) return true;
+        check_.Report(pointer, Quote(name) + " is not held (" + Quote(held_.object) + " is, since " +
+                                   held_.since + "); " + action + " needs a \"pick\" of " + Quote(name) +
+                                   " before it");
+        return false;
+    }
+    return false;
+  }
+
+  void CheckSteps() {
+    for (DraftStep& draft : steps_) {
+      if (draft.action.empty()) {
+        held_.state = Held::State::kUnknown;
+        continue;
+      }
+      if (!draft.step) {
+        // The step is broken but its action is known: follow its effect on what is held.
+        if (draft.action == "pick") held_.state = Held::State::kUnknown;
+        if (draft.action == "release") held_.state = Held::State::kNothing;
+        if (draft.action == "place" && draft.release != false) {
+          held_.state = draft.release == true ? Held::State::kNothing : Held::State::kUnknown;
+        }
+        continue;
+      }
+      std::visit([&](auto& step) { CheckStep(step, draft.pointer); }, *draft.step);
+    }
+  }
+
+  void CheckStep(planner::GotoStep& /*step*/, const std::string& /*pointer*/) {}
+
+  void CheckStep(planner::PickStep& step, const std::string& pointer) {
+    const std::size_t before = check_.problem_count();
+    if (held_.state == Held::State::kObject) {
+      check_.Report(pointer, "cannot pick " + Quote(step.object) + " while holding " + Quote(held_.object) +
+                                 " (picked at " + held_.since + "); add a \"release\" step before it");
+    }
+    bool known = false;
+    const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
+    if (object != nullptr) {
+      if (!object->object.movable) {
+        check_.Report(pointer + "/object",
+                      Quote(step.object) + " is fixed and cannot be picked (movable objects: " +
+                          JoinNames(ObjectNames(true)) + "; a primitive needs \"movable\": true)");
+      }
+      if (step.link.empty()) {
+        step.link = RootLinkName(*object);
+      } else {
+        CheckLink(*object, step.link, pointer + "/link");
+      }
+    }
+    if (object != nullptr && check_.problem_count() == before) {
+      held_ = {Held::State::kObject, step.object, step.link, pointer};
+    } else {
+      held_.state = Held::State::kUnknown;
+    }
+  }
+
+  void CheckStep(planner::PlaceStep& step, const std::string& pointer) {
+    bool known = false;
+    const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
+    if (known) CheckHeld(step.object, "\"place\"", pointer + "/object");
+    if (step.into_object) {
+      const std::string into_pointer = pointer + "/into";
+      bool into_known = false;
+      if (*step.into_object == step.object) {
+        check_.Report(into_pointer, "an object cannot be placed into itself");
+      } else if (const DraftObject* parent = FindObject(*step.into_object, into_pointer, &into_known)) {
+        if (!step.into_link) {
+          step.into_link = RootLinkName(*parent);
+        } else {
+          CheckLink(*parent, *step.into_link, into_pointer);
+        }
+      }
+    }
+    (void)object;
+    if (step.release) {
+      if (held_.state == Held::State::kObject || held_.state == Held::State::kNothing) {
+        held_.state = Held::State::kNothing;
+      }
+    }
+  }
+
+  void CheckStep(planner::MoveJointStep& step, const std::string& pointer) {
+    bool known = false;
+    const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
+    const bool held = known && CheckHeld(step.object, "\"move_joint\"", pointer + "/object");
+    if (object == nullptr) return;
+    if (object->object.kind != ObjectKind::kUrdf) {
+      check_.Report(pointer + "/object", Quote(step.object) + " is a " +
+                                             planner::ObjectKindName(object->object.kind) +
+                                             " and has no joints; move_joint needs an articulated URDF object");
+      return;
+    }
+    const Model* model = object->object.model.get();
+    if (model == nullptr) return;
+    const Joint* joint = SettableJoint(*model, "object " + Quote(step.object), step.joint, pointer + "/joint");
+    if (joint == nullptr) return;
+    CheckLimits(*joint, step.to, pointer + "/to");
+    if (!held) return;
+    // The joint must be between the object's root and the grasped link, or the grasp cannot move it.
+    const std::optional<int> link = model->FindLink(held_.link);
+    if (!link) return;
+    const std::vector<int>& supporting = model->supporting_joints(*link);
+    const int joint_index = *model->FindJoint(step.joint);
+    if (std::find(supporting.begin(), supporting.end(), joint_index) == supporting.end()) {
+      std::vector<std::string> names;
+      for (const int j : supporting) {
+        if (IsSettable(model->joint(j))) names.push_back(model->joint(j).name);
+      }
+      check_.Report(pointer + "/joint", "joint " + Quote(step.joint) + " does not move the grasped link " +
+                                            Quote(held_.link) + " (joints that do: " + JoinNames(names) +
+                                            "); pick a link that the joint moves");
+    }
+  }
+
+  void CheckStep(planner::ReleaseStep& /*step*/, const std::string& pointer) {
+    if (held_.state == Held::State::kNothing) {
+      check_.Report(pointer, "nothing is held at this step, so there is nothing to release");
+    }
+    held_.state = Held::State::kNothing;
+  }
+
+  // --- Result ---------------------------------------------------------------------------------------
+
+  Task Assemble() {
+    Task task = std::move(task_);
+    for (const auto& [name, value] : start_joints_) task.start.joints[name] = value;
+    for (DraftObject& draft : objects_) {
+      for (const auto& [name, value] : draft.joints) draft.object.joints[name] = value;
+      task.scene.push_back(std::move(draft.object));
+    }
+    for (DraftStep& draft : steps_) task.steps.push_back(std::move(*draft.step));
+    return task;
+  }
+
+  const TaskContext& context_;
+  std::vector<Problem>* problems_;
+  Checker check_;
+  ModelLoader load_model_;
+
+  Task task_;
+  bool robot_valid_ = false;
+  bool robot_path_ok_ = false;
+  std::string robot_pointer_;
+  std::string robot_written_;
+  JointValues start_joints_;
+  bool start_joints_valid_ = false;
+  std::vector<DraftObject> objects_;
+  std::vector<DraftStep> steps_;
+  Held held_;
+};
+
+}  // namespace
+
+TaskContext TaskFileContext(const std::string& task_file) {
+  TaskContext context;
+  context.path_policy = PathPolicy::kRelativeToTaskFile;
+  context.base_dir = std::filesystem::absolute(task_file).parent_path().string();
+  return context;
+}
+
+TaskContext ModelRootContext(const std::string& model_root) {
+  TaskContext context;
+  context.path_policy = PathPolicy::kInsideModelRoot;
+  context.base_dir = model_root;
+  return context;
+}
+
+TaskParseResult ParseTask(const std::string& json_text, const TaskContext& context) {
+  TaskParseResult result;
+  const std::optional<Json> document = detail::ParseJson(json_text, &result.problems);
+  if (!document) return result;
+  TaskParser parser(context, &result.problems);
+  std::optional<Task> task = parser.Parse(*document);
+  if (result.problems.empty()) result.task = std::move(task);
+  return result;
+}
+
+TaskParseResult ParseTaskFile(const std::string& path, const ModelLoader& load_model) {
+  std::ifstream file(path, std::ios::binary);
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) {
+    return {std::nullopt, {{"", "cannot read the task file: it is a folder"}}};
+  }
+  if (!file) {
+    return {std::nullopt,
+            {{"", std::string("cannot read the task file") +
+                      (std::filesystem::exists(path, error) ? ": permission denied" : ": no such file")}}};
+  }
+  std::ostringstream text;
+  text << file.rdbuf();
+  TaskContext context = TaskFileContext(path);
+  if (load_model) context.load_model = load_model;
+  return ParseTask(text.str(), context);
+}
+
+}  // namespace uamp::proto
