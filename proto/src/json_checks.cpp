@@ -264,7 +264,9 @@ std::optional<std::int64_t> Checker::Integer(const Json& value, const std::strin
   }
   if (value.is_number_unsigned()) {
     const std::uint64_t number = value.get<std::uint64_t>();
-    if (number <= static_cast<std::uint64_t>(upper)) return static_cast<std::int64_t>(number);
+    if (number <= static_cast<std::uint64_t>(upper) && static_cast<std::int64_t>(number) >= lower) {
+      return static_cast<std::int64_t>(number);
+    }
   } else if (value.is_number_integer()) {
     const std::int64_t number = value.get<std::int64_t>();
     if (number >= lower && number <= upper) return number;

@@ -231,6 +231,7 @@ class TaskParser {
   void ParseScene(const Json& scene) {
     if (!scene.is_array()) {
       check_.Report("/scene", "expected an array of objects, got " + Describe(scene));
+      scene_readable_ = false;
       return;
     }
     for (std::size_t i = 0; i < scene.size(); ++i) {
@@ -757,6 +758,7 @@ class TaskParser {
       }
     }
     *known = false;
+    if (!scene_readable_) return nullptr;  // No list to check names against.
     check_.Report(pointer, "no object named " + Quote(name) + " in the scene (objects: " +
                                JoinNames(ObjectNames(false)) + ")");
     return nullptr;
@@ -825,36 +827,71 @@ class TaskParser {
   void CheckStep(planner::GotoStep& /*step*/, const std::string& /*pointer*/) {}
 
   void CheckStep(planner::PickStep& step, const std::string& pointer) {
-    const std::size_t before = check_.problem_count();
     if (held_.state == Held::State::kObject) {
       check_.Report(pointer, "cannot pick " + Quote(step.object) + " while holding " + Quote(held_.object) +
                                  " (picked at " + held_.since + "); add a \"release\" step before it");
     }
     bool known = false;
     const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
+    bool ok = object != nullptr;
     if (object != nullptr) {
-      if (!object->object.movable) {
-        check_.Report(pointer + "/object",
-                      Quote(step.object) + " is fixed and cannot be picked (movable objects: " +
-                          JoinNames(ObjectNames(true)) + "; a primitive needs \"movable\": true)");
-      }
-      if (step.link.empty()) {
+      const bool link_given = !step.link.empty();
+      if (!link_given) {
         step.link = RootLinkName(*object);
       } else {
-        CheckLink(*object, step.link, pointer + "/link");
+        ok = CheckLink(*object, step.link, pointer + "/link");
       }
+      if (ok && !object->object.movable) ok = CheckFixedGrasp(*object, step.link, pointer, link_given);
     }
-    if (object != nullptr && check_.problem_count() == before) {
+    // After an error that is only about the order of steps, assume the pick happened as written.
+    if (ok) {
       held_ = {Held::State::kObject, step.object, step.link, pointer};
     } else {
       held_.state = Held::State::kUnknown;
     }
   }
 
+  // A fixed object cannot be carried, only operated: it can be grasped at a link that one of its joints
+  // moves (a door handle), not at its base.
+  bool CheckFixedGrasp(const DraftObject& object, const std::string& link, const std::string& pointer,
+                       bool link_given) {
+    const Model* model = object.object.model.get();
+    std::vector<std::string> moved;
+    if (model != nullptr) {
+      for (int l = 0; l < model->num_links(); ++l) {
+        for (const int j : model->supporting_joints(l)) {
+          if (IsSettable(model->joint(j))) {
+            moved.push_back(model->link(l).name);
+            break;
+          }
+        }
+      }
+    }
+    if (object.object.kind == ObjectKind::kUrdf && model == nullptr) return true;
+    if (std::find(moved.begin(), moved.end(), link) != moved.end()) return true;
+    if (moved.empty()) {
+      const bool primitive = object.object.kind != ObjectKind::kUrdf;
+      check_.Report(pointer + "/object",
+                    Quote(object.object.name) + " is fixed and cannot be picked (movable objects: " +
+                        JoinNames(ObjectNames(true)) + "; " +
+                        (primitive ? "a primitive needs \"movable\": true)"
+                                   : "remove \"fixed\": true to carry it)"));
+    } else {
+      check_.Report(pointer + (link_given ? "/link" : "/object"),
+                    Quote(object.object.name) + " is fixed, so only a link that one of its joints moves can " +
+                        "be picked (" + JoinNames(moved) + ")");
+    }
+    return false;
+  }
+
   void CheckStep(planner::PlaceStep& step, const std::string& pointer) {
     bool known = false;
     const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
-    if (known) CheckHeld(step.object, "\"place\"", pointer + "/object");
+    if (known && CheckHeld(step.object, "\"place\"", pointer + "/object") && object != nullptr &&
+        !object->object.movable) {
+      check_.Report(pointer + "/object", Quote(step.object) + " is fixed and cannot be placed (only movable " +
+                                             "objects can; remove \"fixed\": true to carry it)");
+    }
     if (step.into_object) {
       const std::string into_pointer = pointer + "/into";
       bool into_known = false;
@@ -868,7 +905,6 @@ class TaskParser {
         }
       }
     }
-    (void)object;
     if (step.release) {
       if (held_.state == Held::State::kObject || held_.state == Held::State::kNothing) {
         held_.state = Held::State::kNothing;
@@ -942,6 +978,7 @@ class TaskParser {
   JointValues start_joints_;
   bool start_joints_valid_ = false;
   std::vector<DraftObject> objects_;
+  bool scene_readable_ = true;
   std::vector<DraftStep> steps_;
   Held held_;
 };

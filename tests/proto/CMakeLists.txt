@@ -1,0 +1,6 @@
+add_library(uamp_test_task_rules STATIC task_rules.cpp json_schema.cpp)
+target_link_libraries(uamp_test_task_rules PUBLIC uamp::dep::json GTest::gtest PRIVATE uamp::warnings)
+
+uamp_add_test(proto_task_parser_test SOURCES task_parser_test.cpp
+              LIBS uamp::proto uamp_test_task_rules uamp::dep::json LABELS proto)
+target_compile_definitions(proto_task_parser_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
