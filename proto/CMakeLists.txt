@@ -9,4 +9,3 @@ uamp_add_module(proto
     src/task_parser.cpp
   PUBLIC_DEPS uamp::planner
   PRIVATE_DEPS uamp::dep::json)
-target_compile_definitions(uamp_proto PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")

@@ -11,7 +11,8 @@
 namespace uamp::cli {
 
 /// Parses and validates the task file at `path`. On problems writes them to `err`, one per line as
-/// "pointer: message" (a problem with the whole file as "<path>: message"), and returns nullopt.
+/// "pointer: message" (a problem with the whole file as "<path>: message"), and returns nullopt. Warnings
+/// (e.g. a URDF's missing mesh) go to `err` as "warning: pointer: message" and do not fail.
 std::optional<planner::Task> LoadTask(const std::string& path, std::ostream& err);
 
 }  // namespace uamp::cli

@@ -1,6 +1,7 @@
 #include "uamp/proto/paths.h"
 
-#include <cstdlib>
+#include "uamp/planner/urdf.h"
+
 #include <filesystem>
 #include <fstream>
 #include <system_error>
@@ -57,11 +58,7 @@ PathResolution CheckFile(const fs::path& candidate, const std::string& written) 
 
 }  // namespace
 
-std::string DataDir() {
-  const char* dir = std::getenv("UAMP_DATA_DIR");
-  if (dir != nullptr && dir[0] != '\0') return dir;
-  return UAMP_DEFAULT_DATA_DIR;
-}
+std::string DataDir() { return planner::PackageRoot(); }
 
 PathResolution ResolveTaskPath(const std::string& written, const TaskContext& context) {
   PathResolution result;

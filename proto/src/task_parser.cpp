@@ -10,7 +10,6 @@
 #include "json_checks.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/task.h"
-#include "model_loader.h"
 
 namespace uamp::proto {
 namespace {
@@ -116,9 +115,9 @@ std::vector<std::string> SettableJointNames(const Model& model) {
 
 class TaskParser {
  public:
-  TaskParser(const TaskContext& context, std::vector<Problem>* problems)
-      : context_(context), problems_(problems), check_(problems) {
-    load_model_ = context.load_model ? context.load_model : detail::DefaultModelLoader();
+  TaskParser(const TaskContext& context, std::vector<Problem>* problems, std::vector<Problem>* warnings)
+      : context_(context), problems_(problems), warnings_(warnings), check_(problems) {
+    load_model_ = context.load_model ? context.load_model : DefaultModelLoader(context.data_dir);
   }
 
   std::optional<Task> Parse(const Json& document) {
@@ -204,10 +203,10 @@ class TaskParser {
       }
     }
     if (const Json* ee = Checker::Member(*robot, "end_effector")) {
-      task_.robot.end_effector = check_.String(*ee, "/robot/end_effector");
+      end_effector_override_ = check_.String(*ee, "/robot/end_effector");
     }
     if (const Json* gripper = Checker::Member(*robot, "gripper_joint")) {
-      task_.robot.gripper_joint = check_.String(*gripper, "/robot/gripper_joint");
+      gripper_joint_override_ = check_.String(*gripper, "/robot/gripper_joint");
     }
     if (const Json* base = Checker::Member(*robot, "base")) {
       check_.Enum(*base, "/robot/base", kRobotBases, "base", "bases");
@@ -646,27 +645,42 @@ class TaskParser {
     }
   }
 
-  std::shared_ptr<const Model> Load(const std::string& path, const std::string& written,
-                                    const std::string& pointer) {
+  std::shared_ptr<const planner::UrdfImport> Load(const std::string& path, const std::string& written,
+                                                  const std::string& pointer) {
     try {
-      std::shared_ptr<const Model> model = load_model_(path);
-      if (model == nullptr) throw std::runtime_error("the importer returned no model");
-      return model;
+      std::shared_ptr<const planner::UrdfImport> imported = load_model_(path);
+      if (imported == nullptr || imported->model == nullptr) {
+        throw std::runtime_error("the importer returned no model");
+      }
+      for (const std::string& warning : imported->warnings) warnings_->push_back({pointer, warning});
+      return imported;
+    } catch (const planner::UrdfError& error) {
+      // Name the place in the file, not the file's resolved path (the user knows which file; the server's
+      // folders stay private).
+      std::string where;
+      if (error.line() > 0) where += "line " + std::to_string(error.line()) + ": ";
+      if (!error.element().empty()) where += error.element() + ": ";
+      check_.Report(pointer, "cannot import " + Quote(written) + ": " + where + error.problem());
     } catch (const std::exception& error) {
       check_.Report(pointer, "cannot import " + Quote(written) + ": " + error.what());
-      return nullptr;
     }
+    return nullptr;
   }
 
   void LoadModels() {
-    if (!load_model_) return;
     if (robot_path_ok_) {
-      task_.robot.model = Load(task_.robot.urdf_path, robot_written_, robot_pointer_);
+      if (auto imported = Load(task_.robot.urdf_path, robot_written_, robot_pointer_)) {
+        task_.robot.model = imported->model;
+        robot_declaration_ = imported->robot;
+      }
     }
     for (DraftObject& draft : objects_) {
       if (!draft.path_ok || draft.object.kind != ObjectKind::kUrdf) continue;
-      draft.object.model = Load(draft.object.urdf_path, draft.written_path, draft.path_pointer);
-      if (draft.object.model == nullptr) draft.valid = false;
+      if (auto imported = Load(draft.object.urdf_path, draft.written_path, draft.path_pointer)) {
+        draft.object.model = imported->model;
+      } else {
+        draft.valid = false;
+      }
     }
   }
 
@@ -704,13 +718,30 @@ class TaskParser {
   void CheckRobotModel() {
     const Model* model = task_.robot.model.get();
     if (model == nullptr) return;
-    if (task_.robot.end_effector && !model->FindLink(*task_.robot.end_effector)) {
-      check_.Report("/robot/end_effector", "the robot has no link " + Quote(*task_.robot.end_effector) +
-                                               " (links: " + JoinNames(LinkNames(*model)) + ")");
+    planner::RobotSpec& robot = task_.robot;
+    // The document's overrides win over the model's <uamp .../> declaration.
+    if (end_effector_override_) {
+      if (model->FindLink(*end_effector_override_)) {
+        robot.end_effector = *end_effector_override_;
+      } else {
+        check_.Report("/robot/end_effector", "the robot has no link " + Quote(*end_effector_override_) +
+                                                 " (links: " + JoinNames(LinkNames(*model)) + ")");
+      }
+    } else if (!robot_declaration_.end_effector.empty()) {
+      robot.end_effector = robot_declaration_.end_effector;
+    } else {
+      check_.Report("/robot/end_effector",
+                    "missing: the robot model declares no end-effector link (no <uamp end_effector=.../>), "
+                    "so name one (links: " + JoinNames(LinkNames(*model)) + ")");
     }
-    if (task_.robot.gripper_joint) {
-      SettableJoint(*model, "the robot", *task_.robot.gripper_joint, "/robot/gripper_joint");
+    if (gripper_joint_override_) {
+      if (SettableJoint(*model, "the robot", *gripper_joint_override_, "/robot/gripper_joint")) {
+        robot.gripper_joint = *gripper_joint_override_;
+      }
+    } else {
+      robot.gripper_joint = robot_declaration_.gripper_joint;
     }
+    robot.arm_joints = robot_declaration_.arm_joints;
     for (const auto& [name, value] : start_joints_) {
       const std::string pointer = PointerAppend("/start/joints", name);
       if (const Joint* joint = SettableJoint(*model, "the robot", name, pointer)) {
@@ -967,6 +998,7 @@ class TaskParser {
 
   const TaskContext& context_;
   std::vector<Problem>* problems_;
+  std::vector<Problem>* warnings_;
   Checker check_;
   ModelLoader load_model_;
 
@@ -975,6 +1007,9 @@ class TaskParser {
   bool robot_path_ok_ = false;
   std::string robot_pointer_;
   std::string robot_written_;
+  std::optional<std::string> end_effector_override_;
+  std::optional<std::string> gripper_joint_override_;
+  planner::RobotDeclaration robot_declaration_;
   JointValues start_joints_;
   bool start_joints_valid_ = false;
   std::vector<DraftObject> objects_;
@@ -1003,7 +1038,7 @@ TaskParseResult ParseTask(const std::string& json_text, const TaskContext& conte
   TaskParseResult result;
   const std::optional<Json> document = detail::ParseJson(json_text, &result.problems);
   if (!document) return result;
-  TaskParser parser(context, &result.problems);
+  TaskParser parser(context, &result.problems, &result.warnings);
   std::optional<Task> task = parser.Parse(*document);
   if (result.problems.empty()) result.task = std::move(task);
   return result;

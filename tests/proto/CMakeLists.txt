@@ -4,3 +4,11 @@ target_link_libraries(uamp_test_task_rules PUBLIC uamp::dep::json GTest::gtest P
 uamp_add_test(proto_task_parser_test SOURCES task_parser_test.cpp
               LIBS uamp::proto uamp_test_task_rules uamp::dep::json LABELS proto)
 target_compile_definitions(proto_task_parser_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+uamp_add_test(proto_paths_test SOURCES paths_test.cpp
+              LIBS uamp::proto uamp_test_task_rules uamp::dep::json LABELS proto)
+target_compile_definitions(proto_paths_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+uamp_add_test(proto_schema_test SOURCES schema_test.cpp
+              LIBS uamp::proto uamp_test_task_rules uamp::dep::json LABELS proto)
+target_compile_definitions(proto_schema_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -84,7 +84,12 @@ TEST(TaskParser, BaseTaskIsValidWithEveryDefaultApplied) {
   EXPECT_EQ(task.name, "cabinet");
   EXPECT_EQ(task.robot.builtin_name, "uam");
   EXPECT_EQ(task.robot.urdf_path, Canonical(test::SourceDir() + "/models/uam.urdf"));
-  EXPECT_FALSE(task.robot.end_effector.has_value());
+  // From the model's <uamp end_effector="ee_link" gripper_joint="gripper" arm_joints="arm_1 arm_2 arm_3"/>.
+  EXPECT_EQ(task.robot.end_effector, "ee_link");
+  EXPECT_EQ(task.robot.gripper_joint, "gripper");
+  EXPECT_EQ(task.robot.arm_joints, (std::vector<std::string>{"arm_1", "arm_2", "arm_3"}));
+  ASSERT_NE(task.robot.model, nullptr);
+
   EXPECT_TRUE(test::MatricesNear(task.start.X_WB.matrix(),
                                  planner::PoseFromXyzRpy({0, 0, 1.0}, {0, 0, 0}).matrix(), 0.0));
   EXPECT_EQ(task.start.joints, (std::map<std::string, double>{{"arm_1", 0.0}}));
@@ -96,6 +101,9 @@ TEST(TaskParser, BaseTaskIsValidWithEveryDefaultApplied) {
   EXPECT_EQ(task.scene[1].kind, planner::ObjectKind::kUrdf);
   EXPECT_EQ(task.scene[1].urdf_path, Canonical(test::SourceDir() + "/models/objects/cabinet.urdf"));
   EXPECT_TRUE(task.scene[1].movable);  // A URDF object is movable unless "fixed": true.
+  ASSERT_NE(task.scene[1].model, nullptr);
+  EXPECT_EQ(task.scene[1].model->name(), "cabinet");
+  EXPECT_EQ(task.scene[0].model, nullptr);
   EXPECT_EQ(task.scene[1].joints, (std::map<std::string, double>{{"door_hinge", 0.0}}));
   EXPECT_TRUE(test::MatricesNear(task.scene[1].X_WO.translation(), Eigen::Vector3d(1.5, 0, 0), 0.0));
   EXPECT_TRUE(test::MatricesNear(task.scene[1].X_WO.linear(), Eigen::Matrix3d::Identity(), 0.0));
@@ -296,7 +304,7 @@ TEST(TaskParser, ReadsTaskFilesAndReportsUnreadableOnes) {
 TEST(TaskParser, UsesTheGivenModelLoader) {
   std::vector<std::string> loaded;
   TaskContext context = Context();
-  context.load_model = [&loaded](const std::string& path) -> std::shared_ptr<const planner::Model> {
+  context.load_model = [&loaded](const std::string& path) -> std::shared_ptr<const planner::UrdfImport> {
     loaded.push_back(path);
     throw std::runtime_error("no models today");
   };

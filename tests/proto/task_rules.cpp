@@ -353,7 +353,7 @@ std::vector<RuleCase> MakeCases() {
                {std::string(R"(/robot/gripper_joint: joint "ee_joint" of the robot is fixed and has no value )") +
                 kRobotJoints}});
   c.push_back({"urdf_cannot_be_imported", Set("/scene/2/urdf", "package://uamp/tests/proto/data/broken.urdf"),
-               {R"(/scene/2/urdf: cannot import "package://uamp/tests/proto/data/broken.urdf": {importer})"}});
+               {R"(/scene/2/urdf: cannot import "package://uamp/tests/proto/data/broken.urdf": line 7: joint 'hinge': parent link 'bsae' does not exist)"}});
   return c;
 }
 

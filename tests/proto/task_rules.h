@@ -23,6 +23,8 @@ struct RuleCase {
   std::vector<std::string> expected;
 };
 
+inline void PrintTo(const RuleCase& rule, std::ostream* os) { *os << rule.name; }
+
 /// The valid base document: the example of shared/spec/task-format.md.
 Json BaseTask();
 

@@ -90,14 +90,16 @@ struct PoseTolerance {
 // Robot, start state and scene.
 
 /// The robot model. `urdf_path` is always set (a built-in robot resolves to its bundled URDF). The
-/// end-effector link and the gripper joint come from the model's `<uamp end_effector=... gripper_joint=...>`
-/// element unless overridden here.
+/// end-effector link, the gripper joint and the arm joints are those the model declares with its
+/// `<uamp end_effector=... gripper_joint=... arm_joints=.../>` element, unless the document overrides the
+/// first two. Together with `model` they make a ChainRobot (vkc.h).
 struct RobotSpec {
   std::string builtin_name;  ///< "uam" for a built-in robot; empty for a user URDF.
   std::string urdf_path;     ///< Absolute path of the robot's URDF.
-  std::optional<std::string> end_effector;   ///< Override of the end-effector link.
-  std::optional<std::string> gripper_joint;  ///< Override of the gripper joint.
-  /// The imported model, when the task was validated with a model loader; may be null.
+  std::string end_effector;  ///< End-effector link (a link of `model`); never empty in a valid Task.
+  std::string gripper_joint;  ///< Gripper joint (non-fixed, non-mimic); empty if the robot has none.
+  std::vector<std::string> arm_joints;  ///< The model's declared arm joints, base to tip.
+  /// The imported model (finalized).
   std::shared_ptr<const Model> model;
 };
 
@@ -146,7 +148,7 @@ struct SceneObject {
   /// Can the robot pick it? URDF objects default to true (unless "fixed": true), primitives and meshes to
   /// false (unless "movable": true).
   bool movable = false;
-  /// kUrdf: the imported model, when the task was validated with a model loader; may be null.
+  /// kUrdf: the imported model (finalized); null for primitives and meshes.
   std::shared_ptr<const Model> model;
 };
 

@@ -17,7 +17,7 @@
 namespace uamp::proto {
 
 /// Root of `package://uamp/`: the environment variable UAMP_DATA_DIR when set and non-empty, else the
-/// compile-time UAMP_DEFAULT_DATA_DIR (the source tree).
+/// compile-time UAMP_DEFAULT_DATA_DIR (the source tree); the same root as planner::PackageRoot().
 std::string DataDir();
 
 struct PathResolution {

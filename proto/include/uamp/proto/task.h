@@ -19,6 +19,7 @@
 
 #include "uamp/planner/model.h"
 #include "uamp/planner/task.h"
+#include "uamp/planner/urdf.h"
 #include "uamp/proto/problem.h"
 
 namespace uamp::proto {
@@ -26,11 +27,11 @@ namespace uamp::proto {
 /// The task format this version of uamp reads.
 inline constexpr const char* kTaskFormat = "uamp.task/1";
 
-/// Loads the model of a URDF at an absolute, existing path. Throws std::exception with a message naming the
-/// problem when the file cannot be imported. Must be safe to call from several threads if the context is
-/// shared between threads (a caching server loader, for instance).
+/// Imports the URDF at an absolute, existing path. Throws std::exception (planner::UrdfError) with a
+/// message naming the problem when the file cannot be imported; never returns null. Must be safe to call
+/// from several threads if the context is shared between threads (a caching server loader, for instance).
 using ModelLoader =
-    std::function<std::shared_ptr<const planner::Model>(const std::string& resolved_path)>;
+    std::function<std::shared_ptr<const planner::UrdfImport>(const std::string& resolved_path)>;
 
 /// How paths other than `package://uamp/...` resolve.
 enum class PathPolicy {
@@ -48,7 +49,7 @@ struct TaskContext {
   std::string base_dir;
   /// Root of `package://uamp/`; empty means DataDir().
   std::string data_dir;
-  /// Imports URDFs for the model-dependent checks; empty means the planner's URDF importer.
+  /// Imports URDFs; empty means DefaultModelLoader(data_dir).
   ModelLoader load_model;
 };
 
@@ -57,9 +58,17 @@ TaskContext TaskFileContext(const std::string& task_file);
 /// Context of a document received by the server: paths inside `model_root` (may be empty: no root).
 TaskContext ModelRootContext(const std::string& model_root);
 
+/// The planner's URDF importer (planner::LoadUrdfFile, meshes and convex pieces loaded, not strict:
+/// a missing mesh is a warning), `package://uamp/` inside URDFs resolving to `data_dir` (empty: DataDir()).
+/// No cache beyond the importer's mesh cache. Thread-safe.
+ModelLoader DefaultModelLoader(const std::string& data_dir = "");
+
 struct TaskParseResult {
   std::optional<planner::Task> task;  ///< Set iff `problems` is empty.
   std::vector<Problem> problems;      ///< In document order, structure before semantics.
+  /// Recoverable findings that do not stop planning, e.g. a URDF's missing visual mesh (pointer: the
+  /// document's path of that URDF).
+  std::vector<Problem> warnings;
   bool ok() const { return task.has_value(); }
 };
 

@@ -1,0 +1,188 @@
+// The `uamp` executable, run as a subprocess: exit codes, help and version, and `uamp validate` on every
+// validation rule (exit 2, every problem on stderr as "pointer: message") and on the examples.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "../proto/task_rules.h"
+#include "test_util.h"
+
+namespace uamp::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Output {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream file(path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
+}
+
+std::string ShellQuote(const std::string& text) {
+  std::string quoted = "'";
+  for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+// A scratch folder per test.
+fs::path ScratchDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string(info->test_suite_name()) + "_" + info->name();
+  for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  const fs::path dir = fs::temp_directory_path() / ("uamp_cli_test_" + std::to_string(::getpid())) / name;
+  fs::create_directories(dir);
+  return fs::canonical(dir);
+}
+
+// Runs `uamp <arguments>` in `dir` with package://uamp/ pointing at the source tree.
+Output Uamp(const std::string& arguments, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt";
+  const fs::path err = dir / "stderr.txt";
+  const std::string command = "cd " + ShellQuote(dir.string()) + " && UAMP_DATA_DIR=" +
+                              ShellQuote(test::SourceDir()) + " " + ShellQuote(UAMP_EXECUTABLE) + " " +
+                              arguments + " >" + ShellQuote(out.string()) + " 2>" + ShellQuote(err.string()) +
+                              " </dev/null";
+  const int status = std::system(command.c_str());
+  Output run;
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  run.out = ReadFile(out);
+  run.err = ReadFile(err);
+  return run;
+}
+
+std::string Joined(const std::vector<std::string>& lines, const std::string& dir) {
+  std::string text;
+  for (std::string line : lines) {
+    for (const auto& [key, value] : {std::pair<std::string, std::string>{"{dir}", dir},
+                                     {"{data}", fs::weakly_canonical(test::SourceDir()).string()}}) {
+      for (std::size_t at = line.find(key); at != std::string::npos; at = line.find(key, at)) {
+        line.replace(at, key.size(), value);
+      }
+    }
+    text += line + "\n";
+  }
+  return text;
+}
+
+TEST(Cli, HelpListsTheCommandsAndExitsZero) {
+  const Output run = Uamp("--help", ScratchDir());
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.out.find("validate"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("Exit status: 0 success, 1 the plan or the simulation failed, 2 bad input"),
+            std::string::npos)
+      << run.out;
+  const Output validate_help = Uamp("validate --help", ScratchDir());
+  EXPECT_EQ(validate_help.exit_code, 0);
+  EXPECT_NE(validate_help.out.find("Usage: uamp validate [OPTIONS] TASK"), std::string::npos) << validate_help.out;
+}
+
+TEST(Cli, VersionNamesTheTaskFormat) {
+  const Output run = Uamp("--version", ScratchDir());
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_EQ(run.out, "uamp " UAMP_VERSION " (task format uamp.task/1)\n");
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  const fs::path dir = ScratchDir();
+  for (const char* arguments : {"", "validate", "frobnicate", "--no-such-option", "validate a.json b.json"}) {
+    const Output run = Uamp(arguments, dir);
+    EXPECT_EQ(run.exit_code, 2) << arguments;
+    EXPECT_FALSE(run.err.empty()) << arguments;
+  }
+}
+
+TEST(CliValidate, ValidTaskPrintsValidAndExitsZero) {
+  const fs::path dir = ScratchDir();
+  std::ofstream(dir / "task.json") << test::BaseTask().dump(2);
+  const Output run = Uamp("validate task.json", dir);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out, "valid\n");
+  EXPECT_EQ(run.err, "");
+}
+
+TEST(CliValidate, UnreadableFileExitsTwo) {
+  const fs::path dir = ScratchDir();
+  Output run = Uamp("validate missing.json", dir);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, "missing.json: cannot read the task file: no such file\n");
+  EXPECT_EQ(run.out, "");
+  run = Uamp("validate .", dir);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, ".: cannot read the task file: it is a folder\n");
+}
+
+TEST(CliValidate, NonJsonExitsTwoWithLineAndColumn) {
+  const fs::path dir = ScratchDir();
+  std::ofstream(dir / "task.json") << "{\"format\": \"uamp.task/1\",\n \"steps\": [}\n";
+  Output run = Uamp("validate task.json", dir);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err,
+            "task.json: the document is not valid JSON: parse error at line 2, column 12: syntax error while "
+            "parsing value - unexpected '}'; expected '[', '{', or a literal\n");
+  std::ofstream(dir / "binary.json") << std::string("\x89PNG\r\n\x1a\n\0\0", 10);
+  run = Uamp("validate binary.json", dir);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err.substr(0, 49), "binary.json: the document is not valid JSON: pars") << run.err;
+}
+
+TEST(CliValidate, RelativePathsResolveAgainstTheTaskFileNotTheWorkingDirectory) {
+  const fs::path dir = ScratchDir();
+  fs::create_directories(dir / "tasks" / "meshes");
+  std::ofstream(dir / "tasks" / "meshes" / "rock.stl") << "solid rock\nendsolid rock\n";
+  test::Json document{{"format", "uamp.task/1"}, {"scene", {{{"name", "rock"}, {"mesh", {{"file", "meshes/rock.stl"}}}}}}};
+  std::ofstream(dir / "tasks" / "task.json") << document.dump();
+  const Output run = Uamp("validate tasks/task.json", dir);
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+}
+
+class CliRule : public ::testing::TestWithParam<test::RuleCase> {};
+
+TEST_P(CliRule, ExitsTwoAndListsEveryProblem) {
+  const test::RuleCase& rule = GetParam();
+  const fs::path dir = ScratchDir();
+  test::Json document = test::BaseTask();
+  rule.edit(&document);
+  std::ofstream(dir / "task.json") << document.dump(2);
+  const Output run = Uamp("validate task.json", dir);
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_EQ(run.err, Joined(rule.expected, dir.string()));
+  EXPECT_EQ(run.out, "");
+}
+
+INSTANTIATE_TEST_SUITE_P(Rules, CliRule, ::testing::ValuesIn(test::RuleCases()), test::RuleCaseName());
+
+TEST(CliValidate, ExamplesValidateAsExpected) {
+  const fs::path examples = fs::path(test::SourceDir()) / "proto" / "examples";
+  for (const auto& entry : fs::directory_iterator(examples / "valid")) {
+    const Output run = Uamp("validate " + ShellQuote(entry.path().string()), ScratchDir());
+    EXPECT_EQ(run.exit_code, 0) << entry.path() << "\n" << run.err;
+    EXPECT_EQ(run.out, "valid\n") << entry.path();
+  }
+  for (const auto& entry : fs::directory_iterator(examples / "invalid")) {
+    if (entry.path().extension() != ".json") continue;
+    // Run from the examples' folder with a relative name, as a user would.
+    const Output run = Uamp("validate " + entry.path().filename().string(), examples / "invalid");
+    fs::path expected = entry.path();
+    expected.replace_extension(".expected");
+    std::istringstream lines(ReadFile(expected));
+    std::vector<std::string> expected_lines;
+    for (std::string line; std::getline(lines, line);) expected_lines.push_back(line);
+    EXPECT_EQ(run.exit_code, 2) << entry.path();
+    EXPECT_EQ(run.err, Joined(expected_lines, fs::weakly_canonical(examples / "invalid").string())) << entry.path();
+  }
+}
+
+}  // namespace
+}  // namespace uamp::cli
