@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 
 #include "task_rules.h"
 #include "test_util.h"
@@ -313,6 +315,29 @@ TEST(TaskParser, UsesTheGivenModelLoader) {
   ASSERT_GE(result.problems.size(), 1u);
   EXPECT_EQ(FormatProblem(result.problems[0]),
             R"(/robot: cannot import "package://uamp/models/uam.urdf": no models today)");
+}
+
+TEST(TaskParser, CachingLoaderSharesImportsUntilTheFileChanges) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("uamp_cache_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path urdf = dir / "lid.urdf";
+  std::ofstream(urdf) << R"(<robot name="lid"><link name="base"/></robot>)";
+  const ModelLoader load = CachingModelLoader();
+  const auto first = load(urdf.string());
+  EXPECT_EQ(load(urdf.string()), first);  // The same import, not a copy.
+  EXPECT_EQ(first->model->num_links(), 1);
+  // An edit (other size, later time) is imported again.
+  std::ofstream(urdf) << R"(<robot name="lid"><link name="base"/><link name="top"/>)"
+                      << R"(<joint name="j" type="fixed"><parent link="base"/><child link="top"/></joint></robot>)";
+  fs::last_write_time(urdf, fs::last_write_time(urdf) + std::chrono::seconds(2));
+  const auto second = load(urdf.string());
+  EXPECT_NE(second, first);
+  EXPECT_EQ(second->model->num_links(), 2);
+  // A file the importer rejects is reported by an exception, and not cached as a model.
+  std::ofstream(urdf) << "<robot";
+  EXPECT_THROW(load(urdf.string()), planner::UrdfError);
+  fs::remove_all(dir);
 }
 
 }  // namespace

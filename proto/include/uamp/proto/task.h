@@ -63,6 +63,12 @@ TaskContext ModelRootContext(const std::string& model_root);
 /// No cache beyond the importer's mesh cache. Thread-safe.
 ModelLoader DefaultModelLoader(const std::string& data_dir = "");
 
+/// DefaultModelLoader with a cache: a file is imported once and the import shared for as long as its
+/// modification time and size stay the same (an edited file is imported again). Thread-safe; two threads
+/// missing the cache at once may both import. Meant for the server, which sees the same models in every
+/// request. The cache holds every distinct file it was asked for.
+ModelLoader CachingModelLoader(const std::string& data_dir = "");
+
 struct TaskParseResult {
   std::optional<planner::Task> task;  ///< Set iff `problems` is empty.
   std::vector<Problem> problems;      ///< In document order, structure before semantics.
