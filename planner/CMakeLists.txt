@@ -11,7 +11,10 @@ uamp_add_module(planner
     src/mesh.cpp
     src/urdf.cpp
     src/urdf_check.cpp
+    src/optimization_path.cpp
+    src/optimization_problem.cpp
+    src/optimization_nlopt.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS Threads::Threads uamp::dep::urdfdom uamp::dep::assimp uamp::dep::qhull
-               uamp::dep::tinyxml2)
+               uamp::dep::tinyxml2 uamp::dep::nlopt)
 target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")
