@@ -292,24 +292,27 @@ void BuildAllowedMatrix(CollisionWorldData* data) {
                         (data->options.passive_joints_rigid && joint.passive);
     if (locked) rigid.Join(joint.parent_link, joint.child_link);
   }
-  std::vector<std::pair<int, int>> adjacent_bodies;
-  for (const Joint& joint : model.joints()) {
-    const int a = rigid.Find(joint.parent_link), b = rigid.Find(joint.child_link);
-    if (a != b) adjacent_bodies.emplace_back(std::min(a, b), std::max(a, b));
+  // Adjacent links (MoveIt's rule): a link and its nearest ancestor that has geometry, skipping
+  // links without geometry in between (joint-only frames such as gimbals or ee_link).
+  std::vector<std::pair<int, int>> adjacent;
+  for (int c = 0; c < n; ++c) {
+    if (data->slot_of_link[c] < 0) continue;
+    int p = c;
+    do {
+      const int joint = model.link(p).parent_joint;
+      p = joint < 0 ? -1 : model.joint(joint).parent_link;
+    } while (p >= 0 && data->slot_of_link[p] < 0);
+    if (p >= 0) adjacent.emplace_back(std::min(c, p), std::max(c, p));
   }
   for (int i = 0; i < n; ++i) {
     set_moving(i, i, AllowedReason::kSameLink);
     for (int j = i + 1; j < n; ++j) {
       if (data->slot_of_link[i] < 0 || data->slot_of_link[j] < 0) {
         set_moving(i, j, AllowedReason::kNoGeometry);
-        continue;
-      }
-      const int a = rigid.Find(i), b = rigid.Find(j);
-      if (a == b) {
+      } else if (rigid.Find(i) == rigid.Find(j)) {
         set_moving(i, j, AllowedReason::kSameRigidBody);
-      } else if (std::find(adjacent_bodies.begin(), adjacent_bodies.end(),
-                           std::make_pair(std::min(a, b), std::max(a, b))) !=
-                 adjacent_bodies.end()) {
+      } else if (std::find(adjacent.begin(), adjacent.end(), std::make_pair(i, j)) !=
+                 adjacent.end()) {
         set_moving(i, j, AllowedReason::kAdjacent);
       }
     }

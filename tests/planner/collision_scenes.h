@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include <random>
+
+#include "uamp/planner/collision.h"
 #include "uamp/planner/math.h"
 #include "uamp/planner/model.h"
 
@@ -284,6 +287,41 @@ inline std::shared_ptr<Model> CabinetStandIn() {
                             Translation(d / 2, 0.0, h / 2), Eigen::Vector3d::UnitX(), 0, 0));
   model->Finalize();
   return model;
+}
+
+/// The UAM stand-in in front of the cabinet stand-in, which stands on a floor (a 4 m × 4 m slab
+/// whose top is z = 0) with its open front at x = 1.0 facing −x, door at `door_angle`.
+struct CabinetScene {
+  std::shared_ptr<Model> uam;
+  std::vector<planner::StaticBody> statics;
+};
+
+inline CabinetScene MakeCabinetScene(double door_angle = 0.0, bool held_box = false) {
+  CabinetScene scene;
+  scene.uam = UamStandIn({.held_box = held_box});
+  Eigen::VectorXd q(1);
+  q << door_angle;
+  scene.statics.push_back(planner::MakeStaticBody("cabinet", *CabinetStandIn(),
+                                                  Translation(1.0, 0.0, 0.0), q));
+  scene.statics.push_back(planner::MakeStaticBody("floor", BoxGeometry({4.0, 4.0, 0.1}),
+                                                  Translation(0.0, 0.0, -0.05)));
+  return scene;
+}
+
+/// A random configuration of the UAM stand-in near the cabinet: base in [0.3, 1.2] × [−0.5, 0.5]
+/// × [0.1, 0.9] m, roll and pitch within ±0.3 rad, any yaw; arm and gripper uniform in limits.
+inline Eigen::VectorXd RandomUamConfiguration(const Model& uam, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::VectorXd q(uam.num_positions());
+  const Eigen::VectorXd lo = uam.PositionLowerLimits(), hi = uam.PositionUpperLimits();
+  for (int i = 0; i < q.size(); ++i) q[i] = lo[i] + (hi[i] - lo[i]) * u(rng);
+  q[0] = 0.3 + 0.9 * u(rng);
+  q[1] = -0.5 + u(rng);
+  q[2] = 0.1 + 0.8 * u(rng);
+  q[3] = 0.3 * (2 * u(rng) - 1);
+  q[4] = 0.3 * (2 * u(rng) - 1);
+  q[5] = M_PI * (2 * u(rng) - 1);
+  return q;
 }
 
 }  // namespace uamp::test

@@ -21,7 +21,9 @@
 ///
 /// Names. Every link in a world has a *qualified name*: a moving link's own name in the moving
 /// Model (VKC object links are already "<object>/<link>", e.g. "cabinet/door_handle"); a static
-/// link "<body>/<link>" (a static body's link with an empty name is just "<body>"). Allowed pairs
+/// link "<body>/<link>" (a static body's link with an empty name is just "<body>"). So a scene
+/// object's links are named alike whether it is static or held in the VKC: the cabinet's root
+/// link "cabinet" is "cabinet/cabinet", its door "cabinet/door". Allowed pairs
 /// are given as glob patterns over qualified names ('*' any run of characters, '/' included;
 /// '?' one character): {"gen*_rotor", "gen*_gimbal"}, {"*finger*", "cabinet/door_handle"},
 /// {"cabinet/door_handle", "cabinet/*"}.
@@ -30,7 +32,8 @@
 ///  - static against static;
 ///  - moving links in the same rigid body: joined by a chain of fixed joints (and, when
 ///    `passive_joints_rigid`, passive joints, which are locked while planning);
-///  - moving links in adjacent rigid bodies (joined by one movable joint);
+///  - adjacent moving links: a link and its nearest ancestor with geometry (links without
+///    geometry in between, such as gimbals or ee_link, are skipped: MoveIt's rule);
 ///  - moving links whose geometry overlaps at the reference configuration (as MoveIt's setup
 ///    assistant does), when `allow_overlaps_at_reference`;
 ///  - the explicitly allowed pairs (moving-moving and moving-static), by name pattern.
@@ -134,7 +137,7 @@ enum class AllowedReason {
   kStaticPair,          ///< Both links static.
   kSameLink,            ///< A link against itself.
   kSameRigidBody,       ///< Joined by fixed (or locked passive) joints only.
-  kAdjacent,            ///< Rigid bodies joined by one movable joint.
+  kAdjacent,            ///< A link and its nearest ancestor with geometry.
   kOverlapAtReference,  ///< Overlapping at the reference configuration.
   kExplicit,            ///< Matched an AllowedPair.
   kNoGeometry,          ///< One of the links has no collision shape.
