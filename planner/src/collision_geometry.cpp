@@ -113,14 +113,23 @@ std::shared_ptr<const ShapeGeometry> MakeMeshGeometry(const Geometry& geometry,
   g->collision = MakeBvh(mesh);
   g->clearance = g->collision;
   std::vector<Eigen::Vector3d> all_points = mesh.vertices;
-  auto add_piece = [&](const TriangleMesh& piece) {
-    g->pieces.push_back(MakeConvex(piece));
-    g->piece_spheres_G.push_back(SphereOfPoints(piece.vertices));
-    all_points.insert(all_points.end(), piece.vertices.begin(), piece.vertices.end());
+  auto add_piece = [&](const TriangleMesh& hull) {
+    g->pieces.push_back(MakeConvex(hull));
+    g->polytopes.push_back(PolytopeOfHull(hull));
+    g->piece_spheres_G.push_back(SphereOfPoints(hull.vertices));
+    all_points.insert(all_points.end(), hull.vertices.begin(), hull.vertices.end());
   };
   for (const auto& piece : geometry.convex_pieces) {
     if (!piece || piece->vertices.empty()) continue;
-    add_piece(*piece);
+    // Hull the importer's piece again: FCL and the separating-axis test need a true convex
+    // polytope with outward faces, whatever the piece's triangles were.
+    for (const Eigen::Vector3d& v : piece->vertices) {
+      if (!AllFinite(v)) {
+        throw std::invalid_argument(what + ": a convex piece of mesh '" + geometry.mesh_file +
+                                    "' has a non-finite vertex");
+      }
+    }
+    add_piece(ConvexHull(piece->vertices));
   }
   if (g->pieces.empty()) add_piece(ConvexHull(mesh.vertices));
   SetBoxFromPoints(all_points, g.get());
@@ -240,9 +249,11 @@ std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
   if (geometry.type == GeometryType::kCylinder) {
     // FCL 0.7's signed distance on cylinders is unreliable: use a circumscribed prism there and
     // for clearance (so a positive-margin check never says "farther" than the cylinder is).
-    auto prism = MakeConvex(CircumscribedPrism(geometry.radius, geometry.length, cylinder_sides));
+    const TriangleMesh hull = CircumscribedPrism(geometry.radius, geometry.length, cylinder_sides);
+    auto prism = MakeConvex(hull);
     g->clearance = prism;
     g->pieces.push_back(prism);
+    g->polytopes.push_back(PolytopeOfHull(hull));
   } else {
     // Points and segments as zero-radius FCL shapes: GJK/EPA then works on polytopes.
     std::shared_ptr<fcl::ShapeBased> core = shape;
@@ -253,6 +264,24 @@ std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
     core->computeLocalAABB();
     g->clearance = core;
     g->pieces.push_back(core);
+    Polytope polytope;
+    if (g->core == ShapeGeometry::Core::kBox) {
+      const Eigen::Vector3d& h = g->box_half;
+      for (int i = 0; i < 8; ++i) {
+        polytope.vertices.emplace_back((i & 1) ? h.x() : -h.x(), (i & 2) ? h.y() : -h.y(),
+                                       (i & 4) ? h.z() : -h.z());
+      }
+      for (int k = 0; k < 3; ++k) {
+        polytope.normals.push_back(Eigen::Vector3d::Unit(k));
+        polytope.directions.push_back(Eigen::Vector3d::Unit(k));
+      }
+    } else if (g->core == ShapeGeometry::Core::kSegment) {
+      polytope.vertices = {{0, 0, -g->half_length}, {0, 0, g->half_length}};
+      polytope.directions = {Eigen::Vector3d::UnitZ()};
+    } else {
+      polytope.vertices = {Eigen::Vector3d::Zero()};
+    }
+    g->polytopes.push_back(std::move(polytope));
   }
   g->piece_spheres_G.push_back(g->sphere_G);
   return g;
@@ -334,6 +363,36 @@ TriangleMesh ConvexHull(const std::vector<Eigen::Vector3d>& input, double thickn
                                 std::to_string(input.size()) + " points: " + message);
   }
   return hull;
+}
+
+Polytope PolytopeOfHull(const TriangleMesh& hull) {
+  Polytope polytope;
+  polytope.vertices = hull.vertices;
+  // Directions equal up to sign within ~1e-9 rad count once.
+  auto add_unique = [](std::vector<Eigen::Vector3d>* set, const Eigen::Vector3d& v) {
+    const double length = v.norm();
+    if (!(length > 1e-12)) return;
+    const Eigen::Vector3d u = v / length;
+    for (const Eigen::Vector3d& w : *set) {
+      if (u.cross(w).squaredNorm() < 1e-18) return;
+    }
+    set->push_back(u);
+  };
+  for (const Eigen::Vector3i& t : hull.triangles) {
+    const Eigen::Vector3d& a = hull.vertices[t[0]];
+    const Eigen::Vector3d& b = hull.vertices[t[1]];
+    const Eigen::Vector3d& c = hull.vertices[t[2]];
+    add_unique(&polytope.normals, (b - a).cross(c - a));
+    for (int k = 0; k < 3; ++k) {
+      const int i = t[k], j = t[(k + 1) % 3];
+      const Eigen::Vector3d e = hull.vertices[j] - hull.vertices[i];
+      // An edge between coplanar triangles (a diagonal of a face) is not an edge of the polytope,
+      // but testing its direction as well only adds an axis that never wins wrongly: SAT over a
+      // superset of the true axes still finds the minimum over the true ones or a larger overlap.
+      add_unique(&polytope.directions, e);
+    }
+  }
+  return polytope;
 }
 
 bool GlobMatch(const std::string& pattern, const std::string& text) {

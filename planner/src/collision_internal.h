@@ -22,6 +22,14 @@ struct BoundingSphere {
   double radius = 0.0;
 };
 
+// A convex core as the separating-axis test needs it, in the geometry frame G: its vertices, its
+// distinct face normals and its distinct edge directions (each up to sign).
+struct Polytope {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<Eigen::Vector3d> directions;
+};
+
 // The FCL geometry of one Shape's Geometry, in the geometry frame G. Immutable; shared between
 // worlds (and threads) through the geometry cache.
 struct ShapeGeometry {
@@ -42,6 +50,7 @@ struct ShapeGeometry {
   // Convex cores for signed distance (one for a primitive): a zero-radius sphere or capsule for
   // points and segments, else the box or the convex piece itself.
   std::vector<std::shared_ptr<const fcl::CollisionGeometryd>> pieces;
+  std::vector<Polytope> polytopes;  // The same cores, for penetration depth.
   std::vector<BoundingSphere> piece_spheres_G;
   // An OBB of the geometry: centre and half extents along G's axes.
   Eigen::Vector3d box_center_G = Eigen::Vector3d::Zero();
@@ -59,6 +68,9 @@ std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
 // collinear set is thickened by `thickness` [m] first. Throws std::invalid_argument when there
 // are fewer than 4 points or Qhull fails.
 TriangleMesh ConvexHull(const std::vector<Eigen::Vector3d>& points, double thickness = 1e-4);
+
+// The polytope of a convex triangle mesh (normals and edge directions deduplicated).
+Polytope PolytopeOfHull(const TriangleMesh& hull);
 
 // Glob match: '*' any run (including '/'), '?' one character.
 bool GlobMatch(const std::string& pattern, const std::string& text);
@@ -171,9 +183,10 @@ struct CollisionWorkspaceData {
   fcl::CollisionRequestd collision_request;
   fcl::CollisionResultd collision_result;
   fcl::DistanceRequestd clearance_request;
-  fcl::DistanceRequestd signed_request;
+  fcl::DistanceRequestd separation_request;  // Unsigned, with witness points.
   fcl::DistanceResultd distance_result;
 
+  std::vector<Eigen::Vector3d> vertices_a, vertices_b;  // Separating-axis scratch.
   std::vector<PieceCandidate> candidates;
   std::vector<int> order;
   std::vector<double> group_best;

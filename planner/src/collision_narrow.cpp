@@ -1,14 +1,23 @@
 // Narrow phase: closed forms for the pairs that have one (points and segments against points,
 // segments and boxes; spheres and capsules are those cores grown by a radius), FCL for the rest.
 //
-// Why not FCL everywhere: FCL 0.7's signed distance runs libccd's EPA, which on curved shapes
-// (spheres, capsules) converges slowly and, at tight tolerances, trips assertions that Debian's
-// build keeps, aborting the process. Treating spheres and capsules as polytope cores grown by a
-// radius is exact — sd(A, B) = sd(core_A, core_B) − r_A − r_B for any convex cores — and leaves FCL
-// only polytope pairs, at its default tolerance, where no assertion fired in our stress tests.
+// Why not FCL's signed distance: for overlapping shapes it runs libccd's EPA, which trips
+// assertions that Debian's libfcl keeps (aborting the process) — on curved shapes at tight
+// tolerances, and on nearly touching polytopes (a box resting on a box hull) even at the default
+// tolerance, about once in 5000 such cases. It also converges slowly on curved shapes and its GJK
+// witness points are off for parallel features. So:
+//  - spheres and capsules are cores (a point, a segment) grown by a radius: for convex cores
+//    sd(A, B) = sd(core_A, core_B) − r_A − r_B exactly;
+//  - core pairs with a closed form (point/segment against point/segment, point against box) never
+//    reach FCL;
+//  - the others go to FCL's unsigned GJK distance (no EPA), whose witness points are polished by
+//    alternating projections or an exhaustive feature search for points, segments and boxes;
+//  - overlapping cores get their penetration depth from the separating-axis theorem over face
+//    normals and edge-direction cross products, exact for polytopes.
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "collision_internal.h"
 
@@ -183,6 +192,206 @@ Eigen::Vector3d ProjectOnCore(const ShapeGeometry& g, const Eigen::Isometry3d& X
   return x;
 }
 
+// The corners and edges of a point, segment or box core.
+int Corners(const ShapeGeometry& g, const Eigen::Isometry3d& X, Eigen::Vector3d corners[8]) {
+  if (g.core == Core::kBox) {
+    for (int i = 0; i < 8; ++i) {
+      corners[i] = X * Eigen::Vector3d((i & 1) ? g.box_half.x() : -g.box_half.x(),
+                                       (i & 2) ? g.box_half.y() : -g.box_half.y(),
+                                       (i & 4) ? g.box_half.z() : -g.box_half.z());
+    }
+    return 8;
+  }
+  AxisEnds(g, X, &corners[0], &corners[1]);
+  return g.core == Core::kSegment ? 2 : 1;
+}
+
+// Edges as corner index pairs: the 12 of a box (corners differing in one bit), or the segment.
+int Edges(const ShapeGeometry& g, int edges[12][2]) {
+  if (g.core == Core::kBox) {
+    int k = 0;
+    for (int i = 0; i < 8; ++i) {
+      for (int bit : {1, 2, 4}) {
+        if (!(i & bit)) {
+          edges[k][0] = i;
+          edges[k][1] = i | bit;
+          ++k;
+        }
+      }
+    }
+    return 12;
+  }
+  edges[0][0] = 0;
+  edges[0][1] = g.core == Core::kSegment ? 1 : 0;
+  return 1;
+}
+
+// Closest points of two separated point/segment/box cores, exactly: between separated convex
+// polytopes the distance is attained at a corner (against the whole other core) or between two
+// edges, so the smallest over those is it.
+void ClosestFeatures(const ShapeGeometry& a, const Eigen::Isometry3d& X_WA, const ShapeGeometry& b,
+                     const Eigen::Isometry3d& X_WB, Eigen::Vector3d* p_A, Eigen::Vector3d* p_B) {
+  Eigen::Vector3d ca[8], cb[8];
+  const int na = Corners(a, X_WA, ca), nb = Corners(b, X_WB, cb);
+  double best = std::numeric_limits<double>::infinity();
+  auto consider = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+    const double d2 = (x - y).squaredNorm();
+    if (d2 < best) {
+      best = d2;
+      *p_A = x;
+      *p_B = y;
+    }
+  };
+  for (int i = 0; i < na; ++i) consider(ca[i], ProjectOnCore(b, X_WB, ca[i]));
+  for (int j = 0; j < nb; ++j) consider(ProjectOnCore(a, X_WA, cb[j]), cb[j]);
+  int ea[12][2], eb[12][2];
+  const int ma = Edges(a, ea), mb = Edges(b, eb);
+  for (int i = 0; i < ma; ++i) {
+    for (int j = 0; j < mb; ++j) {
+      Eigen::Vector3d x, y;
+      ClosestPointsOfSegments(ca[ea[i][0]], ca[ea[i][1]], cb[eb[j][0]], cb[eb[j][1]], &x, &y);
+      consider(x, y);
+    }
+  }
+}
+
+// Penetration of two overlapping convex cores by the separating-axis theorem: the smallest
+// overlap over the face normals of both and the cross products of their edge directions is the
+// penetration depth δ, exactly, and its axis the direction n (from B to A) to push A out. Returns
+// −δ (a small positive number when the cores turn out to be apart) and witness points p_A on A,
+// p_B on B with p_A − p_B = −δ·n: A's deepest vertex (or edge, or the middle of the touching
+// faces) and its image across the overlap.
+double SatPenetration(const Polytope& A, const Eigen::Isometry3d& X_WA, const Polytope& B,
+                      const Eigen::Isometry3d& X_WB, CollisionWorkspaceData* ws,
+                      Eigen::Vector3d* n_W, Eigen::Vector3d* p_A, Eigen::Vector3d* p_B) {
+  std::vector<Eigen::Vector3d>& va = ws->vertices_a;
+  std::vector<Eigen::Vector3d>& vb = ws->vertices_b;
+  va.resize(A.vertices.size());
+  vb.resize(B.vertices.size());
+  for (std::size_t i = 0; i < va.size(); ++i) va[i] = X_WA * A.vertices[i];
+  for (std::size_t i = 0; i < vb.size(); ++i) vb[i] = X_WB * B.vertices[i];
+  auto extent = [](const std::vector<Eigen::Vector3d>& v, const Eigen::Vector3d& axis, double* lo,
+                   double* hi) {
+    *lo = std::numeric_limits<double>::infinity();
+    *hi = -*lo;
+    for (const Eigen::Vector3d& p : v) {
+      const double s = p.dot(axis);
+      *lo = std::min(*lo, s);
+      *hi = std::max(*hi, s);
+    }
+  };
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best_axis = Eigen::Vector3d::UnitZ();
+  auto test = [&](const Eigen::Vector3d& axis) {
+    double a_lo, a_hi, b_lo, b_hi;
+    extent(va, axis, &a_lo, &a_hi);
+    extent(vb, axis, &b_lo, &b_hi);
+    const double up = b_hi - a_lo;    // Push A along +axis.
+    const double down = a_hi - b_lo;  // Push A along −axis.
+    if (std::min(up, down) < best) {
+      best = std::min(up, down);
+      best_axis = up <= down ? axis : Eigen::Vector3d(-axis);
+    }
+  };
+  for (const Eigen::Vector3d& normal : A.normals) test(X_WA.linear() * normal);
+  for (const Eigen::Vector3d& normal : B.normals) test(X_WB.linear() * normal);
+  for (const Eigen::Vector3d& da : A.directions) {
+    const Eigen::Vector3d da_W = X_WA.linear() * da;
+    for (const Eigen::Vector3d& db : B.directions) {
+      const Eigen::Vector3d cross = da_W.cross(X_WB.linear() * db);
+      const double length = cross.norm();
+      if (length > 1e-9) test(cross / length);
+    }
+  }
+  const Eigen::Vector3d& n = best_axis;
+  const double depth = best;
+  // The extreme sets: A's vertices deepest along −n, B's along +n.
+  double a_min = std::numeric_limits<double>::infinity(), b_max = -a_min;
+  for (const Eigen::Vector3d& p : va) a_min = std::min(a_min, p.dot(n));
+  for (const Eigen::Vector3d& p : vb) b_max = std::max(b_max, p.dot(n));
+  constexpr double kTie = 1e-9;
+  Eigen::Vector3d first_a[2], first_b[2];
+  int count_a = 0, count_b = 0;
+  for (const Eigen::Vector3d& p : va) {
+    if (p.dot(n) <= a_min + kTie) {
+      if (count_a < 2) first_a[count_a] = p;
+      ++count_a;
+    }
+  }
+  for (const Eigen::Vector3d& p : vb) {
+    if (p.dot(n) >= b_max - kTie) {
+      if (count_b < 2) first_b[count_b] = p;
+      ++count_b;
+    }
+  }
+  Eigen::Vector3d pa;
+  if (count_a == 1) {
+    pa = first_a[0];  // A's vertex in B's face (or edge).
+  } else if (count_b == 1) {
+    pa = first_b[0] - depth * n;  // B's vertex in A's face.
+  } else if (count_a == 2 && count_b == 2) {
+    Eigen::Vector3d x, y;  // Edge against edge.
+    ClosestPointsOfSegments(first_a[0], first_a[1], first_b[0], first_b[1], &x, &y);
+    pa = x;
+  } else {
+    // Faces (or a face and an edge) against each other: the middle of the overlap of their
+    // extents in the contact plane (exact for rectangles), on A's supporting plane.
+    const Eigen::Vector3d seed = count_a >= 2 ? Eigen::Vector3d(first_a[1] - first_a[0])
+                                              : Eigen::Vector3d(first_b[1] - first_b[0]);
+    Eigen::Vector3d u = seed - seed.dot(n) * n;
+    u = u.norm() > 1e-12 ? Eigen::Vector3d(u.normalized()) : Perpendicular(n);
+    const Eigen::Vector3d v = n.cross(u);
+    double lo[2][2], hi[2][2];  // [set][axis]
+    for (int k = 0; k < 2; ++k) lo[0][k] = lo[1][k] = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 2; ++k) hi[0][k] = hi[1][k] = -std::numeric_limits<double>::infinity();
+    auto widen = [&](int set, const Eigen::Vector3d& p) {
+      const double c[2] = {p.dot(u), p.dot(v)};
+      for (int k = 0; k < 2; ++k) {
+        lo[set][k] = std::min(lo[set][k], c[k]);
+        hi[set][k] = std::max(hi[set][k], c[k]);
+      }
+    };
+    for (const Eigen::Vector3d& p : va) {
+      if (p.dot(n) <= a_min + kTie) widen(0, p);
+    }
+    for (const Eigen::Vector3d& p : vb) {
+      if (p.dot(n) >= b_max - kTie) widen(1, p);
+    }
+    // An edge against a face (a line contact): the middle of the part of the edge over the
+    // face, so that the witness lies on the edge.
+    auto clipped_middle = [&](const Eigen::Vector3d& x0, const Eigen::Vector3d& x1, int face) {
+      double t_lo = 0.0, t_hi = 1.0;
+      const Eigen::Vector3d axes[2] = {u, v};
+      for (int k = 0; k < 2; ++k) {
+        const double c0 = x0.dot(axes[k]), dc = (x1 - x0).dot(axes[k]);
+        if (std::abs(dc) < 1e-15) continue;
+        double t0 = (lo[face][k] - c0) / dc, t1 = (hi[face][k] - c0) / dc;
+        if (t0 > t1) std::swap(t0, t1);
+        t_lo = std::max(t_lo, t0);
+        t_hi = std::min(t_hi, t1);
+      }
+      const double t = t_lo <= t_hi ? 0.5 * (t_lo + t_hi) : 0.5;
+      return Eigen::Vector3d(x0 + t * (x1 - x0));
+    };
+    if (count_b == 2) {
+      pa = clipped_middle(first_b[0], first_b[1], 0) - depth * n;
+    } else if (count_a == 2) {
+      pa = clipped_middle(first_a[0], first_a[1], 1);
+    } else {
+      double middle[2];
+      for (int k = 0; k < 2; ++k) {
+        const double l = std::max(lo[0][k], lo[1][k]), h = std::min(hi[0][k], hi[1][k]);
+        middle[k] = l <= h ? 0.5 * (l + h) : 0.5 * (lo[0][k] + hi[0][k]);
+      }
+      pa = a_min * n + middle[0] * u + middle[1] * v;
+    }
+  }
+  *n_W = n;
+  *p_A = pa;
+  *p_B = pa + depth * n;
+  return -depth;
+}
+
 }  // namespace
 
 DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
@@ -200,14 +409,14 @@ DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
     PointAgainstBox(b, X_WB, a, X_WA, true, out);
     return DistanceStatus::kOk;
   }
-  // Polytope cores through FCL (libccd GJK, EPA when they overlap).
+  // Polytope cores: FCL's GJK distance when separated, the separating-axis theorem otherwise.
   ++ws->stats.narrowphase_calls;
   double core_distance = 0.0;
   Eigen::Vector3d p1, p2;
   try {
     ws->distance_result.clear();
     fcl::distance(a.pieces[piece_a].get(), X_WA, b.pieces[piece_b].get(), X_WB,
-                  ws->signed_request, ws->distance_result);
+                  ws->separation_request, ws->distance_result);
     core_distance = ws->distance_result.min_distance;
     p1 = ws->distance_result.nearest_points[0];
     p2 = ws->distance_result.nearest_points[1];
@@ -216,6 +425,21 @@ DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
     return DistanceStatus::kFallback;
   }
   const double core_bound = lower_bound + a.radius + b.radius;
+  if (std::isnan(core_distance)) {
+    ++ws->stats.fcl_failures;
+    return DistanceStatus::kFallback;
+  }
+  if (core_distance <= 0.0) {
+    Eigen::Vector3d n;
+    core_distance = SatPenetration(a.polytopes[piece_a], X_WA, b.polytopes[piece_b], X_WB, ws,
+                                   &n, &p1, &p2);
+    out->distance = core_distance - a.radius - b.radius;
+    out->n_W = n;
+    out->p_WA = p1 - a.radius * n;
+    out->p_WB = p2 + b.radius * n;
+    out->status = DistanceStatus::kOk;
+    return DistanceStatus::kOk;
+  }
   if (!std::isfinite(core_distance) || core_distance < core_bound - 1e-6 || !p1.allFinite() ||
       !p2.allFinite()) {
     ++ws->stats.fcl_failures;
@@ -227,13 +451,15 @@ DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
     // level robot beside a wall): polish them by alternating projections, which converge to a
     // closest pair from FCL's nearly closest one.
     Eigen::Vector3d q1 = p1, q2 = p2;
-    for (int iteration = 0; iteration < 64; ++iteration) {
+    bool converged = false;
+    for (int iteration = 0; iteration < 32 && !converged; ++iteration) {
       q2 = ProjectOnCore(b, X_WB, q1);
       const Eigen::Vector3d next = ProjectOnCore(a, X_WA, q2);
-      const double step = (next - q1).squaredNorm();
+      converged = (next - q1).squaredNorm() < 1e-28;
       q1 = next;
-      if (step < 1e-26) break;
     }
+    // Nearly parallel features make projections crawl: then search the features exhaustively.
+    if (!converged) ClosestFeatures(a, X_WA, b, X_WB, &q1, &q2);
     q2 = ProjectOnCore(b, X_WB, q1);
     const double gap = (q1 - q2).norm();
     if (gap <= core_distance + 1e-6) {

@@ -17,9 +17,9 @@ using detail::CollisionWorkspaceData;
 using detail::CollisionWorldData;
 
 namespace {
-// GJK/EPA tolerance of FCL's signed distance. FCL's default: tighter tolerances trip assertions
-// in libccd's EPA on nearly touching polytopes (and Debian's libfcl keeps its assertions).
-constexpr double kSignedDistanceTolerance = 1e-6;
+// GJK tolerance (FCL's default). Only separated polytope cores reach GJK, where it terminates
+// exactly; witness points are polished afterwards (collision_narrow.cpp).
+constexpr double kGjkTolerance = 1e-6;
 constexpr double kCoincident = 1e-10;
 }  // namespace
 
@@ -28,8 +28,8 @@ namespace detail {
 void InitRequests(CollisionWorkspaceData* ws) {
   ws->collision_request = fcl::CollisionRequestd(1, false);
   ws->clearance_request = fcl::DistanceRequestd(false, false, 0.0, 0.0, 1e-6, fcl::GST_LIBCCD);
-  ws->signed_request = fcl::DistanceRequestd(true, true, 0.0, 0.0, kSignedDistanceTolerance,
-                                             fcl::GST_LIBCCD);
+  ws->separation_request = fcl::DistanceRequestd(true, false, 0.0, 0.0, kGjkTolerance,
+                                                 fcl::GST_LIBCCD);
 }
 
 void InitWorkspace(const std::shared_ptr<const CollisionWorldData>& world,
@@ -46,6 +46,8 @@ void InitWorkspace(const std::shared_ptr<const CollisionWorldData>& world,
   ws->J_a.setZero(6, n);
   ws->J_b.setZero(6, n);
   ws->candidates.reserve(64);
+  ws->vertices_a.reserve(64);
+  ws->vertices_b.reserve(64);
   ws->order.reserve(64);
 }
 
