@@ -5,10 +5,20 @@ uamp_add_module(planner
     src/math.cpp
     src/model.cpp
     src/kinematics.cpp
+    src/vkc.cpp
+    src/world.cpp
+    src/ik.cpp
+    src/mesh.cpp
+    src/urdf.cpp
+    src/urdf_check.cpp
+    src/optimization_path.cpp
+    src/optimization_problem.cpp
+    src/optimization_nlopt.cpp
     src/collision_geometry.cpp
     src/collision_world.cpp
     src/collision_query.cpp
     src/collision_narrow.cpp
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS Threads::Threads uamp::dep::fcl uamp::dep::qhull)
+  PRIVATE_DEPS Threads::Threads uamp::dep::urdfdom uamp::dep::assimp uamp::dep::qhull
+               uamp::dep::tinyxml2 uamp::dep::nlopt uamp::dep::fcl)
 target_compile_definitions(uamp_planner PRIVATE UAMP_DEFAULT_DATA_DIR="${UAMP_DATA_DIR}")
