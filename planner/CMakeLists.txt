@@ -8,6 +8,7 @@ uamp_add_module(planner
     src/vkc.cpp
     src/world.cpp
     src/ik.cpp
+    src/trajectory.cpp
     src/mesh.cpp
     src/urdf.cpp
     src/urdf_check.cpp
