@@ -106,7 +106,8 @@ Eigen::Isometry3d PoseFromBaseConfiguration(const Eigen::Ref<const Eigen::Vector
 }
 
 Vkc Vkc::Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
-               const std::vector<Attachment>& attachments, const BaseLimits& base_limits) {
+               const std::vector<Attachment>& attachments, const BaseLimits& base_limits,
+               bool hold_gripper) {
   if (!robot.model || !robot.model->finalized()) {
     throw std::invalid_argument("the VKC needs a finalized robot model");
   }
@@ -163,6 +164,9 @@ Vkc Vkc::Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>&
       Joint copy = joint;
       copy.parent_link = parent;
       copy.child_link = child;
+      if (hold_gripper && joint.name == robot.gripper_joint) {
+        copy.limits.lower = copy.limits.upper = robot_values[j];
+      }
       robot_joint_in_vkc[j] = b.AddJoint(
           copy, VkcVariable{VkcVariable::Source::kRobot, -1, j, joint.q_index, 1.0});
     } else {

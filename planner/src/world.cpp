@@ -66,7 +66,9 @@ Vkc BuildVkc(const WorldState& world, const ChainRobot& robot, const ChainOption
     }
     attachments.push_back(std::move(a));
   }
-  return Vkc::Build(robot, world.robot_q, attachments, options.base_limits);
+  // While something is held the gripper keeps its grip.
+  return Vkc::Build(robot, world.robot_q, attachments, options.base_limits,
+                    !world.held.empty());
 }
 
 Eigen::VectorXd CurrentConfiguration(const WorldState& world, const Vkc& vkc) {

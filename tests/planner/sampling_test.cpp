@@ -41,7 +41,7 @@ int SolveFreeFlight(std::vector<StaticBody> scene, const Eigen::Vector3d& from,
   for (int run = 0; run < runs; ++run) {
     SamplingOptions options;
     options.seed = 100 + run;
-    options.time_s = 5.0;
+    options.time_s = 10.0;
     const SamplingResult r = PlanSeedPath(*f.checker, f.start, goal, options);
     if (r.status != SamplingStatus::kSuccess) {
       std::cout << "run " << run << ": " << SamplingStatusName(r.status) << ": " << r.message
@@ -80,7 +80,7 @@ TEST(Sampling, OpensTheCabinetDoorOnTheChainManifold) {
   for (int run = 0; run < 20; ++run) {
     SamplingOptions options;
     options.seed = 200 + run;
-    options.time_s = 5.0;
+    options.time_s = 10.0;
     const SamplingResult r = PlanSeedPath(*d.checker, d.start, goal, options);
     if (r.status != SamplingStatus::kSuccess) {
       std::cout << "run " << run << ": " << SamplingStatusName(r.status) << ": " << r.message

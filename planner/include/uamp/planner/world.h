@@ -66,7 +66,8 @@ struct ChainOptions {
   BaseLimits base_limits = BaseLimits::Default();
 };
 
-/// The VKC of the world's robot and held objects.
+/// The VKC of the world's robot and held objects. While something is held the gripper's range is
+/// its current value (Vkc::Build's hold_gripper).
 Vkc BuildVkc(const WorldState& world, const ChainRobot& robot, const ChainOptions& options = {});
 
 /// The VKC configuration of the world's current state.
