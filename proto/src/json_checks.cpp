@@ -18,6 +18,14 @@ struct ParseFrame {
   long long index = -1;  // Array: the current element.
 };
 
+// Deeper documents are refused while parsing: nested values are freed and written recursively, so an
+// adversarial depth (the server reads documents from the network) could exhaust the stack.
+constexpr std::size_t kMaxJsonDepth = 128;
+
+struct TooDeep {
+  std::string pointer;
+};
+
 std::string FramePointer(const std::vector<ParseFrame>& frames, std::size_t count) {
   std::string pointer;
   for (std::size_t i = 0; i < count; ++i) {
@@ -74,6 +82,7 @@ std::optional<Json> ParseJson(const std::string& text, std::vector<Problem>* pro
       case Event::array_start:
         enter_element();
         frames.push_back(ParseFrame{.is_object = event == Event::object_start});
+        if (frames.size() > kMaxJsonDepth) throw TooDeep{FramePointer(frames, frames.size() - 1)};
         break;
       case Event::object_end:
       case Event::array_end:
@@ -102,6 +111,10 @@ std::optional<Json> ParseJson(const std::string& text, std::vector<Problem>* pro
     return document;
   } catch (const nlohmann::json::exception& error) {
     problems->push_back({"", "the document is not valid JSON: " + CleanParseMessage(error.what())});
+    return std::nullopt;
+  } catch (const TooDeep& too_deep) {
+    problems->push_back({too_deep.pointer, "arrays and objects nest deeper than " + std::to_string(kMaxJsonDepth) +
+                                               " levels here; a task document needs far fewer"});
     return std::nullopt;
   }
 }

@@ -20,7 +20,8 @@ namespace uamp::proto::detail {
 using Json = nlohmann::ordered_json;
 
 /// Parses JSON text. On a syntax error returns nullopt with one problem at "" that gives the line and
-/// column; a key repeated within one object is reported at its pointer (the document is still returned).
+/// column; on nesting deeper than 128 levels, nullopt with one problem at the deepest pointer reached; a key
+/// repeated within one object is reported at its pointer (the document is still returned).
 std::optional<Json> ParseJson(const std::string& text, std::vector<Problem>* problems);
 
 /// A short rendering of a value for messages: "abc" (quoted, shortened), 3, true, null, an object, an array.

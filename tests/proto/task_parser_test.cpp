@@ -271,6 +271,21 @@ TEST(TaskParser, EmptyTextAndTrailingTextAreNotJson) {
   }
 }
 
+TEST(TaskParser, AbsurdNestingIsRefusedWithoutExhaustingTheStack) {
+  // Ten million levels would overflow a recursive parser, printer or destructor.
+  const std::string deep = R"({"format": "uamp.task/1", "extensions": {"x": )" + std::string(10'000'000, '[') +
+                           std::string(10'000'000, ']') + "}}";
+  const TaskParseResult result = ParseTask(deep, Context());
+  ASSERT_EQ(result.problems.size(), 1u);
+  EXPECT_EQ(result.problems[0].pointer.substr(0, 16), "/extensions/x/0/");
+  EXPECT_EQ(result.problems[0].message,
+            "arrays and objects nest deeper than 128 levels here; a task document needs far fewer");
+  // 100 levels inside extensions are fine.
+  const std::string fine = R"({"format": "uamp.task/1", "extensions": {"x": )" + std::string(100, '[') +
+                           std::string(100, ']') + "}}";
+  EXPECT_TRUE(ParseTask(fine, Context()).ok());
+}
+
 TEST(TaskParser, DocumentMustBeAnObject) {
   const TaskParseResult result = ParseTask("[1, 2]", Context());
   EXPECT_EQ(Lines(result),
