@@ -1,0 +1,47 @@
+#pragma once
+
+/// @file
+/// The plan result document, format "uamp.plan/1" (schema: proto/schema/plan.schema.json,
+/// fields: proto/README.md, "Plan result").
+///
+/// Layout (every number SI / radians):
+///   {"format": "uamp.plan/1", "task": name, "status": "success"|…, "message": "",
+///    "failed_step": null|index,
+///    "totals": {"duration_s", "path_length", "base_path_length_m", "arm_path_length_rad",
+///               "smoothness"},
+///    "timing": {"planning_s", "sampling_s", "optimization_s"},
+///    "warnings": [...],
+///    "steps": [{"index", "action", "status", "message", "held": {"object", "link"}|null,
+///               "joints": [names], "trajectory": {"times": [...], "positions": [[...]],
+///               "velocities": [[...]]} | null,
+///               "events": [{"kind", "time_s", "object"?, "link"?}],
+///               "target": {...} | null, "metrics": {...}, "timing": {...}}]}
+/// Wall-clock figures live only in the "timing" objects, so two plans of the same task and seed
+/// are identical once those are removed (PlanToJson can leave them out).
+///
+/// The trajectory of a step is a piecewise cubic Hermite curve (planner/trajectory.h): for
+/// t in [t_k, t_k+1], h = t_k+1 − t_k, s = (t − t_k)/h,
+///   q(t) = (2s³−3s²+1) q_k + (s³−2s²+s) h v_k + (−2s³+3s²) q_k+1 + (s³−s²) h v_k+1.
+
+#include <string>
+
+#include "uamp/planner/plan.h"
+
+namespace uamp::proto {
+
+inline constexpr const char* kPlanFormat = "uamp.plan/1";
+
+struct PlanJsonOptions {
+  int indent = 1;             ///< Spaces per level; -1 writes one line.
+  bool include_timing = true; ///< Write the "timing" objects (wall-clock, not reproducible).
+};
+
+/// The plan document of `plan` for the task called `task_name`.
+std::string PlanToJson(const planner::PlanResult& plan, const std::string& task_name,
+                       const PlanJsonOptions& options = {});
+
+/// Reads a plan document back (for `uamp simulate` and the server's `simulate`). Throws
+/// std::invalid_argument with a JSON Pointer and a sentence for anything malformed.
+planner::PlanResult PlanFromJson(const std::string& text);
+
+}  // namespace uamp::proto
