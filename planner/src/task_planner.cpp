@@ -709,7 +709,8 @@ class TaskPlanner {
                                       world_.objects[object].model->root_link());
     Eigen::Isometry3d X_WO_pre = p.X_WO;
     if (p.straight) {
-      X_WO_pre.translation() -= kStraightDistance * p.X_WO.linear().col(2);
+      // The object moves along its own −z into place (a bulb screw-first into its socket).
+      X_WO_pre.translation() += kStraightDistance * p.X_WO.linear().col(2);
     } else {
       X_WO_pre.translation().z() += kPlaceClearance;
     }

@@ -13,8 +13,10 @@
 ///                A free object (no joint between the grasped link and its root) is then lifted
 ///                straight up by `kLiftHeight`.
 ///  - place:      free segment to the pre-place pose (`kPlaceClearance` above the target, or, with
-///                `straight`, `kStraightDistance` back along the target's −z), straight segment to
-///                the target; then (release = true) as `release` into the `into` container.
+///                `straight`, `kStraightDistance` along the target's +z: the object then moves
+///                along its own −z into place, as a bulb goes screw-first into its socket),
+///                straight segment to the target; then (release = true) as `release` into the
+///                `into` container.
 ///  - move_joint: one free segment on the closed-chain manifold until the joint reaches its target.
 ///  - release:    gripper opens; detach (re-parent to the world or a container); straight retreat
 ///                of E along −z by `retreat`.
