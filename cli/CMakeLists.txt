@@ -4,7 +4,9 @@ add_executable(uamp
   src/main.cpp
   src/command.cpp
   src/task_input.cpp
-  src/validate_command.cpp)
+  src/validate_command.cpp
+  src/plan_command.cpp
+  src/plan_summary.cpp)
 target_include_directories(uamp PRIVATE src)
 target_link_libraries(uamp PRIVATE uamp::proto uamp::planner uamp::dep::cli11 uamp::warnings)
 target_compile_definitions(uamp PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
