@@ -1,12 +1,13 @@
 #pragma once
 
-// Planning steps for the optimisation tests and benchmarks: a small aerial manipulator (floating
-// base, 3-joint arm, parallel gripper), a door on a hinge for a closed-chain step, and a pillar
-// for a free-flight step. Distances to the pillar come from spheres on the robot's links (exact
-// signed distances of sphere–cylinder pairs, with their analytic gradients).
+// Planning steps for the optimisation tests and benchmarks, on the bundled models: the UAM opening
+// the cabinet door (a closed chain), and the UAM flying past a pillar. Distances to the pillar come
+// from spheres on the robot's links (exact sphere–cylinder signed distances with their analytic
+// gradients).
 
 #include <Eigen/Core>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <string>
@@ -17,77 +18,17 @@
 #include "uamp/planner/math.h"
 #include "uamp/planner/model.h"
 #include "uamp/planner/optimization.h"
+#include "uamp/planner/urdf.h"
 #include "uamp/planner/vkc.h"
+#include "uamp/planner/world.h"
 
 namespace uamp::planner::test {
 
-inline std::shared_ptr<Model> SmallAerialManipulator() {
-  auto model = std::make_shared<Model>("small_uam");
-  auto add_link = [&](const std::string& name) { return model->AddLink(Link{.name = name}); };
-  auto add_joint = [&](const std::string& name, JointType type, int parent, int child,
-                       const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy,
-                       const Eigen::Vector3d& axis, double lo, double hi) {
-    Joint j;
-    j.name = name;
-    j.type = type;
-    j.parent_link = parent;
-    j.child_link = child;
-    j.X_PJ = PoseFromXyzRpy(xyz, rpy);
-    j.axis_J = axis;
-    j.limits = {lo, hi, 1.0, 1.0};
-    return model->AddJoint(j);
-  };
-  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-  const int base = add_link("base_link");
-  const int a1 = add_link("arm_link_1");
-  const int a2 = add_link("arm_link_2");
-  const int a3 = add_link("arm_link_3");
-  const int fl = add_link("finger_left");
-  const int fr = add_link("finger_right");
-  const int ee = add_link("ee_link");
-  add_joint("arm_1", JointType::kRevolute, base, a1, {0.1, 0, -0.08}, zero, {0, 1, 0}, -1.6, 1.6);
-  add_joint("arm_2", JointType::kRevolute, a1, a2, {0.25, 0, 0}, zero, {0, 1, 0}, -2.2, 2.2);
-  add_joint("arm_3", JointType::kRevolute, a2, a3, {0.2, 0, 0}, zero, {1, 0, 0}, -2.5, 2.5);
-  const int g = add_joint("gripper", JointType::kPrismatic, a3, fl, {0.06, 0, 0}, zero,
-                          {0, 1, 0}, 0.002, 0.0175);
-  const int m = add_joint("gripper_mimic", JointType::kPrismatic, a3, fr, {0.06, 0, 0}, zero,
-                          {0, -1, 0}, 0.002, 0.0175);
-  model->mutable_joint(m).mimic = Mimic{g, 1.0, 0.0};
-  // ee +z (approach) along the last link's x axis.
-  add_joint("ee_fixed", JointType::kFixed, a3, ee, {0.08, 0, 0}, {0, M_PI / 2, 0}, {1, 0, 0}, 0,
-            0);
-  model->Finalize();
-  return model;
-}
-
-inline ChainRobot SmallAerialManipulatorChain() {
-  return ChainRobot{SmallAerialManipulator(), "ee_link", "gripper", {"arm_1", "arm_2", "arm_3"}};
-}
-
-// A cabinet door: base `frame`, hinge about z, the door panel along +x, a handle 0.4 m from the
-// hinge whose frame's +z points into the door (+y).
-inline std::shared_ptr<Model> Door() {
-  auto object = std::make_shared<Model>("door");
-  object->AddLink(Link{.name = "frame"});
-  object->AddLink(Link{.name = "door"});
-  object->AddLink(Link{.name = "handle"});
-  Joint hinge;
-  hinge.name = "hinge";
-  hinge.type = JointType::kRevolute;
-  hinge.parent_link = 0;
-  hinge.child_link = 1;
-  hinge.axis_J = Eigen::Vector3d::UnitZ();
-  hinge.limits = {-1.7, 0.1, 1.0, 1.0};
-  object->AddJoint(hinge);
-  Joint handle;
-  handle.name = "handle_fixed";
-  handle.type = JointType::kFixed;
-  handle.parent_link = 1;
-  handle.child_link = 2;
-  handle.X_PJ = PoseFromXyzRpy({0.4, -0.03, 0.0}, {-M_PI / 2, 0, 0});
-  object->AddJoint(handle);
-  object->Finalize();
-  return object;
+/// The bundled robot `models/uam.urdf` under `source_dir`.
+inline ChainRobot BundledRobot(const std::string& source_dir) {
+  const UrdfImport import = LoadUrdfFile(source_dir + "/models/uam.urdf");
+  return ChainRobot{import.model, import.robot.end_effector, import.robot.gripper_joint,
+                    import.robot.arm_joints};
 }
 
 // Spheres on a chain's links against vertical pillars (infinite cylinders along world z).
@@ -155,71 +96,72 @@ class PillarClearance : public ClearanceFunction {
   Eigen::MatrixXd J_;
 };
 
-// Spheres covering the small manipulator: the frame with its rotors, the arm links, the hand.
+// Spheres covering the UAM: the frame with its rotor boxes (extreme points at 0.261 m), the arm
+// links and the gripper.
 inline std::vector<PillarClearance::Sphere> RobotSpheres(const Vkc& vkc) {
   const Model& m = vkc.model();
-  return {{*m.FindLink("base_link"), {0, 0, 0}, 0.32},
-          {*m.FindLink("arm_link_1"), {0.12, 0, 0}, 0.06},
-          {*m.FindLink("arm_link_2"), {0.1, 0, 0}, 0.06},
-          {*m.FindLink("ee_link"), {0, 0, -0.02}, 0.05}};
+  return {{*m.FindLink("base_link"), {0, 0, 0}, 0.27},
+          {*m.FindLink("arm_link_1"), {0, 0, -0.07}, 0.05},
+          {*m.FindLink("arm_link_2"), {0, 0, -0.065}, 0.05},
+          {*m.FindLink("ee_link"), {0, 0, -0.02}, 0.04}};
 }
 
-// A step of the door problem: the robot holds the handle, the chain is closed at the frame, the
-// door must open by `opening` rad towards the robot (hinge value −opening; the inverted hinge's
-// VKC variable is +opening).
+// The UAM holding the cabinet's door handle (cabinet at (1, 0, 0), facing the robot along −x),
+// the chain closed at the cabinet; the door must open to `opening` rad (the inverted hinge's VKC
+// variable is −opening). The seed moves the hinge linearly and projects every waypoint onto the
+// chain manifold from a randomly disturbed guess: feasible, but far from smooth.
 struct DoorStep {
   ChainRobot robot;
-  std::shared_ptr<Model> door;
+  WorldState world;
   std::unique_ptr<Vkc> vkc;
   Eigen::VectorXd start;
   int hinge_variable = -1;
   TrajectoryGoal goal;
-  std::vector<Eigen::VectorXd> seed;  // T waypoints on the chain manifold, deliberately wiggly
+  std::vector<Eigen::VectorXd> seed;
 };
 
-inline DoorStep MakeDoorStep(double opening, int waypoints, unsigned seed_rng = 5) {
+inline DoorStep MakeDoorStep(const std::string& source_dir, double opening, int waypoints,
+                             unsigned seed_rng = 5) {
   DoorStep step;
-  step.robot = SmallAerialManipulatorChain();
-  step.door = Door();
-  const Eigen::Isometry3d X_W_frame = PoseFromXyzRpy({0.0, 0.0, 1.0}, {0, 0, 0});
-  KinematicsData door_data = MakeKinematicsData(*step.door);
-  CalcForwardKinematics(*step.door, X_W_frame, Eigen::VectorXd::Zero(1), &door_data);
-  const Eigen::Isometry3d X_W_handle = door_data.X_WL[2];
+  step.robot = BundledRobot(source_dir);
+  ObjectState cabinet;
+  cabinet.name = "cabinet";
+  cabinet.model = LoadUrdfFile(source_dir + "/models/objects/cabinet.urdf").model;
+  cabinet.q = Eigen::VectorXd::Zero(cabinet.model->num_positions());
+  cabinet.X_P_root = PoseFromXyzRpy({1.0, 0.0, 0.0}, {0, 0, 0});
+  cabinet.movable = true;
+  step.world.objects.push_back(cabinet);
+  step.world.robot_q = step.robot.model->HomePositions();
 
-  // Reach the handle with the robot alone (IK), then grasp it there.
-  Eigen::VectorXd q_robot = step.robot.model->HomePositions();
-  const Vkc bare = Vkc::Build(step.robot, q_robot, {});
-  Eigen::VectorXd x = bare.ToConfiguration(
-      PoseFromBaseConfiguration((Eigen::VectorXd(6) << 0.3, -0.65, 1.2, 0, 0, M_PI / 2).finished()),
-      q_robot, {});
-  x[6] = 0.6;
-  x[7] = -1.0;
-  IkWorkspace ik(bare.model());
+  // Reach the handle's grasp frame with the robot alone (level vehicle, arm forward).
+  const Model& cab = *step.world.objects[0].model;
+  KinematicsData cabinet_data = MakeKinematicsData(cab);
+  CalcObjectLinkPoses(step.world, 0, &cabinet_data);
+  const Eigen::Isometry3d X_W_grasp = cabinet_data.X_WL[*cab.FindLink("door_handle_grasp")];
+  const Vkc bare = BuildVkc(step.world, step.robot);
+  Eigen::VectorXd x = CurrentConfiguration(step.world, bare);
+  x.head<6>() << 0.36, 0.25, 0.74, 0.0, 0.0, 0.0;
+  const Model& bm = bare.model();
+  x[bm.joint(*bm.FindJoint("arm_1")).q_index] = -1.2;
+  x[bm.joint(*bm.FindJoint("arm_2")).q_index] = -0.3;
+  x[bm.joint(*bm.FindJoint("gripper")).q_index] = 0.012;
+  IkWorkspace ik(bm);
   std::vector<bool> fixed(bare.num_positions(), false);
   fixed[3] = fixed[4] = true;  // keep the vehicle level
-  SolveIk(bare.model(), {PoseTarget{bare.end_effector_link(), X_W_handle}}, fixed, {}, &x, &ik);
-  Eigen::VectorXd q_back = q_robot;
-  bare.FromConfiguration(x, &q_back, nullptr);
-  CalcForwardKinematics(bare.model(), Eigen::Isometry3d::Identity(), x, &ik.kinematics);
-  const Eigen::Isometry3d X_WE = ik.kinematics.X_WL[bare.end_effector_link()];
+  fixed[bm.joint(*bm.FindJoint("gripper")).q_index] = true;
+  SolveIk(bm, {PoseTarget{bare.end_effector_link(), X_W_grasp}}, fixed, {}, &x, &ik);
+  ApplyConfiguration(bare, x, &step.world);
+  Grasp(step.robot, 0, *cab.FindLink("door_handle"), &step.world);
 
-  Attachment a;
-  a.object_name = "door";
-  a.model = step.door;
-  a.grasped_link = 2;
-  a.X_TL = X_WE.inverse() * X_W_handle;
-  a.q = Eigen::VectorXd::Zero(1);
-  a.movable_joints = {"hinge"};
-  a.X_WB_fixed = X_W_frame;
-  step.vkc = std::make_unique<Vkc>(Vkc::Build(step.robot, q_back, {a}));
-  step.start = step.vkc->ToConfiguration(PoseFromBaseConfiguration(x.head<6>()), q_back, {a.q});
-  step.hinge_variable = step.vkc->model().joint(*step.vkc->model().FindJoint("door/hinge")).q_index;
-  // The inverted hinge: x = −q.
-  step.goal.variable_targets = {{step.hinge_variable, opening}};
-
-  // Seed: the hinge moves linearly; the rest is projected onto the chain manifold from a
-  // wiggling guess, so the seed is feasible but far from smooth.
+  ChainOptions chain_options;
+  chain_options.movable_object_joints = {"door_hinge"};
+  chain_options.closed_chain = true;
+  step.vkc = std::make_unique<Vkc>(BuildVkc(step.world, step.robot, chain_options));
+  step.start = CurrentConfiguration(step.world, *step.vkc);
   const Model& m = step.vkc->model();
+  step.hinge_variable = m.joint(*m.FindJoint("cabinet/door_hinge")).q_index;
+  step.goal.variable_targets = {{step.hinge_variable, -opening}};
+
   const ClosedChain& chain = *step.vkc->closed_chain();
   IkWorkspace w(m);
   std::vector<bool> hold(m.num_positions(), false);
@@ -232,7 +174,7 @@ inline DoorStep MakeDoorStep(double opening, int waypoints, unsigned seed_rng = 
   options.max_iterations = 200;
   for (int t = 1; t < waypoints; ++t) {
     Eigen::VectorXd guess = step.seed[t - 1];
-    guess[step.hinge_variable] = opening * t / (waypoints - 1);
+    guess[step.hinge_variable] = -opening * t / (waypoints - 1);
     guess[2] += 0.03 * u(rng);
     guess[5] += 0.05 * u(rng);
     guess[6] += 0.05 * u(rng);
@@ -243,7 +185,8 @@ inline DoorStep MakeDoorStep(double opening, int waypoints, unsigned seed_rng = 
   return step;
 }
 
-// A free-flight step: fly the bare robot past a pillar; the seed zig-zags around it.
+// Fly the bare UAM from (−1.5, 0, 1) to (1.5, 0, 1) past a pillar of radius 0.25 at the origin;
+// the seed zig-zags around it on the +y side (in y, z, yaw and the arm).
 struct PillarStep {
   ChainRobot robot;
   std::unique_ptr<Vkc> vkc;
@@ -253,35 +196,37 @@ struct PillarStep {
   std::unique_ptr<PillarClearance> clearance;
 };
 
-inline PillarStep MakePillarStep(int waypoints) {
+inline PillarStep MakePillarStep(const std::string& source_dir, int waypoints) {
   PillarStep step;
-  step.robot = SmallAerialManipulatorChain();
+  step.robot = BundledRobot(source_dir);
   const Eigen::VectorXd q = step.robot.model->HomePositions();
   step.vkc = std::make_unique<Vkc>(Vkc::Build(step.robot, q, {}));
   const Vkc& vkc = *step.vkc;
+  const int n = vkc.num_positions();
   Eigen::VectorXd base(6);
   base << -1.5, 0.0, 1.0, 0.0, 0.0, 0.0;
   step.start = vkc.ToConfiguration(PoseFromBaseConfiguration(base), q, {});
-  Eigen::VectorXd goal = step.start;
+  Eigen::VectorXd goal(n);
+  goal = step.start;
   goal[0] = 1.5;
   step.goal.pose_targets = {
       PoseTarget{vkc.base_link(), PoseFromBaseConfiguration(goal.head<6>())}};
   step.clearance = std::make_unique<PillarClearance>(
       vkc.model(), RobotSpheres(vkc),
       std::vector<PillarClearance::Pillar>{{Eigen::Vector2d(0.0, 0.0), 0.25}});
-  // A detour well clear of the pillar on the +y side, zig-zagging in y and z and turning yaw.
+  const int arm_1 = vkc.model().joint(*vkc.model().FindJoint("arm_1")).q_index;
   std::vector<Eigen::VectorXd> corners;
   const double ys[] = {0.0, 0.5, 1.0, 0.8, 1.1, 0.9, 0.5, 0.0};
   const double xs[] = {-1.5, -1.2, -0.8, -0.3, 0.3, 0.8, 1.2, 1.5};
-  const int n = vkc.num_positions();
   for (int k = 0; k < 8; ++k) {
     Eigen::VectorXd c(n);
     c = step.start;
+    const bool inner = k > 0 && k < 7;
     c[0] = xs[k];
     c[1] = ys[k];
-    c[2] = 1.0 + (k % 2 ? 0.15 : -0.1) * (k > 0 && k < 7);
-    c[5] = (k % 2 ? 0.3 : -0.2) * (k > 0 && k < 7);
-    c[6] = (k % 2 ? 0.4 : -0.3) * (k > 0 && k < 7);
+    c[2] = 1.0 + (k % 2 ? 0.15 : -0.1) * inner;
+    c[5] = (k % 2 ? 0.3 : -0.2) * inner;
+    c[arm_1] = (k % 2 ? 0.4 : -0.3) * inner;
     corners.push_back(c);
   }
   corners.back() = goal;

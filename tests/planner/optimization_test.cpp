@@ -199,7 +199,7 @@ void CheckConstraintJacobian(TrajectoryProblem* p, Rows rows, const Eigen::Vecto
 TEST(TrajectoryProblem, ClosedChainGradientsMatchFiniteDifferences) {
   std::mt19937 rng(11);
   const int T = 6;
-  test::DoorStep step = MakeDoorStep(1.0, T);
+  test::DoorStep step = MakeDoorStep(uamp::test::SourceDir(), 1.0, T);
   OptimizationOptions options;
   options.waypoints = T;
   TrajectoryProblem p(step.vkc->model(), step.vkc->closed_chain(), step.goal, step.start, options,
@@ -221,7 +221,7 @@ TEST(TrajectoryProblem, ClosedChainGradientsMatchFiniteDifferences) {
 TEST(TrajectoryProblem, PoseGoalAndClearanceGradientsMatchFiniteDifferences) {
   std::mt19937 rng(12);
   const int T = 5;
-  test::PillarStep step = MakePillarStep(T);
+  test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
   // Pull the seed towards the pillar so that pairs enter the band.
   for (auto& x : step.seed) x[1] *= 0.35;
   // Pose targets with partial weights too.
@@ -252,7 +252,7 @@ TEST(TrajectoryProblem, PoseGoalAndClearanceGradientsMatchFiniteDifferences) {
 
 TEST(TrajectoryProblem, RelativeViolationAndBestFeasibleTracking) {
   const int T = 8;
-  test::DoorStep step = MakeDoorStep(1.0, T);
+  test::DoorStep step = MakeDoorStep(uamp::test::SourceDir(), 1.0, T);
   OptimizationOptions options;
   options.waypoints = T;
   TrajectoryProblem p(step.vkc->model(), step.vkc->closed_chain(), step.goal, step.start, options,
@@ -264,10 +264,10 @@ TEST(TrajectoryProblem, RelativeViolationAndBestFeasibleTracking) {
   const double f = p.Objective(z, none);
   ASSERT_TRUE(p.best_feasible().has_value());
   EXPECT_DOUBLE_EQ(p.best_feasible_objective(), f);
-  // Breaking the chain at one waypoint by 1 mm makes it infeasible by 1e-3 / tolerance.
+  // Moving the base of waypoint 1 by 1 mm along x opens the chain by 1 mm in x.
   Eigen::VectorXd broken = z;
-  broken[0] += 1e-3;  // base x of waypoint 1
-  EXPECT_GT(p.RelativeViolation(broken), 100.0);
+  broken[0] += 1e-3;
+  EXPECT_NEAR(p.RelativeViolation(broken), 1e-3 / options.chain_tolerance, 1e-3);
   // A better but infeasible point does not replace the best feasible one.
   Eigen::VectorXd straight = z;
   for (int t = 1; t < T; ++t) {
@@ -317,7 +317,7 @@ class ClosedChainSolve : public ::testing::TestWithParam<SolveCase> {};
 TEST_P(ClosedChainSolve, KeepsTheChainClosedAtEveryWaypointAndReachesTheGoal) {
   const int T = GetParam().waypoints;
   const double opening = 1.2;
-  test::DoorStep step = MakeDoorStep(opening, T);
+  test::DoorStep step = MakeDoorStep(uamp::test::SourceDir(), opening, T);
   OptimizationOptions options;
   options.waypoints = T;
   options.algorithm = GetParam().algorithm;
@@ -338,7 +338,7 @@ TEST_P(ClosedChainSolve, KeepsTheChainClosedAtEveryWaypointAndReachesTheGoal) {
             << MaxChainError(*step.vkc, path) << ", smoothness " << PathSmoothness(step.seed)
             << " -> " << PathSmoothness(path) << "\n";
   EXPECT_LE(MaxChainError(*step.vkc, path), options.max_chain_error);
-  EXPECT_NEAR(path.back()[step.hinge_variable], opening,
+  EXPECT_NEAR(path.back()[step.hinge_variable], -opening,
               options.goal_tolerance_fraction * step.goal.variable_tolerance + 1e-12);
   EXPECT_LT(f1, 0.8 * f0);
   EXPECT_LT(PathSmoothness(path), 0.3 * PathSmoothness(step.seed));
@@ -352,7 +352,7 @@ class PillarSolve : public ::testing::TestWithParam<SolveCase> {};
 
 TEST_P(PillarSolve, ShorterSmootherAndClear) {
   const int T = GetParam().waypoints;
-  test::PillarStep step = MakePillarStep(T);
+  test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
   OptimizationOptions options;
   options.waypoints = T;
   options.algorithm = GetParam().algorithm;
