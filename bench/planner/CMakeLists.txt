@@ -1,3 +1,8 @@
 uamp_add_benchmark(planner_urdf_benchmark SOURCES urdf_benchmark.cpp LIBS uamp::planner)
 target_compile_definitions(planner_urdf_benchmark PRIVATE
                            UAMP_BENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/../shared/assets")
+uamp_add_benchmark(planner_optimization_benchmark SOURCES optimization_benchmark.cpp
+                   LIBS uamp::planner)
+target_include_directories(planner_optimization_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner)
+target_compile_definitions(planner_optimization_benchmark PRIVATE
+                           UAMP_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
