@@ -60,7 +60,8 @@ std::vector<std::string> ValidateOptimizationOptions(const OptimizationOptions& 
     require(o.variable_weights.allFinite() && (o.variable_weights.array() > 0.0).all(),
             "variable_weights must all be finite and > 0");
   }
-  require(finite_non_negative(o.safety_distance), "safety_distance must be finite and ≥ 0 m");
+  require(!o.safety_distance || finite_non_negative(*o.safety_distance),
+          "safety_distance must be finite and ≥ 0 m");
   require(finite_non_negative(o.clearance_margin), "clearance_margin must be finite and ≥ 0 m");
   require(finite_positive(o.collision_band), "collision_band must be finite and > 0 m");
   require(o.goal_tolerance_fraction > 0.0 && o.goal_tolerance_fraction <= 1.0,

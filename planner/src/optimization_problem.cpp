@@ -29,7 +29,8 @@ struct TrajectoryProblem::WaypointCache {
   Eigen::MatrixXd chain_J;
   std::vector<double> distances;
   std::vector<double> distance_gradients;
-  double clearance_value = -1.0;
+  double clearance_target = 0.0;  // d_opt of this waypoint
+  double clearance_value = 0.0;
   Eigen::VectorXd clearance_gradient;
 };
 
@@ -57,9 +58,11 @@ TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedCha
   weights_sq_ = options.variable_weights.size() == 0
                     ? Eigen::VectorXd::Ones(n_)
                     : Eigen::VectorXd(options.variable_weights.array().square());
-  const double d_opt = options.safety_distance + options.clearance_margin;
-  d_activation_ = d_opt + options.collision_band;
+  safety_distance_ = options.safety_distance.value_or(0.0);
+  const double d_opt = safety_distance_ + options.clearance_margin;
   band_ = options.collision_band;
+  goal_tolerance_ = {goal_.position_tolerance, goal_.orientation_tolerance,
+                     goal_.variable_tolerance};
   if (chain_) {
     for (int a = 0; a < 6; ++a) {
       if (chain_->weights[a] != 0.0) chain_axes_.push_back(a);
@@ -79,8 +82,10 @@ TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedCha
   goal_error_.assign(goal_.pose_targets.size(), Eigen::Matrix<double, 6, 1>::Zero());
   goal_jacobian_.assign(goal_.pose_targets.size(), Eigen::MatrixXd::Zero(6, n_));
 
-  const Eigen::VectorXd lower = model_.PositionLowerLimits();
-  const Eigen::VectorXd upper = model_.PositionUpperLimits();
+  model_lower_ = model_.PositionLowerLimits();
+  model_upper_ = model_.PositionUpperLimits();
+  const Eigen::VectorXd& lower = model_lower_;
+  const Eigen::VectorXd& upper = model_upper_;
   lower_.resize(num_variables());
   upper_.resize(num_variables());
   for (int t = 1; t < num_waypoints_; ++t) {
@@ -109,6 +114,7 @@ TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedCha
     c.kinematics = MakeKinematicsData(model_);
     c.chain_J = Eigen::MatrixXd::Zero(6, n_);
     c.clearance_gradient = Eigen::VectorXd::Zero(n_);
+    c.clearance_target = d_opt;
   }
 }
 
@@ -151,20 +157,60 @@ void TrajectoryProblem::UpdateWaypoint(int t, const Eigen::Ref<const Eigen::Vect
   if (clearance_) {
     c.distances.clear();
     c.distance_gradients.clear();
-    clearance_->Calc(x, c.kinematics, d_activation_, &c.distances, &c.distance_gradients);
+    clearance_->Calc(x, c.kinematics, c.clearance_target + band_, &c.distances,
+                     &c.distance_gradients);
     UAMP_DEMAND(c.distance_gradients.size() == c.distances.size() * static_cast<std::size_t>(n_),
                 "clearance function returned gradients of the wrong size");
-    // c = (Σ depth² − b²) / (2b), depth = (d_act − d)⁺, b = the band.
-    double sum = 0.0;
-    c.clearance_gradient.setZero();
-    for (std::size_t p = 0; p < c.distances.size(); ++p) {
-      const double depth = d_activation_ - c.distances[p];
-      if (depth <= 0.0) continue;
-      sum += depth * depth;
-      const Eigen::Map<const Eigen::VectorXd> gradient(c.distance_gradients.data() + p * n_, n_);
-      c.clearance_gradient -= (depth / band_) * gradient;
+    UpdateClearanceRow(&c);
+  }
+}
+
+void TrajectoryProblem::UpdateClearanceRow(WaypointCache* c) const {
+  // c = (Σ depth² − b²) / (2b), depth = (d_act − d)⁺, d_act = target + b, b = the band.
+  const double d_act = c->clearance_target + band_;
+  double sum = 0.0;
+  c->clearance_gradient.setZero();
+  for (std::size_t p = 0; p < c->distances.size(); ++p) {
+    const double depth = d_act - c->distances[p];
+    if (depth <= 0.0) continue;
+    sum += depth * depth;
+    const Eigen::Map<const Eigen::VectorXd> gradient(c->distance_gradients.data() + p * n_, n_);
+    c->clearance_gradient -= (depth / band_) * gradient;
+  }
+  c->clearance_value = (sum - band_ * band_) / (2.0 * band_);
+}
+
+double TrajectoryProblem::clearance_target(int t) const {
+  UAMP_DEMAND(t >= 1 && t < num_waypoints_, "waypoint index");
+  return cache_[t]->clearance_target;
+}
+
+void TrajectoryProblem::RelaxToSeed(const Eigen::Ref<const Eigen::VectorXd>& z) {
+  Update(z);
+  for (int t = 1; t <= num_clearance_rows(); ++t) {
+    WaypointCache& c = *cache_[t];
+    // The distances were queried out to the current target + band, which is at least the new one.
+    double closest = std::numeric_limits<double>::infinity();
+    for (double d : c.distances) closest = std::min(closest, d);
+    c.clearance_target = std::clamp(closest, safety_distance_, c.clearance_target);
+    UpdateClearanceRow(&c);
+  }
+  for (GoalRow& g : goal_rows_) {
+    const int offset = g.kind == GoalRow::Kind::kPosition ? 0 : 3;
+    const double error = goal_error_[g.target].segment<3>(offset).norm();
+    const double full = g.kind == GoalRow::Kind::kPosition ? goal_tolerance_[0]
+                                                           : goal_tolerance_[1];
+    g.radius = std::max(g.radius, std::min(error, full));
+  }
+  const int last = (num_waypoints_ - 2) * n_;
+  for (const auto& [index, value] : goal_.variable_targets) {
+    const double x = z[last + index];
+    if (x < lower_[last + index]) {
+      lower_[last + index] = std::max({x, value - goal_tolerance_[2], model_lower_[index]});
     }
-    c.clearance_value = (sum - band_ * band_) / (2.0 * band_);
+    if (x > upper_[last + index]) {
+      upper_[last + index] = std::min({x, value + goal_tolerance_[2], model_upper_[index]});
+    }
   }
 }
 

@@ -280,6 +280,39 @@ TEST(TrajectoryProblem, RelativeViolationAndBestFeasibleTracking) {
   EXPECT_DOUBLE_EQ(p.best_feasible_objective(), f);
 }
 
+TEST(TrajectoryProblem, RelaxToSeedMakesAValidSeedFeasible) {
+  const int T = 13;
+  test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
+  // Pass the pillar at 12 mm (base sphere 0.27 + pillar 0.25 + 0.012) on a straight leg, and end
+  // 7 mm from the goal position: valid, but inside the margin and outside s·tol = 5 mm.
+  const double y = 0.25 + 0.27 + 0.012;
+  std::vector<Eigen::VectorXd> corners(4, step.start);
+  corners[1].head<2>() << -0.6, y;
+  corners[2].head<2>() << 0.6, y;
+  corners[3].head<2>() << 1.5, 0.007;
+  step.seed = ResampleByArcLength(corners, T);
+  const double c6 = step.clearance->Clearance(step.seed[6]);
+  ASSERT_NEAR(c6, 0.012, 1e-4);
+  OptimizationOptions options;
+  options.waypoints = T;
+  options.safety_distance = 0.01;
+  options.clearance_margin = 0.005;
+  TrajectoryProblem p(step.vkc->model(), std::nullopt, step.goal, step.start, options,
+                      step.clearance.get(), 1.0, 1.0);
+  const Eigen::VectorXd z = p.Pack(step.seed);
+  EXPECT_GT(p.RelativeViolation(z), 1.0);
+  p.RelaxToSeed(z);
+  EXPECT_LE(p.RelativeViolation(z), 1.0);
+  EXPECT_NEAR(p.clearance_target(6), c6, 1e-12);
+  EXPECT_DOUBLE_EQ(p.clearance_target(1), 0.015) << "far from the pillar the margin stays";
+  // A seed below the safety distance is not excused: the aim never drops below it.
+  for (auto& x : step.seed) x[1] = std::min(x[1], 0.25 + 0.27 + 0.008);
+  const Eigen::VectorXd z_close = p.Pack(step.seed);
+  p.RelaxToSeed(z_close);
+  EXPECT_DOUBLE_EQ(p.clearance_target(6), 0.01);
+  EXPECT_GT(p.RelativeViolation(z_close), 1.0);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Solves
 
@@ -355,6 +388,7 @@ TEST_P(PillarSolve, ShorterSmootherAndClear) {
   test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
   OptimizationOptions options;
   options.waypoints = T;
+  options.safety_distance = 0.01;
   options.algorithm = GetParam().algorithm;
   options.max_evaluations = 5000;
   options.time_limit_s = 60.0;
@@ -371,7 +405,7 @@ TEST_P(PillarSolve, ShorterSmootherAndClear) {
             << PathSmoothness(step.seed) << " -> " << PathSmoothness(path) << ", clearance "
             << clearance << "\n";
   // At the waypoints the optimiser aims for the safety distance plus the margin.
-  EXPECT_GE(clearance, options.safety_distance + options.clearance_margin - 1e-4);
+  EXPECT_GE(clearance, *options.safety_distance + options.clearance_margin - 1e-4);
   EXPECT_LT(PathLength(path), 0.7 * PathLength(step.seed));
   EXPECT_LT(PathSmoothness(path), 0.3 * PathSmoothness(step.seed));
 }

@@ -26,6 +26,7 @@
 /// seed as given), which the result says.
 
 #include <Eigen/Core>
+#include <array>
 #include <atomic>
 #include <memory>
 #include <optional>
@@ -73,10 +74,12 @@ struct OptimizationOptions {
   /// > 0); empty = all 1.
   Eigen::VectorXd variable_weights;
   /// Clearance every configuration of the result keeps from the scene and between the chain's own
-  /// links [m] (checked densely, between waypoints too).
-  double safety_distance = 0.01;
+  /// links [m] (checked densely, between waypoints too); empty = the collision world's safety
+  /// margin (the TrajectoryProblem then uses 0).
+  std::optional<double> safety_distance;
   /// Extra clearance the optimiser aims for at the waypoints [m], so that the straight motion
-  /// between two waypoints also keeps the safety distance.
+  /// between two waypoints also keeps the safety distance. Where the seed passes closer (but not
+  /// below the safety distance), the aim is the seed's clearance there (RelaxToSeed).
   double clearance_margin = 0.005;
   /// Width of the band beyond the aimed-for clearance in which collision pairs enter the
   /// constraint [m]; pairs farther away are not queried.
@@ -223,6 +226,17 @@ class TrajectoryProblem {
   /// Enables every velocity and acceleration row (for tests).
   void EnableAllStepLimits();
 
+  /// Relaxes the problem so that a valid seed z satisfies it: at each waypoint the clearance aimed
+  /// for drops to z's clearance there (never below the safety distance), each goal radius grows to
+  /// z's goal error (never beyond the goal's full tolerance), and a variable target's bounds widen
+  /// to include z's value (likewise). Without this a seed that ends 2 mm above a shelf, or passes
+  /// an obstacle closer than the clearance margin, would make the problem infeasible from the
+  /// start. Call before solving.
+  void RelaxToSeed(const Eigen::Ref<const Eigen::VectorXd>& z);
+
+  /// The clearance the optimiser aims for at waypoint t ≥ 1 [m].
+  double clearance_target(int t) const;
+
   /// The largest violation of any constraint at z, each row relative to its NLopt tolerance
   /// (≤ 1: feasible as NLopt sees it); +∞ outside the bounds.
   double RelativeViolation(const Eigen::Ref<const Eigen::VectorXd>& z);
@@ -244,6 +258,7 @@ class TrajectoryProblem {
   void Update(const Eigen::Ref<const Eigen::VectorXd>& z);
   void UpdateWaypoint(int t, const Eigen::Ref<const Eigen::VectorXd>& x);
   void UpdateGoal();
+  void UpdateClearanceRow(WaypointCache* c) const;
   int num_goal_rows() const { return static_cast<int>(goal_rows_.size()); }
   int num_clearance_rows() const { return clearance_ ? num_waypoints_ - 1 : 0; }
   double StepLimitValue(const StepLimitRow& row, const Eigen::Ref<const Eigen::VectorXd>& z) const;
@@ -260,7 +275,9 @@ class TrajectoryProblem {
   double velocity_weight_ = 0.0, acceleration_weight_ = 0.0;
   Eigen::VectorXd weights_sq_;  // D²
   double chain_tolerance_ = 0.0;
-  double d_activation_ = 0.0, band_ = 0.0;
+  double safety_distance_ = 0.0, band_ = 0.0;
+  std::array<double, 3> goal_tolerance_{};  // position, orientation, variable
+  Eigen::VectorXd model_lower_, model_upper_;
   double max_step_ = 0.0, max_step_change_ = 0.0;
   ClearanceFunction* clearance_ = nullptr;
   Eigen::VectorXd lower_, upper_;
