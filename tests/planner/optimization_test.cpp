@@ -199,7 +199,7 @@ void CheckConstraintJacobian(TrajectoryProblem* p, Rows rows, const Eigen::Vecto
 TEST(TrajectoryProblem, ClosedChainGradientsMatchFiniteDifferences) {
   std::mt19937 rng(11);
   const int T = 6;
-  test::DoorStep step = MakeDoorStep(1.0, T);
+  test::DoorStep step = MakeDoorStep(uamp::test::SourceDir(), 1.0, T);
   OptimizationOptions options;
   options.waypoints = T;
   TrajectoryProblem p(step.vkc->model(), step.vkc->closed_chain(), step.goal, step.start, options,
@@ -221,7 +221,7 @@ TEST(TrajectoryProblem, ClosedChainGradientsMatchFiniteDifferences) {
 TEST(TrajectoryProblem, PoseGoalAndClearanceGradientsMatchFiniteDifferences) {
   std::mt19937 rng(12);
   const int T = 5;
-  test::PillarStep step = MakePillarStep(T);
+  test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
   // Pull the seed towards the pillar so that pairs enter the band.
   for (auto& x : step.seed) x[1] *= 0.35;
   // Pose targets with partial weights too.
@@ -252,7 +252,7 @@ TEST(TrajectoryProblem, PoseGoalAndClearanceGradientsMatchFiniteDifferences) {
 
 TEST(TrajectoryProblem, RelativeViolationAndBestFeasibleTracking) {
   const int T = 8;
-  test::DoorStep step = MakeDoorStep(1.0, T);
+  test::DoorStep step = MakeDoorStep(uamp::test::SourceDir(), 1.0, T);
   OptimizationOptions options;
   options.waypoints = T;
   TrajectoryProblem p(step.vkc->model(), step.vkc->closed_chain(), step.goal, step.start, options,
@@ -264,10 +264,10 @@ TEST(TrajectoryProblem, RelativeViolationAndBestFeasibleTracking) {
   const double f = p.Objective(z, none);
   ASSERT_TRUE(p.best_feasible().has_value());
   EXPECT_DOUBLE_EQ(p.best_feasible_objective(), f);
-  // Breaking the chain at one waypoint by 1 mm makes it infeasible by 1e-3 / tolerance.
+  // Moving the base of waypoint 1 by 1 mm along x opens the chain by 1 mm in x.
   Eigen::VectorXd broken = z;
-  broken[0] += 1e-3;  // base x of waypoint 1
-  EXPECT_GT(p.RelativeViolation(broken), 100.0);
+  broken[0] += 1e-3;
+  EXPECT_NEAR(p.RelativeViolation(broken), 1e-3 / options.chain_tolerance, 1e-3);
   // A better but infeasible point does not replace the best feasible one.
   Eigen::VectorXd straight = z;
   for (int t = 1; t < T; ++t) {
@@ -278,6 +278,39 @@ TEST(TrajectoryProblem, RelativeViolationAndBestFeasibleTracking) {
   ASSERT_LT(f_straight, f);
   EXPECT_GT(p.RelativeViolation(straight), 1.0);
   EXPECT_DOUBLE_EQ(p.best_feasible_objective(), f);
+}
+
+TEST(TrajectoryProblem, RelaxToSeedMakesAValidSeedFeasible) {
+  const int T = 13;
+  test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
+  // Pass the pillar at 12 mm (base sphere 0.27 + pillar 0.25 + 0.012) on a straight leg, and end
+  // 7 mm from the goal position: valid, but inside the margin and outside s·tol = 5 mm.
+  const double y = 0.25 + 0.27 + 0.012;
+  std::vector<Eigen::VectorXd> corners(4, step.start);
+  corners[1].head<2>() << -0.6, y;
+  corners[2].head<2>() << 0.6, y;
+  corners[3].head<2>() << 1.5, 0.007;
+  step.seed = ResampleByArcLength(corners, T);
+  const double c6 = step.clearance->Clearance(step.seed[6]);
+  ASSERT_NEAR(c6, 0.012, 1e-4);
+  OptimizationOptions options;
+  options.waypoints = T;
+  options.safety_distance = 0.01;
+  options.clearance_margin = 0.005;
+  TrajectoryProblem p(step.vkc->model(), std::nullopt, step.goal, step.start, options,
+                      step.clearance.get(), 1.0, 1.0);
+  const Eigen::VectorXd z = p.Pack(step.seed);
+  EXPECT_GT(p.RelativeViolation(z), 1.0);
+  p.RelaxToSeed(z);
+  EXPECT_LE(p.RelativeViolation(z), 1.0);
+  EXPECT_NEAR(p.clearance_target(6), c6, 1e-12);
+  EXPECT_DOUBLE_EQ(p.clearance_target(1), 0.015) << "far from the pillar the margin stays";
+  // A seed below the safety distance is not excused: the aim never drops below it.
+  for (auto& x : step.seed) x[1] = std::min(x[1], 0.25 + 0.27 + 0.008);
+  const Eigen::VectorXd z_close = p.Pack(step.seed);
+  p.RelaxToSeed(z_close);
+  EXPECT_DOUBLE_EQ(p.clearance_target(6), 0.01);
+  EXPECT_GT(p.RelativeViolation(z_close), 1.0);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -317,7 +350,7 @@ class ClosedChainSolve : public ::testing::TestWithParam<SolveCase> {};
 TEST_P(ClosedChainSolve, KeepsTheChainClosedAtEveryWaypointAndReachesTheGoal) {
   const int T = GetParam().waypoints;
   const double opening = 1.2;
-  test::DoorStep step = MakeDoorStep(opening, T);
+  test::DoorStep step = MakeDoorStep(uamp::test::SourceDir(), opening, T);
   OptimizationOptions options;
   options.waypoints = T;
   options.algorithm = GetParam().algorithm;
@@ -338,7 +371,7 @@ TEST_P(ClosedChainSolve, KeepsTheChainClosedAtEveryWaypointAndReachesTheGoal) {
             << MaxChainError(*step.vkc, path) << ", smoothness " << PathSmoothness(step.seed)
             << " -> " << PathSmoothness(path) << "\n";
   EXPECT_LE(MaxChainError(*step.vkc, path), options.max_chain_error);
-  EXPECT_NEAR(path.back()[step.hinge_variable], opening,
+  EXPECT_NEAR(path.back()[step.hinge_variable], -opening,
               options.goal_tolerance_fraction * step.goal.variable_tolerance + 1e-12);
   EXPECT_LT(f1, 0.8 * f0);
   EXPECT_LT(PathSmoothness(path), 0.3 * PathSmoothness(step.seed));
@@ -352,9 +385,10 @@ class PillarSolve : public ::testing::TestWithParam<SolveCase> {};
 
 TEST_P(PillarSolve, ShorterSmootherAndClear) {
   const int T = GetParam().waypoints;
-  test::PillarStep step = MakePillarStep(T);
+  test::PillarStep step = MakePillarStep(uamp::test::SourceDir(), T);
   OptimizationOptions options;
   options.waypoints = T;
+  options.safety_distance = 0.01;
   options.algorithm = GetParam().algorithm;
   options.max_evaluations = 5000;
   options.time_limit_s = 60.0;
@@ -371,7 +405,7 @@ TEST_P(PillarSolve, ShorterSmootherAndClear) {
             << PathSmoothness(step.seed) << " -> " << PathSmoothness(path) << ", clearance "
             << clearance << "\n";
   // At the waypoints the optimiser aims for the safety distance plus the margin.
-  EXPECT_GE(clearance, options.safety_distance + options.clearance_margin - 1e-4);
+  EXPECT_GE(clearance, *options.safety_distance + options.clearance_margin - 1e-4);
   EXPECT_LT(PathLength(path), 0.7 * PathLength(step.seed));
   EXPECT_LT(PathSmoothness(path), 0.3 * PathSmoothness(step.seed));
 }
