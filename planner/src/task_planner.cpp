@@ -374,7 +374,8 @@ class TaskPlanner {
     CollisionWorldOptions options;
     options.safety_margin = task_.planner.safety_distance;
     options.allow_overlaps_at_reference = false;
-    options.allowed_pairs = allowed;
+    options.allowed_pairs = RobotAllowedPairs(robot_);
+    for (const AllowedPair& a : allowed) options.allowed_pairs.push_back(a);
     CollisionWorld world(vkc->shared_model(), std::move(statics), options);
     return std::make_unique<ConfigurationChecker>(std::move(vkc), std::move(world), 1e-4);
   }
@@ -821,6 +822,8 @@ class TaskPlanner {
                                                       "' is not moved by the held link"};
     }
     segment.goal.variable_targets = {{variable, chain.variables()[variable].sign * m.to}};
+    // The object's base rests on what it stands on (a cabinet on the floor) by design.
+    segment.allowed = TouchingPairs(chain, CurrentConfiguration(world_, chain));
     segment.goal.variable_tolerance = m.tolerance;
     PlanSegment(segment, step);
     step->target_joint = m.object + "/" + m.joint;
