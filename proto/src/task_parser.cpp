@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "json_checks.h"
+#include "uamp/planner/mesh.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/task.h"
 
@@ -675,12 +676,34 @@ class TaskParser {
       }
     }
     for (DraftObject& draft : objects_) {
-      if (!draft.path_ok || draft.object.kind != ObjectKind::kUrdf) continue;
+      if (!draft.path_ok) continue;
+      if (draft.object.kind == ObjectKind::kMesh) {
+        if (draft.valid) LoadSceneMesh(&draft);
+        continue;
+      }
       if (auto imported = Load(draft.object.urdf_path, draft.written_path, draft.path_pointer)) {
         draft.object.model = imported->model;
       } else {
         draft.valid = false;
       }
+    }
+  }
+
+  void LoadSceneMesh(DraftObject* draft) {
+    try {
+      draft->object.mesh = planner::LoadMesh(draft->object.mesh_path, draft->object.mesh_scale);
+    } catch (const std::exception& error) {
+      // MeshError messages name the resolved file ("... '<path>': <reason>"); the document's path is
+      // already in the message, so keep the reason only.
+      std::string reason = error.what();
+      const std::string named = "'" + draft->object.mesh_path + "': ";
+      if (const std::size_t at = reason.find(named); at != std::string::npos) {
+        reason = reason.substr(at + named.size());
+      } else if (const std::size_t path_at = reason.find(draft->object.mesh_path); path_at != std::string::npos) {
+        reason.replace(path_at, draft->object.mesh_path.size(), draft->written_path);
+      }
+      check_.Report(draft->path_pointer, "cannot load the mesh " + Quote(draft->written_path) + ": " + reason);
+      draft->valid = false;
     }
   }
 

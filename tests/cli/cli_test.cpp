@@ -140,7 +140,8 @@ TEST(CliValidate, NonJsonExitsTwoWithLineAndColumn) {
 TEST(CliValidate, RelativePathsResolveAgainstTheTaskFileNotTheWorkingDirectory) {
   const fs::path dir = ScratchDir();
   fs::create_directories(dir / "tasks" / "meshes");
-  std::ofstream(dir / "tasks" / "meshes" / "rock.stl") << "solid rock\nendsolid rock\n";
+  fs::copy_file(fs::path(test::SourceDir()) / "tests" / "proto" / "data" / "wedge.stl",
+                dir / "tasks" / "meshes" / "rock.stl");
   test::Json document{{"format", "uamp.task/1"}, {"scene", {{{"name", "rock"}, {"mesh", {{"file", "meshes/rock.stl"}}}}}}};
   std::ofstream(dir / "tasks" / "task.json") << document.dump();
   const Output run = Uamp("validate tasks/task.json", dir);

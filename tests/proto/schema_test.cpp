@@ -152,7 +152,7 @@ const std::set<std::string> kSchemaAcceptsRule = {
     // Files.
     "robot_file_missing", "mesh_file_does_not_exist", "urdf_file_does_not_exist", "package_file_does_not_exist",
     "package_unknown", "package_escapes_data", "package_without_path", "uri_scheme_unsupported",
-    "file_uri_relative", "path_is_folder", "urdf_cannot_be_imported",
+    "file_uri_relative", "path_is_folder", "urdf_cannot_be_imported", "mesh_cannot_be_loaded",
     // Models.
     "pick_unknown_link", "into_unknown_link", "move_joint_unknown_joint", "move_joint_fixed_joint",
     "move_joint_beyond_limits", "move_joint_does_not_move_grasped_link", "pick_fixed_urdf_object",

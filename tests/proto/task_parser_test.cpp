@@ -230,12 +230,15 @@ TEST(TaskParser, FixedArticulatedObjectCanBeOperatedThroughItsHandle) {
 TEST(TaskParser, RelativePathsResolveAgainstTheTaskFile) {
   Json document{{"format", "uamp.task/1"},
                 {"robot", {{"urdf", "../../models/uam.urdf"}, {"end_effector", "ee_link"}}},
-                {"scene", {{{"name", "broken"}, {"mesh", {{"file", "data/broken.urdf"}}}}}}};
+                {"scene", {{{"name", "wedge"}, {"mesh", {{"file", "data/wedge.stl"}, {"scale", {2, 2, 2}}}}}}}};
   const Task task = ParseValid(document);
   EXPECT_EQ(task.robot.urdf_path, Canonical(test::SourceDir() + "/models/uam.urdf"));
   EXPECT_EQ(task.robot.end_effector, "ee_link");
   ASSERT_EQ(task.scene.size(), 1u);
-  EXPECT_EQ(task.scene[0].mesh_path, TaskDir() + "/data/broken.urdf");
+  EXPECT_EQ(task.scene[0].mesh_path, TaskDir() + "/data/wedge.stl");
+  ASSERT_NE(task.scene[0].mesh, nullptr);  // Loaded, with the scale applied.
+  EXPECT_EQ(task.scene[0].mesh->mesh->vertices.size() >= 4u, true);
+  EXPECT_TRUE(test::MatricesNear(task.scene[0].mesh->scale, Eigen::Vector3d(2, 2, 2), 0.0));
 }
 
 TEST(TaskParser, ReportsEveryProblemAtOnce) {

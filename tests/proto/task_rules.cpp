@@ -143,6 +143,10 @@ std::vector<RuleCase> MakeCases() {
   c.push_back({"mesh_file_does_not_exist",
                All({Erase("/scene/3/cylinder"), Set("/scene/3/mesh", Json{{"file", "meshes/pillar.stl"}})}),
                {R"(/scene/3/mesh/file: file "meshes/pillar.stl" does not exist (looked for {dir}/meshes/pillar.stl))"}});
+  c.push_back({"mesh_cannot_be_loaded",
+               All({Erase("/scene/3/cylinder"),
+                    Set("/scene/3/mesh", Json{{"file", "package://uamp/tests/proto/data/broken.urdf"}})}),
+               {R"(/scene/3/mesh/file: cannot load the mesh "package://uamp/tests/proto/data/broken.urdf": Validation failed: aiScene::mNumMeshes is 0. At least one mesh must be there)"}});
   c.push_back({"movable_not_bool", Set("/scene/3/movable", "yes"),
                {R"(/scene/3/movable: expected true or false, got "yes")"}});
   c.push_back({"movable_contradicts_fixed",

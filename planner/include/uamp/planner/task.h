@@ -22,6 +22,7 @@
 #include <variant>
 #include <vector>
 
+#include "uamp/planner/mesh.h"
 #include "uamp/planner/model.h"
 
 namespace uamp::planner {
@@ -142,6 +143,8 @@ struct SceneObject {
   double length = 0.0;  ///< kCylinder [m], > 0, along O's z.
   std::string mesh_path;                                 ///< kMesh: absolute path of the mesh file.
   Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  ///< kMesh: per-axis scale, each > 0.
+  /// kMesh: the loaded mesh (scale applied, convex pieces computed; mesh.h); null for other kinds.
+  std::shared_ptr<const MeshAsset> mesh;
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< Root pose in the world.
   /// kUrdf: initial joint values by name; joints not named start at the model's home value.
   std::map<std::string, double> joints;
