@@ -7,5 +7,6 @@ uamp_add_module(proto
     src/paths.cpp
     src/model_loader.cpp
     src/task_parser.cpp
+    src/task_writer.cpp
   PUBLIC_DEPS uamp::planner
   PRIVATE_DEPS uamp::dep::json)

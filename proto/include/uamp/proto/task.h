@@ -86,4 +86,10 @@ TaskParseResult ParseTask(const std::string& json_text, const TaskContext& conte
 /// that is non-empty). An unreadable file is one problem at pointer "".
 TaskParseResult ParseTaskFile(const std::string& path, const ModelLoader& load_model = {});
 
+/// The task as a canonical `uamp.task/1` document (JSON text, 2-space indented): every default explicit,
+/// every path absolute (a built-in robot by its name), every pose as {"xyz", "quat"} ([x, y, z, w], w ≥ 0),
+/// `pick.link` and `place.into` with the link resolved. ParseTask(TaskToJson(task)) gives the same task
+/// (poses up to rounding) under a kRelativeToTaskFile context; kInsideModelRoot rejects the absolute paths.
+std::string TaskToJson(const planner::Task& task);
+
 }  // namespace uamp::proto
