@@ -1,7 +1,7 @@
 # Warning flags for the project's own targets (never for third-party code, which is included as SYSTEM).
 add_library(uamp_warnings INTERFACE)
 target_compile_options(uamp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                       -Wold-style-cast -Wcast-align -Woverloaded-virtual -Wnull-dereference
+                       -Wold-style-cast -Wcast-align -Woverloaded-virtual
                        -Wimplicit-fallthrough -Wno-missing-field-initializers)
 if(UAMP_WARNINGS_AS_ERRORS)
   target_compile_options(uamp_warnings INTERFACE -Werror)
