@@ -36,12 +36,24 @@ std::string ShellQuote(const std::string& text) {
   return quoted + "'";
 }
 
+// The scratch folders of this process, removed when it exits.
+const fs::path& ScratchRoot() {
+  static const struct Root {
+    fs::path path = fs::temp_directory_path() / ("uamp_cli_test_" + std::to_string(::getpid()));
+    ~Root() {
+      std::error_code error;
+      fs::remove_all(path, error);
+    }
+  } root;
+  return root.path;
+}
+
 // A scratch folder per test.
 fs::path ScratchDir() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   std::string name = std::string(info->test_suite_name()) + "_" + info->name();
   for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-  const fs::path dir = fs::temp_directory_path() / ("uamp_cli_test_" + std::to_string(::getpid())) / name;
+  const fs::path dir = ScratchRoot() / name;
   fs::create_directories(dir);
   return fs::canonical(dir);
 }
