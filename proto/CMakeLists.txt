@@ -8,5 +8,6 @@ uamp_add_module(proto
     src/model_loader.cpp
     src/task_parser.cpp
     src/plan_json.cpp
+    src/task_writer.cpp
   PUBLIC_DEPS uamp::planner
   PRIVATE_DEPS uamp::dep::json)
