@@ -2,3 +2,6 @@ uamp_add_benchmark(planner_trajectory_benchmark SOURCES trajectory_benchmark.cpp
 uamp_add_benchmark(planner_urdf_benchmark SOURCES urdf_benchmark.cpp LIBS uamp::planner)
 target_compile_definitions(planner_urdf_benchmark PRIVATE
                            UAMP_BENCH_ASSETS_DIR="${PROJECT_SOURCE_DIR}/../shared/assets")
+uamp_add_benchmark(planner_collision_benchmark SOURCES collision_benchmark.cpp LIBS uamp::planner)
+target_compile_definitions(planner_collision_benchmark PRIVATE
+                           UAMP_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

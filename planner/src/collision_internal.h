@@ -80,7 +80,6 @@ struct MovingShape {
   int link = -1;         // Index of the owning link in the moving Model.
   int shape_index = -1;  // Index in Link::collisions.
   Eigen::Isometry3d X_LG = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d X_LO = Eigen::Isometry3d::Identity();  // OBB frame O in L.
   Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
   BoundingSphere sphere_L;
   std::vector<BoundingSphere> piece_spheres_L;
@@ -174,9 +173,10 @@ struct CollisionWorkspaceData {
 
   // Per-query caches of moving shapes, valid when shape_stamp == stamp.
   std::uint64_t stamp = 0;
-  std::vector<std::uint64_t> shape_stamp;
-  std::vector<Eigen::Isometry3d> X_WG;  // By moving shape.
-  std::vector<Eigen::Isometry3d> X_WO;
+  std::vector<std::uint64_t> shape_stamp;   // X_WG and box_center_W.
+  std::vector<std::uint64_t> centre_stamp;  // shape_center_W.
+  std::vector<Eigen::Isometry3d> X_WG;      // By moving shape.
+  std::vector<Eigen::Vector3d> box_center_W;
   std::vector<Eigen::Vector3d> shape_center_W;
   std::vector<Eigen::Vector3d> link_center_W;  // By slot.
 
@@ -215,9 +215,11 @@ DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
                                    const Eigen::Vector3d& centre_b, double lower_bound,
                                    CollisionWorkspaceData* ws, DistancePair* out);
 
-// True when the OBB A (half extents grown by `margin`) and the OBB B are separated.
-bool ObbSeparated(const Eigen::Isometry3d& X_WA, const Eigen::Vector3d& half_a,
-                  const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half_b, double margin);
+// True when the oriented box A (axes R_WA, centre c_WA, half extents grown by `margin`) and the
+// oriented box B are separated.
+bool ObbSeparated(const Eigen::Matrix3d& R_WA, const Eigen::Vector3d& c_WA,
+                  const Eigen::Vector3d& half_a, const Eigen::Matrix3d& R_WB,
+                  const Eigen::Vector3d& c_WB, const Eigen::Vector3d& half_b, double margin);
 
 // Sets the FCL requests of a workspace.
 void InitRequests(CollisionWorkspaceData* ws);

@@ -533,24 +533,31 @@ bool NarrowInCollision(const ShapeGeometry& a, const Eigen::Isometry3d& X_WA,
   }
 }
 
-bool ObbSeparated(const Eigen::Isometry3d& X_WA, const Eigen::Vector3d& half_a,
-                  const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& half_b, double margin) {
-  // Separating-axis test (Gottschalk et al.), B expressed in A's frame; A grown by the margin.
-  // The small epsilon keeps near-parallel edge axes from reporting a false separation.
-  const Eigen::Vector3d a = half_a.array() + margin;
+bool ObbSeparated(const Eigen::Matrix3d& R_WA, const Eigen::Vector3d& c_WA,
+                  const Eigen::Vector3d& half_a, const Eigen::Matrix3d& R_WB,
+                  const Eigen::Vector3d& c_WB, const Eigen::Vector3d& half_b, double margin) {
+  // Separating-axis test (Gottschalk et al.) of A against B grown by a ball of radius `margin`,
+  // B expressed in A's frame: along a unit axis the grown B reaches `margin` farther; the edge
+  // axes A_i × B_j have length sin θ_ij = √(1 − R_ij²). The small epsilon keeps near-parallel
+  // edge axes from reporting a false separation.
+  const Eigen::Vector3d& a = half_a;
   const Eigen::Vector3d& b = half_b;
-  const Eigen::Matrix3d R = X_WA.linear().transpose() * X_WB.linear();
-  const Eigen::Vector3d t = X_WA.linear().transpose() * (X_WB.translation() - X_WA.translation());
+  const Eigen::Matrix3d R = R_WA.transpose() * R_WB;
+  const Eigen::Vector3d t = R_WA.transpose() * (c_WB - c_WA);
   Eigen::Matrix3d Q;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) Q(i, j) = std::abs(R(i, j)) + 1e-9;
   }
   for (int i = 0; i < 3; ++i) {
-    if (std::abs(t[i]) > a[i] + b[0] * Q(i, 0) + b[1] * Q(i, 1) + b[2] * Q(i, 2)) return true;
+    if (std::abs(t[i]) > a[i] + b[0] * Q(i, 0) + b[1] * Q(i, 1) + b[2] * Q(i, 2) + margin) {
+      return true;
+    }
   }
   for (int j = 0; j < 3; ++j) {
     const double tj = t[0] * R(0, j) + t[1] * R(1, j) + t[2] * R(2, j);
-    if (std::abs(tj) > a[0] * Q(0, j) + a[1] * Q(1, j) + a[2] * Q(2, j) + b[j]) return true;
+    if (std::abs(tj) > a[0] * Q(0, j) + a[1] * Q(1, j) + a[2] * Q(2, j) + b[j] + margin) {
+      return true;
+    }
   }
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
@@ -558,7 +565,9 @@ bool ObbSeparated(const Eigen::Isometry3d& X_WA, const Eigen::Vector3d& half_a,
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
       const double ra = a[i1] * Q(i2, j) + a[i2] * Q(i1, j);
       const double rb = b[j1] * Q(i, j2) + b[j2] * Q(i, j1);
-      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb) return true;
+      const double grow = margin > 0.0 ? margin * std::sqrt(std::max(0.0, 1.0 - R(i, j) * R(i, j)))
+                                       : 0.0;
+      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb + grow) return true;
     }
   }
   return false;

@@ -38,8 +38,9 @@ void InitWorkspace(const std::shared_ptr<const CollisionWorldData>& world,
   InitRequests(ws);
   const std::size_t shapes = world->moving_shapes.size();
   ws->shape_stamp.assign(shapes, 0);
+  ws->centre_stamp.assign(shapes, 0);
   ws->X_WG.assign(shapes, Eigen::Isometry3d::Identity());
-  ws->X_WO.assign(shapes, Eigen::Isometry3d::Identity());
+  ws->box_center_W.assign(shapes, Eigen::Vector3d::Zero());
   ws->shape_center_W.assign(shapes, Eigen::Vector3d::Zero());
   ws->link_center_W.assign(world->moving_links.size(), Eigen::Vector3d::Zero());
   const int n = world->moving->num_positions();
@@ -65,7 +66,7 @@ inline double SquaredDistanceToBox(const Eigen::Vector3d& p, const Eigen::Vector
                                    const Eigen::Vector3d& hi) {
   double s = 0.0;
   for (int k = 0; k < 3; ++k) {
-    const double e = std::max({lo[k] - p[k], p[k] - hi[k], 0.0});
+    const double e = std::max(0.0, std::max(lo[k] - p[k], p[k] - hi[k]));
     s += e * e;
   }
   return s;
@@ -99,30 +100,96 @@ CollisionWorkspaceData& CheckedWorkspace(const CollisionWorld& world,
   return ws;
 }
 
+// Hand-written rigid-transform arithmetic on Isometry3d's column-major 4×4 storage: Eigen's
+// expressions on blocks of a 4×4 matrix do not inline here, and these run for every query.
+inline Eigen::Vector3d Apply(const Eigen::Isometry3d& X, const Eigen::Vector3d& p) {
+  const double* a = X.data();
+  return {a[0] * p[0] + a[4] * p[1] + a[8] * p[2] + a[12],
+          a[1] * p[0] + a[5] * p[1] + a[9] * p[2] + a[13],
+          a[2] * p[0] + a[6] * p[1] + a[10] * p[2] + a[14]};
+}
+
+inline void Compose(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, Eigen::Isometry3d* C) {
+  const double* a = A.data();
+  const double* b = B.data();
+  double* c = C->data();
+  for (int j = 0; j < 4; ++j) {
+    const double w = j == 3 ? 1.0 : 0.0;
+    for (int i = 0; i < 3; ++i) {
+      c[4 * j + i] = a[i] * b[4 * j] + a[4 + i] * b[4 * j + 1] + a[8 + i] * b[4 * j + 2] +
+                     a[12 + i] * w;
+    }
+    c[4 * j + 3] = w;
+  }
+}
+
 // Link bounding-sphere centres in the world; false when a pose is not finite.
 bool UpdateLinkCentres(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
                        CollisionWorkspaceData* ws) {
+  // Every one of a pose's 12 entries enters its centre through a product, and NaN·0 = ∞·0 = NaN:
+  // a non-finite entry anywhere makes the centre, and so the sum, non-finite.
   double sum = 0.0;
   for (std::size_t s = 0; s < d.moving_links.size(); ++s) {
-    const Eigen::Isometry3d& X = X_WL[d.moving_links[s].link];
-    sum += X.matrix().topRows<3>().sum();
-    ws->link_center_W[s] = X * d.moving_links[s].sphere_L.center;
+    const Eigen::Vector3d c = Apply(X_WL[d.moving_links[s].link], d.moving_links[s].sphere_L.center);
+    ws->link_center_W[s] = c;
+    sum += c.x() + c.y() + c.z();
   }
   if (std::isfinite(sum)) return true;
   ++ws->stats.nonfinite_poses;
   return false;
 }
 
-// World pose of a moving shape, computed once per query.
-inline void EnsureShape(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
-                        int link, int shape, CollisionWorkspaceData* ws) {
+// A moving shape's bounding-sphere centre in the world, computed once per query.
+inline const Eigen::Vector3d& ShapeCentre(const CollisionWorldData& d,
+                                          const std::vector<Eigen::Isometry3d>& X_WL, int shape,
+                                          CollisionWorkspaceData* ws) {
+  if (ws->centre_stamp[shape] != ws->stamp) {
+    const MovingShape& ms = d.moving_shapes[shape];
+    ws->shape_center_W[shape] = Apply(X_WL[ms.link], ms.sphere_L.center);
+    ws->centre_stamp[shape] = ws->stamp;
+  }
+  return ws->shape_center_W[shape];
+}
+
+// A moving shape's geometry pose X_WG and oriented-box centre, computed once per query.
+inline void EnsurePose(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
+                       int shape, CollisionWorkspaceData* ws) {
   if (ws->shape_stamp[shape] == ws->stamp) return;
   const MovingShape& ms = d.moving_shapes[shape];
-  const Eigen::Isometry3d& X = X_WL[link];
-  ws->X_WG[shape] = X * ms.X_LG;
-  ws->X_WO[shape] = X * ms.X_LO;
-  ws->shape_center_W[shape] = X * ms.sphere_L.center;
+  Compose(X_WL[ms.link], ms.X_LG, &ws->X_WG[shape]);
+  ws->box_center_W[shape] = Apply(ws->X_WG[shape], ms.geometry->box_center_G);
   ws->shape_stamp[shape] = ws->stamp;
+}
+
+// Backwards-compatible helper for the distance queries: centre and pose.
+inline void EnsureShape(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
+                        int /*link*/, int shape, CollisionWorkspaceData* ws) {
+  ShapeCentre(d, X_WL, shape, ws);
+  EnsurePose(d, X_WL, shape, ws);
+}
+
+// One shape pair whose bounding spheres are within reach: the oriented-box test, then the exact
+// test. For two boxes the oriented-box test at margin 0 is exact (the separating-axis theorem on
+// the boxes themselves, as FCL's box–box test), so only boxes that are apart but within the
+// margin need FCL's distance.
+inline bool ShapesCollide(const ShapeGeometry& a, const Eigen::Isometry3d& X_WA,
+                          const Eigen::Vector3d& box_centre_a, const Eigen::Vector3d& half_a,
+                          const ShapeGeometry& b, const Eigen::Isometry3d& X_WB,
+                          const Eigen::Vector3d& box_centre_b, const Eigen::Vector3d& half_b,
+                          double margin, CollisionWorkspaceData* ws) {
+  ++ws->stats.box_tests;
+  if (detail::ObbSeparated(X_WA.linear(), box_centre_a, half_a, X_WB.linear(), box_centre_b,
+                           half_b, margin)) {
+    return false;
+  }
+  if (a.type == GeometryType::kBox && b.type == GeometryType::kBox) {
+    if (margin <= 0.0) return true;
+    if (!detail::ObbSeparated(X_WA.linear(), box_centre_a, half_a, X_WB.linear(), box_centre_b,
+                              half_b, 0.0)) {
+      return true;
+    }
+  }
+  return detail::NarrowInCollision(a, X_WA, b, X_WB, margin, ws);
 }
 
 bool LinkStaticInCollision(const CollisionWorldData& d,
@@ -130,6 +197,7 @@ bool LinkStaticInCollision(const CollisionWorldData& d,
                            double margin, CollisionWorkspaceData* ws) {
   const detail::MovingLink& ml = d.moving_links[slot];
   const detail::StaticLinkInfo& info = d.static_links[static_link];
+  const bool single = ml.shape_end - ml.shape_begin == 1;
   for (int s = info.shape_begin; s < info.shape_end; ++s) {
     const StaticShape& ss = d.static_shapes[s];
     // The link's sphere against this shape's box first: most shapes of a link are far.
@@ -138,14 +206,15 @@ bool LinkStaticInCollision(const CollisionWorldData& d,
       continue;
     }
     for (int m = ml.shape_begin; m < ml.shape_end; ++m) {
-      EnsureShape(d, X_WL, ml.link, m, ws);
       const MovingShape& ms = d.moving_shapes[m];
-      if (SquaredDistanceToBox(ws->shape_center_W[m], ss.aabb_min, ss.aabb_max) >
-          Square(ms.sphere_L.radius + margin)) {
+      // (A link with one shape has that shape's sphere: tested just above.)
+      if (!single && SquaredDistanceToBox(ShapeCentre(d, X_WL, m, ws), ss.aabb_min,
+                                          ss.aabb_max) > Square(ms.sphere_L.radius + margin)) {
         continue;
       }
-      if (detail::ObbSeparated(ws->X_WO[m], ms.box_half, ss.X_WO, ss.box_half, margin)) continue;
-      if (detail::NarrowInCollision(*ms.geometry, ws->X_WG[m], *ss.geometry, ss.X_WG, margin, ws)) {
+      EnsurePose(d, X_WL, m, ws);
+      if (ShapesCollide(*ms.geometry, ws->X_WG[m], ws->box_center_W[m], ms.box_half, *ss.geometry,
+                        ss.X_WG, ss.X_WO.translation(), ss.box_half, margin, ws)) {
         return true;
       }
     }
@@ -158,20 +227,18 @@ bool LinkLinkInCollision(const CollisionWorldData& d, const std::vector<Eigen::I
   const detail::MovingLink& la = d.moving_links[slot_a];
   const detail::MovingLink& lb = d.moving_links[slot_b];
   for (int a = la.shape_begin; a < la.shape_end; ++a) {
-    EnsureShape(d, X_WL, la.link, a, ws);
     const MovingShape& ma = d.moving_shapes[a];
+    const Eigen::Vector3d& ca = ShapeCentre(d, X_WL, a, ws);
     for (int b = lb.shape_begin; b < lb.shape_end; ++b) {
-      EnsureShape(d, X_WL, lb.link, b, ws);
       const MovingShape& mb = d.moving_shapes[b];
-      if ((ws->shape_center_W[a] - ws->shape_center_W[b]).squaredNorm() >
+      if ((ca - ShapeCentre(d, X_WL, b, ws)).squaredNorm() >
           Square(ma.sphere_L.radius + mb.sphere_L.radius + margin)) {
         continue;
       }
-      if (detail::ObbSeparated(ws->X_WO[a], ma.box_half, ws->X_WO[b], mb.box_half, margin)) {
-        continue;
-      }
-      if (detail::NarrowInCollision(*ma.geometry, ws->X_WG[a], *mb.geometry, ws->X_WG[b], margin,
-                                    ws)) {
+      EnsurePose(d, X_WL, a, ws);
+      EnsurePose(d, X_WL, b, ws);
+      if (ShapesCollide(*ma.geometry, ws->X_WG[a], ws->box_center_W[a], ma.box_half, *mb.geometry,
+                        ws->X_WG[b], ws->box_center_W[b], mb.box_half, margin, ws)) {
         return true;
       }
     }
@@ -343,9 +410,9 @@ bool InCollision(const CollisionWorld& world, const std::vector<Eigen::Isometry3
     const Eigen::Vector3d& p = ws.link_center_W[slot];
     const double reach = Square(d.moving_links[slot].sphere_L.radius + margin);
     for (int k = c.begin[slot]; k < c.begin[slot + 1]; ++k) {
-      const double ex = std::max({c.min_x[k] - p.x(), p.x() - c.max_x[k], 0.0});
-      const double ey = std::max({c.min_y[k] - p.y(), p.y() - c.max_y[k], 0.0});
-      const double ez = std::max({c.min_z[k] - p.z(), p.z() - c.max_z[k], 0.0});
+      const double ex = std::max(0.0, std::max(c.min_x[k] - p.x(), p.x() - c.max_x[k]));
+      const double ey = std::max(0.0, std::max(c.min_y[k] - p.y(), p.y() - c.max_y[k]));
+      const double ez = std::max(0.0, std::max(c.min_z[k] - p.z(), p.z() - c.max_z[k]));
       if (ex * ex + ey * ey + ez * ez > reach) continue;
       if (LinkStaticInCollision(d, X_WL, slot, c.static_link[k], margin, &ws)) {
         if (first) {

@@ -176,7 +176,6 @@ void BuildMoving(CollisionWorldData* data) {
       ms.shape_index = s;
       ms.geometry = detail::MakeShapeGeometry(shape.geometry, data->options.cylinder_sides, label);
       ms.X_LG = shape.X_LG;
-      ms.X_LO = shape.X_LG * Eigen::Translation3d(ms.geometry->box_center_G);
       ms.box_half = ms.geometry->box_half;
       ms.sphere_L = Transformed(shape.X_LG, ms.geometry->sphere_G);
       for (const BoundingSphere& piece : ms.geometry->piece_spheres_G) {

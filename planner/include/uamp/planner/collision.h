@@ -228,6 +228,7 @@ class CollisionWorld {
 /// Counters of one workspace (since construction or the last ResetStats).
 struct CollisionStats {
   std::int64_t queries = 0;
+  std::int64_t box_tests = 0;          ///< Oriented-box (separating-axis) prefilter tests.
   std::int64_t narrowphase_calls = 0;  ///< FCL collide/distance calls.
   std::int64_t fcl_failures = 0;       ///< FCL calls that threw or returned garbage.
   std::int64_t nonfinite_poses = 0;    ///< Queries given a non-finite link pose.
