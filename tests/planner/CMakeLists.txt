@@ -17,6 +17,10 @@ target_compile_definitions(planner_urdf_test PRIVATE UAMP_TEST_SOURCE_DIR="${PRO
                            UAMP_EXPECTED_DATA_DIR="${UAMP_DATA_DIR}")
 uamp_add_test(planner_collision_test
   SOURCES collision_test.cpp collision_acm_test.cpp collision_reference_test.cpp
-    collision_gradient_test.cpp collision_thread_test.cpp
+    collision_gradient_test.cpp collision_thread_test.cpp collision_models_test.cpp
   LIBS uamp::planner uamp::dep::fcl LABELS planner)
 target_compile_definitions(planner_collision_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Its own executable: it replaces the global operator new to count allocations.
+uamp_add_test(planner_collision_alloc_test SOURCES collision_alloc_test.cpp LIBS uamp::planner
+              LABELS planner)
+target_compile_definitions(planner_collision_alloc_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -8,16 +8,28 @@
 /// change only between planning steps. It is built once and is then immutable: share it freely
 /// between threads, each thread with its own CollisionWorkspace.
 ///
-/// Geometry. Every collision Shape of a link takes part. For yes/no collision FCL sees boxes,
-/// spheres, capsules and cylinders as FCL primitives and meshes as exact triangle meshes
-/// (BVHModel<OBBRSS>). For signed distance (penetration depth, witness points, normals) every
-/// shape is convex: primitives as themselves, except cylinders, which become a circumscribed
-/// prism of `CollisionWorldOptions::cylinder_sides` sides (FCL 0.7's signed distance on cylinders
-/// is wrong or crashes), and meshes as their `Geometry::convex_pieces` (or, when the importer gave
-/// none, the convex hull of the whole mesh, computed with Qhull). A mesh's hull pieces contain the
-/// mesh, so signed distances to meshes are never larger than the true ones.
-/// Exact meshes are surfaces: a body wholly inside a closed mesh without touching a triangle is
-/// not a yes/no collision.
+/// Geometry. Every collision Shape of a link takes part. Yes/no collision: boxes, spheres,
+/// capsules and cylinders are FCL primitives, meshes exact triangle meshes (BVHModel<OBBRSS>).
+/// Signed distance (penetration depth, witness points, normals) works on convex pieces: the
+/// primitives themselves, except cylinders, which become a circumscribed prism of
+/// `CollisionWorldOptions::cylinder_sides` sides (FCL 0.7's cylinder pairs are unreliable), and
+/// for meshes the hulls of their `Geometry::convex_pieces` (Qhull), or of the whole mesh when the
+/// importer gave none. Hulls contain their mesh piece, so signed distances to meshes are never
+/// larger than the true ones. Exact meshes are surfaces: a body wholly inside a closed mesh
+/// without touching a triangle is not a yes/no collision.
+///
+/// How distances are computed (collision_narrow.cpp has the reasons): a sphere is a point and a
+/// capsule a segment grown by a radius, so sd = sd(cores) − r_A − r_B exactly. Point/segment
+/// pairs and point–box have closed forms; other separated cores take FCL's GJK distance, whose
+/// witness points are then polished (exactly, for points, segments and boxes); overlapping cores
+/// take the separating-axis theorem, exact for polytopes. FCL's EPA is never used: it aborts the
+/// process (a failed assertion in Debian's libfcl) on nearly touching polytopes. Box–box yes/no
+/// tests are the separating-axis test itself, as in FCL. Distances are exact to rounding for
+/// primitive pairs; gradients from them match central differences to ~1e-9.
+///
+/// Speed (bench/planner/collision_benchmark.cpp, bench/RESULTS.md): bounding spheres per link and
+/// per shape, AABBs of static shapes, oriented boxes, then the exact test; shape poses are
+/// computed only for pairs that survive. Static-static pairs are never looked at.
 ///
 /// Names. Every link in a world has a *qualified name*: a moving link's own name in the moving
 /// Model (VKC object links are already "<object>/<link>", e.g. "cabinet/door_handle"); a static
@@ -262,8 +274,10 @@ struct CollidingPair {
 
 /// Is any checked pair closer than the world's safety margin, with the moving model's links at
 /// X_WL (size moving_model().num_links(), e.g. KinematicsData::X_WL)? Stops at the first such pair
-/// and writes it to `first` when given. A non-finite pose counts as a collision. Never throws;
-/// does not allocate. `workspace` must have been made from this world.
+/// and writes it to `first` when given. A non-finite pose counts as a collision. Never throws.
+/// Allocates nothing itself; FCL allocates inside the pairs it decides (meshes, cylinders,
+/// capsule–box, boxes within a positive margin), none of which the bundled models have.
+/// `workspace` must have been made from this world.
 bool InCollision(const CollisionWorld& world, const std::vector<Eigen::Isometry3d>& X_WL,
                  CollisionWorkspace* workspace, CollidingPair* first = nullptr);
 
@@ -278,8 +292,9 @@ double MinDistance(const CollisionWorld& world, const std::vector<Eigen::Isometr
 
 /// Every checked pair whose signed distance is below `max_distance` [m], grouped by `pairing`,
 /// ordered by (link_a, b, shapes, pieces). `out` is cleared first; its capacity is reused, so
-/// repeated calls do not allocate once it has grown. Returns false (and leaves `out` empty) when a
-/// link pose is not finite. Never throws.
+/// repeated calls allocate nothing themselves once it has grown (FCL's GJK still allocates inside
+/// the pairs it computes). Returns false (and leaves `out` empty) when a link pose is not finite.
+/// Never throws.
 [[nodiscard]] bool SignedDistances(
     const CollisionWorld& world, const std::vector<Eigen::Isometry3d>& X_WL,
     double max_distance, CollisionWorkspace* workspace, std::vector<DistancePair>* out,
