@@ -51,8 +51,7 @@ std::vector<StaticBody> CabinetStatics(double door_angle) {
   slab.box_size = Eigen::Vector3d(6.0, 6.0, 0.1);
   Eigen::Isometry3d X_WF = Eigen::Isometry3d::Identity();
   X_WF.translation() = Eigen::Vector3d(0.0, 0.0, -0.05);
-  return {MakeStaticBody("cabinet", *cabinet.model, X_WC, q),
-          MakeStaticBody("floor", slab, X_WF)};
+  return {MakeStaticBody("cabinet", *cabinet.model, X_WC, q), MakeStaticBody("floor", slab, X_WF)};
 }
 
 Vkc FreeFlyingUam() {
@@ -102,8 +101,8 @@ const Scene& CabinetScene(double margin) {
 
 void Report(benchmark::State& state, const CollisionWorkspace& ws, double colliding) {
   state.counters["colliding"] = colliding;
-  state.counters["narrowphase"] =
-      static_cast<double>(ws.stats().narrowphase_calls) / std::max<std::int64_t>(1, ws.stats().queries);
+  state.counters["narrowphase"] = static_cast<double>(ws.stats().narrowphase_calls) /
+                                  std::max<std::int64_t>(1, ws.stats().queries);
   state.counters["checks_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -128,8 +127,7 @@ void BM_InCollisionFreeStates(benchmark::State& state) {
   CollisionWorkspace ws(*scene.world);
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(
-        InCollision(*scene.world, scene.poses[scene.free_states[i]], &ws));
+    benchmark::DoNotOptimize(InCollision(*scene.world, scene.poses[scene.free_states[i]], &ws));
     i = (i + 1) % scene.free_states.size();
   }
   Report(state, ws, 0.0);
@@ -144,8 +142,8 @@ void BM_InCollisionWithKinematics(benchmark::State& state) {
   std::size_t i = 0;
   int hits = 0;
   for (auto _ : state) {
-    CalcForwardKinematics(*scene.vkc_model, Eigen::Isometry3d::Identity(),
-                          scene.configurations[i], &kinematics);
+    CalcForwardKinematics(*scene.vkc_model, Eigen::Isometry3d::Identity(), scene.configurations[i],
+                          &kinematics);
     hits += InCollision(*scene.world, kinematics.X_WL, &ws);
     i = (i + 1) % scene.configurations.size();
   }
@@ -175,7 +173,8 @@ void BM_SignedDistances(benchmark::State& state) {
   const double max_distance = state.range(0) * 1e-3;
   std::size_t i = 0, total = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(SignedDistances(*scene.world, scene.poses[i], max_distance, &ws, &pairs));
+    benchmark::DoNotOptimize(
+        SignedDistances(*scene.world, scene.poses[i], max_distance, &ws, &pairs));
     total += pairs.size();
     i = (i + 1) % scene.poses.size();
   }
@@ -192,8 +191,8 @@ void BM_SignedDistancesWithGradients(benchmark::State& state) {
   Eigen::VectorXd gradient(scene.vkc_model->num_positions());
   std::size_t i = 0;
   for (auto _ : state) {
-    CalcForwardKinematics(*scene.vkc_model, Eigen::Isometry3d::Identity(),
-                          scene.configurations[i], &kinematics);
+    CalcForwardKinematics(*scene.vkc_model, Eigen::Isometry3d::Identity(), scene.configurations[i],
+                          &kinematics);
     benchmark::DoNotOptimize(SignedDistances(*scene.world, kinematics.X_WL, 0.1, &ws, &pairs));
     for (const DistancePair& pair : pairs) {
       CalcSignedDistanceGradient(*scene.world, kinematics, pair, &ws, gradient);

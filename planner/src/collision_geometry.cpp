@@ -33,15 +33,15 @@ BoundingSphere SphereOfPoints(const std::vector<Eigen::Vector3d>& points) {
 }
 
 std::shared_ptr<const fcl::CollisionGeometryd> MakeConvex(const TriangleMesh& mesh) {
-  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(mesh.vertices.begin(),
-                                                               mesh.vertices.end());
+  auto vertices =
+      std::make_shared<std::vector<fcl::Vector3d>>(mesh.vertices.begin(), mesh.vertices.end());
   auto faces = std::make_shared<std::vector<int>>();
   faces->reserve(4 * mesh.triangles.size());
   for (const Eigen::Vector3i& t : mesh.triangles) {
     faces->insert(faces->end(), {3, t[0], t[1], t[2]});
   }
-  auto convex = std::make_shared<fcl::Convexd>(vertices, static_cast<int>(mesh.triangles.size()),
-                                               faces);
+  auto convex =
+      std::make_shared<fcl::Convexd>(vertices, static_cast<int>(mesh.triangles.size()), faces);
   convex->computeLocalAABB();
   return convex;
 }
@@ -117,6 +117,9 @@ std::shared_ptr<const ShapeGeometry> MakeMeshGeometry(const Geometry& geometry,
     g->pieces.push_back(MakeConvex(hull));
     g->polytopes.push_back(PolytopeOfHull(hull));
     g->piece_spheres_G.push_back(SphereOfPoints(hull.vertices));
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& v : hull.vertices) mean += v;
+    g->piece_interior_G.push_back(mean / static_cast<double>(hull.vertices.size()));
     all_points.insert(all_points.end(), hull.vertices.begin(), hull.vertices.end());
   };
   for (const auto& piece : geometry.convex_pieces) {
@@ -190,8 +193,7 @@ std::shared_ptr<const ShapeGeometry> CachedMeshGeometry(const Geometry& geometry
 
 }  // namespace
 
-std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
-                                                       int cylinder_sides,
+std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry, int cylinder_sides,
                                                        const std::string& what) {
   if (geometry.type == GeometryType::kMesh) return CachedMeshGeometry(geometry, what);
   auto g = std::make_shared<ShapeGeometry>();
@@ -284,6 +286,7 @@ std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
     g->polytopes.push_back(std::move(polytope));
   }
   g->piece_spheres_G.push_back(g->sphere_G);
+  g->piece_interior_G.push_back(Eigen::Vector3d::Zero());  // Primitives are centred on G.
   return g;
 }
 
@@ -312,7 +315,8 @@ TriangleMesh ConvexHull(const std::vector<Eigen::Vector3d>& input, double thickn
   }
   std::vector<coordT> coordinates;
   coordinates.reserve(3 * points.size());
-  for (const Eigen::Vector3d& p : points) coordinates.insert(coordinates.end(), {p.x(), p.y(), p.z()});
+  for (const Eigen::Vector3d& p : points)
+    coordinates.insert(coordinates.end(), {p.x(), p.y(), p.z()});
 
   qhT qh_storage;
   qhT* qh = &qh_storage;

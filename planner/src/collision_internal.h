@@ -52,6 +52,8 @@ struct ShapeGeometry {
   std::vector<std::shared_ptr<const fcl::CollisionGeometryd>> pieces;
   std::vector<Polytope> polytopes;  // The same cores, for penetration depth.
   std::vector<BoundingSphere> piece_spheres_G;
+  // A point inside each piece (its vertex mean): two such points bound a pair's distance above.
+  std::vector<Eigen::Vector3d> piece_interior_G;
   // An OBB of the geometry: centre and half extents along G's axes.
   Eigen::Vector3d box_center_G = Eigen::Vector3d::Zero();
   Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
@@ -60,8 +62,7 @@ struct ShapeGeometry {
 
 // Builds (or reuses from the process-wide cache, for meshes) the FCL geometry of `geometry`.
 // Throws std::invalid_argument with `what` in the message for a degenerate geometry.
-std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
-                                                       int cylinder_sides,
+std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry, int cylinder_sides,
                                                        const std::string& what);
 
 // Convex hull of a point set as a triangle mesh with outward-facing triangles (Qhull). A flat or
@@ -83,6 +84,7 @@ struct MovingShape {
   Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
   BoundingSphere sphere_L;
   std::vector<BoundingSphere> piece_spheres_L;
+  std::vector<Eigen::Vector3d> piece_interior_L;
   std::shared_ptr<const ShapeGeometry> geometry;
 };
 
@@ -105,6 +107,7 @@ struct StaticShape {
   Eigen::Vector3d aabb_max = Eigen::Vector3d::Zero();
   BoundingSphere sphere_W;
   std::vector<BoundingSphere> piece_spheres_W;
+  std::vector<Eigen::Vector3d> piece_interior_W;
   std::shared_ptr<const ShapeGeometry> geometry;
 };
 
@@ -159,10 +162,10 @@ struct CollisionWorldData {
 // One piece pair to evaluate in a distance query.
 struct PieceCandidate {
   double lower_bound = 0.0;
-  int group = 0;          // Link pair index within the query (for per-link-pair reduction).
+  int group = 0;  // Link pair index within the query (for per-link-pair reduction).
   int moving_shape_a = -1;
   int piece_a = 0;
-  int other_shape = -1;   // Static shape index, or moving shape index when `self`.
+  int other_shape = -1;  // Static shape index, or moving shape index when `self`.
   int piece_b = 0;
   bool self = false;
 };
@@ -211,9 +214,9 @@ bool NarrowInCollision(const ShapeGeometry& a, const Eigen::Isometry3d& X_WA,
 DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
                                    const Eigen::Isometry3d& X_WA, const ShapeGeometry& b,
                                    int piece_b, const Eigen::Isometry3d& X_WB,
-                                   const Eigen::Vector3d& centre_a,
-                                   const Eigen::Vector3d& centre_b, double lower_bound,
-                                   CollisionWorkspaceData* ws, DistancePair* out);
+                                   const Eigen::Vector3d& centre_a, const Eigen::Vector3d& centre_b,
+                                   double lower_bound, CollisionWorkspaceData* ws,
+                                   DistancePair* out);
 
 // True when the oriented box A (axes R_WA, centre c_WA, half extents grown by `margin`) and the
 // oriented box B are separated.

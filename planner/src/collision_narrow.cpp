@@ -397,9 +397,9 @@ double SatPenetration(const Polytope& A, const Eigen::Isometry3d& X_WA, const Po
 DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
                                    const Eigen::Isometry3d& X_WA, const ShapeGeometry& b,
                                    int piece_b, const Eigen::Isometry3d& X_WB,
-                                   const Eigen::Vector3d& centre_a,
-                                   const Eigen::Vector3d& centre_b, double lower_bound,
-                                   CollisionWorkspaceData* ws, DistancePair* out) {
+                                   const Eigen::Vector3d& centre_a, const Eigen::Vector3d& centre_b,
+                                   double lower_bound, CollisionWorkspaceData* ws,
+                                   DistancePair* out) {
   if (IsRound(a.core) && IsRound(b.core)) return RoundRound(a, X_WA, b, X_WB, out);
   if (a.core == Core::kPoint && b.core == Core::kBox) {
     PointAgainstBox(a, X_WA, b, X_WB, false, out);
@@ -431,8 +431,8 @@ DistanceStatus PieceSignedDistance(const ShapeGeometry& a, int piece_a,
   }
   if (core_distance <= 0.0) {
     Eigen::Vector3d n;
-    core_distance = SatPenetration(a.polytopes[piece_a], X_WA, b.polytopes[piece_b], X_WB, ws,
-                                   &n, &p1, &p2);
+    core_distance =
+        SatPenetration(a.polytopes[piece_a], X_WA, b.polytopes[piece_b], X_WB, ws, &n, &p1, &p2);
     out->distance = core_distance - a.radius - b.radius;
     out->n_W = n;
     out->p_WA = p1 - a.radius * n;
@@ -565,8 +565,8 @@ bool ObbSeparated(const Eigen::Matrix3d& R_WA, const Eigen::Vector3d& c_WA,
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
       const double ra = a[i1] * Q(i2, j) + a[i2] * Q(i1, j);
       const double rb = b[j1] * Q(i, j2) + b[j2] * Q(i, j1);
-      const double grow = margin > 0.0 ? margin * std::sqrt(std::max(0.0, 1.0 - R(i, j) * R(i, j)))
-                                       : 0.0;
+      const double grow =
+          margin > 0.0 ? margin * std::sqrt(std::max(0.0, 1.0 - R(i, j) * R(i, j))) : 0.0;
       if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb + grow) return true;
     }
   }

@@ -28,8 +28,8 @@ namespace detail {
 void InitRequests(CollisionWorkspaceData* ws) {
   ws->collision_request = fcl::CollisionRequestd(1, false);
   ws->clearance_request = fcl::DistanceRequestd(false, false, 0.0, 0.0, 1e-6, fcl::GST_LIBCCD);
-  ws->separation_request = fcl::DistanceRequestd(true, false, 0.0, 0.0, kGjkTolerance,
-                                                 fcl::GST_LIBCCD);
+  ws->separation_request =
+      fcl::DistanceRequestd(true, false, 0.0, 0.0, kGjkTolerance, fcl::GST_LIBCCD);
 }
 
 void InitWorkspace(const std::shared_ptr<const CollisionWorldData>& world,
@@ -116,8 +116,8 @@ inline void Compose(const Eigen::Isometry3d& A, const Eigen::Isometry3d& B, Eige
   for (int j = 0; j < 4; ++j) {
     const double w = j == 3 ? 1.0 : 0.0;
     for (int i = 0; i < 3; ++i) {
-      c[4 * j + i] = a[i] * b[4 * j] + a[4 + i] * b[4 * j + 1] + a[8 + i] * b[4 * j + 2] +
-                     a[12 + i] * w;
+      c[4 * j + i] =
+          a[i] * b[4 * j] + a[4 + i] * b[4 * j + 1] + a[8 + i] * b[4 * j + 2] + a[12 + i] * w;
     }
     c[4 * j + 3] = w;
   }
@@ -130,7 +130,8 @@ bool UpdateLinkCentres(const CollisionWorldData& d, const std::vector<Eigen::Iso
   // a non-finite entry anywhere makes the centre, and so the sum, non-finite.
   double sum = 0.0;
   for (std::size_t s = 0; s < d.moving_links.size(); ++s) {
-    const Eigen::Vector3d c = Apply(X_WL[d.moving_links[s].link], d.moving_links[s].sphere_L.center);
+    const Eigen::Vector3d c =
+        Apply(X_WL[d.moving_links[s].link], d.moving_links[s].sphere_L.center);
     ws->link_center_W[s] = c;
     sum += c.x() + c.y() + c.z();
   }
@@ -161,13 +162,6 @@ inline void EnsurePose(const CollisionWorldData& d, const std::vector<Eigen::Iso
   ws->shape_stamp[shape] = ws->stamp;
 }
 
-// Backwards-compatible helper for the distance queries: centre and pose.
-inline void EnsureShape(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
-                        int /*link*/, int shape, CollisionWorkspaceData* ws) {
-  ShapeCentre(d, X_WL, shape, ws);
-  EnsurePose(d, X_WL, shape, ws);
-}
-
 // One shape pair whose bounding spheres are within reach: the oriented-box test, then the exact
 // test. For two boxes the oriented-box test at margin 0 is exact (the separating-axis theorem on
 // the boxes themselves, as FCL's box–box test), so only boxes that are apart but within the
@@ -178,8 +172,8 @@ inline bool ShapesCollide(const ShapeGeometry& a, const Eigen::Isometry3d& X_WA,
                           const Eigen::Vector3d& box_centre_b, const Eigen::Vector3d& half_b,
                           double margin, CollisionWorkspaceData* ws) {
   ++ws->stats.box_tests;
-  if (detail::ObbSeparated(X_WA.linear(), box_centre_a, half_a, X_WB.linear(), box_centre_b,
-                           half_b, margin)) {
+  if (detail::ObbSeparated(X_WA.linear(), box_centre_a, half_a, X_WB.linear(), box_centre_b, half_b,
+                           margin)) {
     return false;
   }
   if (a.type == GeometryType::kBox && b.type == GeometryType::kBox) {
@@ -192,9 +186,8 @@ inline bool ShapesCollide(const ShapeGeometry& a, const Eigen::Isometry3d& X_WA,
   return detail::NarrowInCollision(a, X_WA, b, X_WB, margin, ws);
 }
 
-bool LinkStaticInCollision(const CollisionWorldData& d,
-                           const std::vector<Eigen::Isometry3d>& X_WL, int slot, int static_link,
-                           double margin, CollisionWorkspaceData* ws) {
+bool LinkStaticInCollision(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
+                           int slot, int static_link, double margin, CollisionWorkspaceData* ws) {
   const detail::MovingLink& ml = d.moving_links[slot];
   const detail::StaticLinkInfo& info = d.static_links[static_link];
   const bool single = ml.shape_end - ml.shape_begin == 1;
@@ -208,8 +201,8 @@ bool LinkStaticInCollision(const CollisionWorldData& d,
     for (int m = ml.shape_begin; m < ml.shape_end; ++m) {
       const MovingShape& ms = d.moving_shapes[m];
       // (A link with one shape has that shape's sphere: tested just above.)
-      if (!single && SquaredDistanceToBox(ShapeCentre(d, X_WL, m, ws), ss.aabb_min,
-                                          ss.aabb_max) > Square(ms.sphere_L.radius + margin)) {
+      if (!single && SquaredDistanceToBox(ShapeCentre(d, X_WL, m, ws), ss.aabb_min, ss.aabb_max) >
+                         Square(ms.sphere_L.radius + margin)) {
         continue;
       }
       EnsurePose(d, X_WL, m, ws);
@@ -248,46 +241,65 @@ bool LinkLinkInCollision(const CollisionWorldData& d, const std::vector<Eigen::I
 
 // ---- Distance queries -------------------------------------------------------------------------
 
-// Collects every piece pair whose bounding-volume lower bound is below max_distance.
+// Collects every piece pair whose bounding-volume lower bound is below *cap. With `shrink`, *cap
+// also drops to the smallest upper bound seen (the distance between two interior points), so that
+// a minimum search skips pairs that cannot be the closest.
 void GatherCandidates(const CollisionWorldData& d, const std::vector<Eigen::Isometry3d>& X_WL,
-                      double max_distance, CollisionWorkspaceData* ws) {
+                      double* cap, bool shrink, CollisionWorkspaceData* ws) {
   ws->candidates.clear();
   int group = 0;
+  auto add = [&](double bound, int moving_a, int piece_a, int other, int piece_b, bool self,
+                 const Eigen::Vector3d& inside_a, const Eigen::Vector3d& inside_b) {
+    ws->candidates.push_back({bound, group, moving_a, piece_a, other, piece_b, self});
+    EnsurePose(d, X_WL, moving_a, ws);
+    if (self) EnsurePose(d, X_WL, other, ws);
+    // (A hair above the bound, so that a pair attaining it exactly is kept.)
+    if (shrink) *cap = std::min(*cap, (inside_a - inside_b).norm() + 1e-9);
+  };
   const detail::StaticCandidates& c = d.candidates;
   for (int slot = 0; slot < static_cast<int>(d.moving_links.size()); ++slot) {
     const detail::MovingLink& ml = d.moving_links[slot];
     const Eigen::Vector3d& centre = ws->link_center_W[slot];
+    const Eigen::Isometry3d& X = X_WL[ml.link];
     for (int k = c.begin[slot]; k < c.begin[slot + 1]; ++k) {
       const detail::StaticLinkInfo& info = d.static_links[c.static_link[k]];
       const double link_bound =
           SignedDistanceToBox(centre, info.aabb_min, info.aabb_max) - ml.sphere_L.radius;
-      if (link_bound >= max_distance) continue;
-      bool any = false;
+      if (link_bound >= *cap) continue;
+      const std::size_t before = ws->candidates.size();
       for (int s = info.shape_begin; s < info.shape_end; ++s) {
         const StaticShape& ss = d.static_shapes[s];
         for (int m = ml.shape_begin; m < ml.shape_end; ++m) {
-          EnsureShape(d, X_WL, ml.link, m, ws);
           const MovingShape& ms = d.moving_shapes[m];
           const double shape_bound =
-              SignedDistanceToBox(ws->shape_center_W[m], ss.aabb_min, ss.aabb_max) -
+              SignedDistanceToBox(ShapeCentre(d, X_WL, m, ws), ss.aabb_min, ss.aabb_max) -
               ms.sphere_L.radius;
-          if (shape_bound >= max_distance) continue;
-          const Eigen::Isometry3d& X = X_WL[ml.link];
+          if (shape_bound >= *cap) continue;
+          // Oriented boxes farther apart than the cap along some axis: so are the shapes. (Not
+          // while the cap is still shrinking: it is loose then, and the test rarely pays.)
+          if (!shrink && std::isfinite(*cap)) {
+            EnsurePose(d, X_WL, m, ws);
+            ++ws->stats.box_tests;
+            if (detail::ObbSeparated(ws->X_WG[m].linear(), ws->box_center_W[m], ms.box_half,
+                                     ss.X_WO.linear(), ss.X_WO.translation(), ss.box_half,
+                                     std::max(*cap, 0.0))) {
+              continue;
+            }
+          }
           for (int pa = 0; pa < static_cast<int>(ms.piece_spheres_L.size()); ++pa) {
-            const Eigen::Vector3d ca = X * ms.piece_spheres_L[pa].center;
+            const Eigen::Vector3d ca = Apply(X, ms.piece_spheres_L[pa].center);
             for (int pb = 0; pb < static_cast<int>(ss.piece_spheres_W.size()); ++pb) {
               const detail::BoundingSphere& sb = ss.piece_spheres_W[pb];
-              const double bound = std::max(shape_bound, (ca - sb.center).norm() -
-                                                             ms.piece_spheres_L[pa].radius -
-                                                             sb.radius);
-              if (bound >= max_distance) continue;
-              ws->candidates.push_back({bound, group, m, pa, s, pb, false});
-              any = true;
+              const double bound = std::max(
+                  shape_bound, (ca - sb.center).norm() - ms.piece_spheres_L[pa].radius - sb.radius);
+              if (bound >= *cap) continue;
+              add(bound, m, pa, s, pb, false, Apply(X, ms.piece_interior_L[pa]),
+                  ss.piece_interior_W[pb]);
             }
           }
         }
       }
-      if (any) ++group;
+      if (ws->candidates.size() > before) ++group;
     }
   }
   for (const detail::SelfPair& pair : d.self_pairs) {
@@ -296,32 +308,43 @@ void GatherCandidates(const CollisionWorldData& d, const std::vector<Eigen::Isom
     const double link_bound =
         (ws->link_center_W[pair.slot_a] - ws->link_center_W[pair.slot_b]).norm() -
         la.sphere_L.radius - lb.sphere_L.radius;
-    if (link_bound >= max_distance) continue;
-    bool any = false;
+    if (link_bound >= *cap) continue;
+    const Eigen::Isometry3d& XA = X_WL[la.link];
+    const Eigen::Isometry3d& XB = X_WL[lb.link];
+    const std::size_t before = ws->candidates.size();
     for (int a = la.shape_begin; a < la.shape_end; ++a) {
-      EnsureShape(d, X_WL, la.link, a, ws);
       const MovingShape& ma = d.moving_shapes[a];
       for (int b = lb.shape_begin; b < lb.shape_end; ++b) {
-        EnsureShape(d, X_WL, lb.link, b, ws);
         const MovingShape& mb = d.moving_shapes[b];
-        const double shape_bound = (ws->shape_center_W[a] - ws->shape_center_W[b]).norm() -
-                                   ma.sphere_L.radius - mb.sphere_L.radius;
-        if (shape_bound >= max_distance) continue;
+        const double shape_bound =
+            (ShapeCentre(d, X_WL, a, ws) - ShapeCentre(d, X_WL, b, ws)).norm() -
+            ma.sphere_L.radius - mb.sphere_L.radius;
+        if (shape_bound >= *cap) continue;
+        if (!shrink && std::isfinite(*cap)) {
+          EnsurePose(d, X_WL, a, ws);
+          EnsurePose(d, X_WL, b, ws);
+          ++ws->stats.box_tests;
+          if (detail::ObbSeparated(ws->X_WG[a].linear(), ws->box_center_W[a], ma.box_half,
+                                   ws->X_WG[b].linear(), ws->box_center_W[b], mb.box_half,
+                                   std::max(*cap, 0.0))) {
+            continue;
+          }
+        }
         for (int pa = 0; pa < static_cast<int>(ma.piece_spheres_L.size()); ++pa) {
-          const Eigen::Vector3d ca = X_WL[la.link] * ma.piece_spheres_L[pa].center;
+          const Eigen::Vector3d ca = Apply(XA, ma.piece_spheres_L[pa].center);
           for (int pb = 0; pb < static_cast<int>(mb.piece_spheres_L.size()); ++pb) {
-            const Eigen::Vector3d cb = X_WL[lb.link] * mb.piece_spheres_L[pb].center;
+            const Eigen::Vector3d cb = Apply(XB, mb.piece_spheres_L[pb].center);
             const double bound =
                 std::max(shape_bound, (ca - cb).norm() - ma.piece_spheres_L[pa].radius -
                                           mb.piece_spheres_L[pb].radius);
-            if (bound >= max_distance) continue;
-            ws->candidates.push_back({bound, group, a, pa, b, pb, true});
-            any = true;
+            if (bound >= *cap) continue;
+            add(bound, a, pa, b, pb, true, Apply(XA, ma.piece_interior_L[pa]),
+                Apply(XB, mb.piece_interior_L[pb]));
           }
         }
       }
     }
-    if (any) ++group;
+    if (ws->candidates.size() > before) ++group;
   }
 }
 
@@ -335,7 +358,7 @@ void EvaluatePiece(const CollisionWorldData& d, const std::vector<Eigen::Isometr
   out->piece_a = c.piece_a;
   out->piece_b = c.piece_b;
   const Eigen::Isometry3d& X_WA = ws->X_WG[c.moving_shape_a];
-  const Eigen::Vector3d centre_a = X_WL[link_a] * ma.piece_spheres_L[c.piece_a].center;
+  const Eigen::Vector3d centre_a = Apply(X_WL[link_a], ma.piece_spheres_L[c.piece_a].center);
   const double radius_a = ma.piece_spheres_L[c.piece_a].radius;
   const ShapeGeometry* geometry_b = nullptr;
   const Eigen::Isometry3d* X_WB = nullptr;
@@ -348,7 +371,7 @@ void EvaluatePiece(const CollisionWorldData& d, const std::vector<Eigen::Isometr
     out->shape_b = mb.shape_index;
     geometry_b = mb.geometry.get();
     X_WB = &ws->X_WG[c.other_shape];
-    centre_b = X_WL[link_b] * mb.piece_spheres_L[c.piece_b].center;
+    centre_b = Apply(X_WL[link_b], mb.piece_spheres_L[c.piece_b].center);
     radius_b = mb.piece_spheres_L[c.piece_b].radius;
   } else {
     const StaticShape& sb = d.static_shapes[c.other_shape];
@@ -432,9 +455,9 @@ bool InCollision(const CollisionWorld& world, const std::vector<Eigen::Isometry3
     }
     if (LinkLinkInCollision(d, X_WL, pair.slot_a, pair.slot_b, margin, &ws)) {
       if (first) {
-        *first = CollidingPair{d.moving_links[pair.slot_a].link,
-                               CollisionLinkId{CollisionLinkId::kMovingBody,
-                                               d.moving_links[pair.slot_b].link}};
+        *first = CollidingPair{
+            d.moving_links[pair.slot_a].link,
+            CollisionLinkId{CollisionLinkId::kMovingBody, d.moving_links[pair.slot_b].link}};
       }
       return true;
     }
@@ -447,17 +470,25 @@ double MinDistance(const CollisionWorld& world, const std::vector<Eigen::Isometr
   CollisionWorkspaceData& ws = CheckedWorkspace(world, X_WL, workspace);
   const CollisionWorldData& d = world.data();
   if (!UpdateLinkCentres(d, X_WL, &ws)) return -std::numeric_limits<double>::infinity();
-  GatherCandidates(d, X_WL, max_distance, &ws);
-  ws.order.resize(ws.candidates.size());
-  for (std::size_t i = 0; i < ws.order.size(); ++i) ws.order[i] = static_cast<int>(i);
-  std::sort(ws.order.begin(), ws.order.end(), [&](int x, int y) {
-    return ws.candidates[x].lower_bound < ws.candidates[y].lower_bound;
-  });
+  // The cap shrinks to the best upper bound while gathering; then pairs are visited in order of
+  // their lower bounds (a heap: usually only the first few are needed).
+  double cap = max_distance;
+  GatherCandidates(d, X_WL, &cap, /*shrink=*/true, &ws);
+  ws.order.clear();
+  for (std::size_t i = 0; i < ws.candidates.size(); ++i) {
+    if (ws.candidates[i].lower_bound < cap) ws.order.push_back(static_cast<int>(i));
+  }
+  auto later = [&](int x, int y) {
+    return ws.candidates[x].lower_bound > ws.candidates[y].lower_bound;
+  };
+  std::make_heap(ws.order.begin(), ws.order.end(), later);
   double best = max_distance;
   DistancePair pair;
-  for (int index : ws.order) {
-    const PieceCandidate& c = ws.candidates[index];
-    if (c.lower_bound >= best) break;  // Sorted: no later pair can be closer.
+  while (!ws.order.empty()) {
+    std::pop_heap(ws.order.begin(), ws.order.end(), later);
+    const PieceCandidate& c = ws.candidates[ws.order.back()];
+    ws.order.pop_back();
+    if (c.lower_bound >= best) break;  // No later pair can be closer.
     EvaluatePiece(d, X_WL, c, &ws, &pair);
     if (pair.distance < best) {
       best = pair.distance;
@@ -475,7 +506,8 @@ bool SignedDistances(const CollisionWorld& world, const std::vector<Eigen::Isome
   CollisionWorkspaceData& ws = CheckedWorkspace(world, X_WL, workspace);
   const CollisionWorldData& d = world.data();
   if (!UpdateLinkCentres(d, X_WL, &ws)) return false;
-  GatherCandidates(d, X_WL, max_distance, &ws);
+  double cap = max_distance;
+  GatherCandidates(d, X_WL, &cap, /*shrink=*/false, &ws);
   DistancePair pair;
   if (pairing == DistancePairing::kEveryPiecePair) {
     for (const PieceCandidate& c : ws.candidates) {

@@ -133,10 +133,10 @@ void Validate(const std::shared_ptr<const Model>& moving, const CollisionWorldOp
   }
   if (options.reference_positions.size() != 0 &&
       options.reference_positions.size() != moving->num_positions()) {
-    throw std::invalid_argument(
-        "collision world: reference configuration has " +
-        std::to_string(options.reference_positions.size()) + " values, moving model '" +
-        moving->name() + "' has " + std::to_string(moving->num_positions()));
+    throw std::invalid_argument("collision world: reference configuration has " +
+                                std::to_string(options.reference_positions.size()) +
+                                " values, moving model '" + moving->name() + "' has " +
+                                std::to_string(moving->num_positions()));
   }
   if (!options.reference_positions.allFinite()) {
     throw std::invalid_argument("collision world: reference configuration is not finite");
@@ -181,6 +181,9 @@ void BuildMoving(CollisionWorldData* data) {
       for (const BoundingSphere& piece : ms.geometry->piece_spheres_G) {
         ms.piece_spheres_L.push_back(Transformed(shape.X_LG, piece));
       }
+      for (const Eigen::Vector3d& p : ms.geometry->piece_interior_G) {
+        ms.piece_interior_L.push_back(shape.X_LG * p);
+      }
       spheres.push_back(ms.sphere_L);
       data->moving_shapes.push_back(std::move(ms));
     }
@@ -195,7 +198,8 @@ void BuildMoving(CollisionWorldData* data) {
 void BuildStatic(CollisionWorldData* data) {
   for (int b = 0; b < static_cast<int>(data->statics.size()); ++b) {
     const StaticBody& body = data->statics[b];
-    if (body.name.empty()) throw std::invalid_argument("collision world: a static body needs a name");
+    if (body.name.empty())
+      throw std::invalid_argument("collision world: a static body needs a name");
     data->static_link_offset.push_back(static_cast<int>(data->static_links.size()));
     for (int l = 0; l < static_cast<int>(body.links.size()); ++l) {
       const StaticLink& link = body.links[l];
@@ -205,7 +209,8 @@ void BuildStatic(CollisionWorldData* data) {
       info.qualified_name = StaticQualifiedName(body, link);
       AddName(data, info.qualified_name, CollisionLinkId{b, l});
       if (!link.X_WL.matrix().allFinite()) {
-        throw std::invalid_argument("static link '" + info.qualified_name + "': pose is not finite");
+        throw std::invalid_argument("static link '" + info.qualified_name +
+                                    "': pose is not finite");
       }
       info.shape_begin = static_cast<int>(data->static_shapes.size());
       Eigen::AlignedBox3d link_box;
@@ -223,7 +228,8 @@ void BuildStatic(CollisionWorldData* data) {
         detail::StaticShape ss;
         ss.static_link = static_cast<int>(data->static_links.size());
         ss.shape_index = s;
-        ss.geometry = detail::MakeShapeGeometry(shape.geometry, data->options.cylinder_sides, label);
+        ss.geometry =
+            detail::MakeShapeGeometry(shape.geometry, data->options.cylinder_sides, label);
         ss.X_WG = link.X_WL * shape.X_LG;
         ss.X_WO = ss.X_WG * Eigen::Translation3d(ss.geometry->box_center_G);
         ss.box_half = ss.geometry->box_half;
@@ -233,6 +239,9 @@ void BuildStatic(CollisionWorldData* data) {
         ss.sphere_W = Transformed(ss.X_WG, ss.geometry->sphere_G);
         for (const BoundingSphere& piece : ss.geometry->piece_spheres_G) {
           ss.piece_spheres_W.push_back(Transformed(ss.X_WG, piece));
+        }
+        for (const Eigen::Vector3d& p : ss.geometry->piece_interior_G) {
+          ss.piece_interior_W.push_back(ss.X_WG * p);
         }
         link_box.extend(ss.aabb_min);
         link_box.extend(ss.aabb_max);
@@ -287,8 +296,8 @@ void BuildAllowedMatrix(CollisionWorldData* data) {
   // Rigid bodies: links joined by fixed (or locked passive) joints.
   UnionFind rigid(n);
   for (const Joint& joint : model.joints()) {
-    const bool locked = joint.type == JointType::kFixed ||
-                        (data->options.passive_joints_rigid && joint.passive);
+    const bool locked =
+        joint.type == JointType::kFixed || (data->options.passive_joints_rigid && joint.passive);
     if (locked) rigid.Join(joint.parent_link, joint.child_link);
   }
   // Adjacent links (MoveIt's rule): a link and its nearest ancestor that has geometry, skipping
@@ -377,9 +386,9 @@ void BuildAllowedMatrix(CollisionWorldData* data) {
           for (int sb = b.shape_begin; sb < b.shape_end && !overlap; ++sb) {
             const detail::MovingShape& ma = data->moving_shapes[sa];
             const detail::MovingShape& mb = data->moving_shapes[sb];
-            overlap = detail::NarrowInCollision(*ma.geometry, kinematics.X_WL[i] * ma.X_LG,
-                                                *mb.geometry, kinematics.X_WL[j] * mb.X_LG, 0.0,
-                                                &ws);
+            overlap =
+                detail::NarrowInCollision(*ma.geometry, kinematics.X_WL[i] * ma.X_LG, *mb.geometry,
+                                          kinematics.X_WL[j] * mb.X_LG, 0.0, &ws);
           }
         }
         if (overlap) set_moving(i, j, AllowedReason::kOverlapAtReference);
@@ -421,8 +430,8 @@ void BuildCandidates(CollisionWorldData* data) {
 
 }  // namespace
 
-CollisionWorld::CollisionWorld(std::shared_ptr<const Model> moving,
-                               std::vector<StaticBody> statics, CollisionWorldOptions options) {
+CollisionWorld::CollisionWorld(std::shared_ptr<const Model> moving, std::vector<StaticBody> statics,
+                               CollisionWorldOptions options) {
   Validate(moving, options);
   auto data = std::make_shared<CollisionWorldData>();
   data->moving = std::move(moving);

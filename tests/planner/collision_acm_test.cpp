@@ -82,12 +82,13 @@ std::shared_ptr<Model> FoldedChain() {
   c.collisions = {MakeShape(BoxGeometry({0.2, 0.05, 0.05}), test::Translation(0.1, 0, 0))};
   const int ia = model->AddLink(a), ib = model->AddLink(b), ic = model->AddLink(c);
   // b sits above a and points along +x; c points back along −x and dips into a at q = 0.
-  model->AddJoint(test::MakeJoint("ab", JointType::kRevolute, ia, ib, test::Translation(0.2, 0, 0.06),
-                                  Eigen::Vector3d::UnitZ(), -2, 2));
+  model->AddJoint(test::MakeJoint("ab", JointType::kRevolute, ia, ib,
+                                  test::Translation(0.2, 0, 0.06), Eigen::Vector3d::UnitZ(), -2,
+                                  2));
   Eigen::Isometry3d X_bc = test::Translation(0.1, 0, -0.03);
   X_bc.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  model->AddJoint(test::MakeJoint("bc", JointType::kRevolute, ib, ic, X_bc,
-                                  Eigen::Vector3d::UnitY(), -2, 2));
+  model->AddJoint(
+      test::MakeJoint("bc", JointType::kRevolute, ib, ic, X_bc, Eigen::Vector3d::UnitY(), -2, 2));
   model->Finalize();
   return model;
 }
@@ -124,9 +125,8 @@ TEST(CollisionAcm, OverlapsAtTheReferenceConfigurationAreAllowed) {
 TEST(CollisionAcm, ExplicitMovingStaticPairsByPattern) {
   // A held toy pushed into the cabinet's shelf.
   auto toy = test::SingleLinkModel("toy/toy", {MakeShape(BoxGeometry({0.05, 0.05, 0.05}))});
-  const StaticBody cabinet = MakeStaticBody("cabinet", *test::CabinetStandIn(),
-                                            Eigen::Isometry3d::Identity(),
-                                            Eigen::VectorXd::Zero(1));
+  const StaticBody cabinet = MakeStaticBody(
+      "cabinet", *test::CabinetStandIn(), Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(1));
   const std::vector<Eigen::Isometry3d> on_shelf = {test::Translation(0.2, 0.0, 0.35)};
   for (const std::vector<AllowedPair>& allowed :
        {std::vector<AllowedPair>{{"toy/toy", "cabinet/shelf"}},

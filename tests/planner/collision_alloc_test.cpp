@@ -35,9 +35,9 @@ namespace {
 TEST(CollisionAllocation, InCollisionOnTheBundledModelsDoesNotAllocate) {
   const UrdfImport uam = LoadUrdfFile(test::SourceDir() + "/models/uam.urdf");
   const UrdfImport cabinet = LoadUrdfFile(test::SourceDir() + "/models/objects/cabinet.urdf");
-  const Vkc vkc = Vkc::Build({uam.model, uam.robot.end_effector, uam.robot.gripper_joint,
-                              uam.robot.arm_joints},
-                             uam.model->HomePositions(), {});
+  const Vkc vkc =
+      Vkc::Build({uam.model, uam.robot.end_effector, uam.robot.gripper_joint, uam.robot.arm_joints},
+                 uam.model->HomePositions(), {});
   Eigen::VectorXd door(1);
   door << 0.6;
   const CollisionWorld world(

@@ -25,13 +25,12 @@ PairKey Key(const DistancePair& p) {
   return {p.link_a, p.b.body, p.b.link, p.shape_a, p.shape_b, p.piece_a, p.piece_b};
 }
 
-std::map<PairKey, DistancePair> DistancesAt(const CollisionWorld& world,
-                                            const Eigen::VectorXd& q, KinematicsData* kinematics,
-                                            CollisionWorkspace* ws) {
+std::map<PairKey, DistancePair> DistancesAt(const CollisionWorld& world, const Eigen::VectorXd& q,
+                                            KinematicsData* kinematics, CollisionWorkspace* ws) {
   CalcForwardKinematics(world.moving_model(), Eigen::Isometry3d::Identity(), q, kinematics);
   std::vector<DistancePair> pairs;
-  EXPECT_TRUE(SignedDistances(world, kinematics->X_WL, 10.0, ws, &pairs,
-                              DistancePairing::kEveryPiecePair));
+  EXPECT_TRUE(
+      SignedDistances(world, kinematics->X_WL, 10.0, ws, &pairs, DistancePairing::kEveryPiecePair));
   std::map<PairKey, DistancePair> out;
   for (const DistancePair& p : pairs) out[Key(p)] = p;
   return out;
@@ -124,8 +123,8 @@ std::shared_ptr<Model> PrimitiveChain() {
   arm.collisions = {MakeShape(BoxGeometry({0.25, 0.04, 0.06}), test::Translation(0.125, 0, 0))};
   const int ia = model->AddLink(arm);
   model->AddJoint(test::MakeJoint("elbow", JointType::kRevolute, ib, ia,
-                                  test::Translation(0.25, 0, 0), Eigen::Vector3d(0.3, 0.2, 1.0).normalized(),
-                                  -3, 3));
+                                  test::Translation(0.25, 0, 0),
+                                  Eigen::Vector3d(0.3, 0.2, 1.0).normalized(), -3, 3));
   Link tip{.name = "tip"};
   tip.collisions = {MakeShape(CapsuleGeometry(0.02, 0.1)), MakeShape(SphereGeometry(0.04))};
   const int it = model->AddLink(tip);
@@ -193,9 +192,10 @@ TEST(CollisionGradient, UamInTheCabinetSceneMatchesCentralDifferences) {
       return;
     }
   }
-  std::printf("UAM: %d separated pairs (worst %.2e), %d overlapping (worst %.2e), %d self, %d kinks\n",
-              separated.checked, separated.worst, overlapping.checked, overlapping.worst,
-              separated.self + overlapping.self, separated.kinks + overlapping.kinks);
+  std::printf(
+      "UAM: %d separated pairs (worst %.2e), %d overlapping (worst %.2e), %d self, %d kinks\n",
+      separated.checked, separated.worst, overlapping.checked, overlapping.worst,
+      separated.self + overlapping.self, separated.kinks + overlapping.kinks);
   EXPECT_GT(separated.checked, 200);
   EXPECT_LT(separated.kinks + overlapping.kinks, (separated.checked + overlapping.checked) / 20);
   EXPECT_GT(overlapping.penetrating, 10);
@@ -212,8 +212,8 @@ TEST(CollisionGradient, StaticPairGradientIsTheNormalTimesThePointJacobian) {
   model->AddJoint(test::MakeJoint("x", JointType::kPrismatic, root, ib,
                                   Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitX(), -1, 1));
   model->Finalize();
-  CollisionWorld world(model, {MakeStaticBody("wall", BoxGeometry({0.1, 2, 2}),
-                                              test::Translation(1.0, 0, 0))});
+  CollisionWorld world(
+      model, {MakeStaticBody("wall", BoxGeometry({0.1, 2, 2}), test::Translation(1.0, 0, 0))});
   CollisionWorkspace ws(world);
   KinematicsData kinematics = MakeKinematicsData(*model);
   CalcForwardKinematics(*model, Eigen::Isometry3d::Identity(), Eigen::VectorXd::Constant(1, 0.2),

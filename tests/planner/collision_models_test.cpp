@@ -23,7 +23,8 @@ struct Bundled {
     Eigen::VectorXd q = uam.model->HomePositions();
     const std::pair<const char*, double> values[] = {
         {"arm_1", -1.0}, {"arm_2", -0.3}, {"arm_3", -0.2708}, {"gripper", 0.0175}};
-    for (const auto& [name, value] : values) q[uam.model->joint(*uam.model->FindJoint(name)).q_index] = value;
+    for (const auto& [name, value] : values)
+      q[uam.model->joint(*uam.model->FindJoint(name)).q_index] = value;
     return q;
   }
   // Link poses of a model at a root pose and joint values.
@@ -46,9 +47,8 @@ struct Bundled {
 TEST(CollisionBundledModels, DoorHandleWitnessHasTheDocumentedClearances) {
   const Bundled b;
   const Vkc vkc = Vkc::Build(b.robot, b.WitnessArm(), {});
-  const StaticBody cabinet = MakeStaticBody("cabinet", *b.cabinet.model,
-                                            Eigen::Isometry3d::Identity(),
-                                            Eigen::VectorXd::Zero(1));
+  const StaticBody cabinet = MakeStaticBody(
+      "cabinet", *b.cabinet.model, Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(1));
   CollisionWorldOptions options;
   options.safety_margin = 0.001;
   CollisionWorld world(vkc.shared_model(), {cabinet}, options);
@@ -82,8 +82,8 @@ TEST(CollisionBundledModels, DoorHandleWitnessHasTheDocumentedClearances) {
 TEST(CollisionBundledModels, GraspedDoorJoinsTheChainAndKeepsClear) {
   const Bundled b;
   const Eigen::Isometry3d X_WB = b.WitnessBase();
-  const auto cabinet_poses = Bundled::Poses(*b.cabinet.model, Eigen::Isometry3d::Identity(),
-                                            Eigen::VectorXd::Zero(1));
+  const auto cabinet_poses =
+      Bundled::Poses(*b.cabinet.model, Eigen::Isometry3d::Identity(), Eigen::VectorXd::Zero(1));
   Attachment door;
   door.object_name = "cabinet";
   door.model = b.cabinet.model;

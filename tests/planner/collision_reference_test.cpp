@@ -68,8 +68,8 @@ class BruteForce {
     const Model& model = world.moving_model();
     for (int i = 0; i < model.num_links(); ++i) {
       for (const Shape& s : model.link(i).collisions) {
-        moving_.push_back({{CollisionLinkId::kMovingBody, i}, ReferenceGeometry(s.geometry),
-                           s.X_LG});
+        moving_.push_back(
+            {{CollisionLinkId::kMovingBody, i}, ReferenceGeometry(s.geometry), s.X_LG});
       }
     }
     for (int b = 0; b < static_cast<int>(world.static_bodies().size()); ++b) {
@@ -133,16 +133,16 @@ TEST(CollisionReference, CullingNeverHidesACollision) {
       CollidingPair first;
       const bool actual = InCollision(world, kinematics.X_WL, &ws, &first);
       if (margin == 0.0) {
-        ASSERT_EQ(actual, expected.colliding) << "trial " << trial << " min distance "
-                                              << expected.min_distance;
+        ASSERT_EQ(actual, expected.colliding)
+            << "trial " << trial << " min distance " << expected.min_distance;
       } else {
         if (std::abs(expected.min_distance - margin) < 1e-5) continue;
         ASSERT_EQ(actual, expected.min_distance < margin)
             << "trial " << trial << " reference min distance " << expected.min_distance;
       }
       if (actual) {
-        ASSERT_FALSE(world.WhyAllowed(CollisionLinkId{CollisionLinkId::kMovingBody, first.link_a},
-                                      first.b))
+        ASSERT_FALSE(
+            world.WhyAllowed(CollisionLinkId{CollisionLinkId::kMovingBody, first.link_a}, first.b))
             << DescribePair(world, first.link_a, first.b);
         self += first.b.is_moving();
       }
@@ -156,23 +156,26 @@ TEST(CollisionReference, CullingNeverHidesACollision) {
                                            std::numeric_limits<double>::infinity(), &closest);
       if (expected.min_distance > 1e-4) {
         const Shape& shape_a = scene.uam->link(closest.link_a).collisions[closest.shape_a];
-        const Shape& shape_b =
-            closest.b.is_moving()
-                ? scene.uam->link(closest.b.link).collisions[closest.shape_b]
-                : world.static_bodies()[closest.b.body].links[closest.b.link].collisions[closest.shape_b];
+        const Shape& shape_b = closest.b.is_moving()
+                                   ? scene.uam->link(closest.b.link).collisions[closest.shape_b]
+                                   : world.static_bodies()[closest.b.body]
+                                         .links[closest.b.link]
+                                         .collisions[closest.shape_b];
         const Eigen::Isometry3d X_WLB =
-            closest.b.is_moving() ? kinematics.X_WL[closest.b.link]
-                                  : world.static_bodies()[closest.b.body].links[closest.b.link].X_WL;
-        ASSERT_NEAR(PointShapeSignedDistance(closest.p_WA, shape_a, kinematics.X_WL[closest.link_a]),
-                    0.0, 1e-9);
+            closest.b.is_moving()
+                ? kinematics.X_WL[closest.b.link]
+                : world.static_bodies()[closest.b.body].links[closest.b.link].X_WL;
+        ASSERT_NEAR(
+            PointShapeSignedDistance(closest.p_WA, shape_a, kinematics.X_WL[closest.link_a]), 0.0,
+            1e-9);
         ASSERT_NEAR(PointShapeSignedDistance(closest.p_WB, shape_b, X_WLB), 0.0, 1e-9);
         ASSERT_NEAR((closest.p_WA - closest.p_WB).norm(), clearance, 1e-12);
         ASSERT_LE(clearance, expected.min_distance + 1e-9) << "trial " << trial;
         ASSERT_NEAR(clearance, expected.min_distance, 1e-7)
             << "trial " << trial << " closest " << DescribePair(world, closest.link_a, closest.b)
             << " shapes " << closest.shape_a << ", " << closest.shape_b << " status "
-            << static_cast<int>(closest.status) << " p_WA " << closest.p_WA.transpose()
-            << " p_WB " << closest.p_WB.transpose();
+            << static_cast<int>(closest.status) << " p_WA " << closest.p_WA.transpose() << " p_WB "
+            << closest.p_WB.transpose();
         ++compared_distances;
       } else if (expected.min_distance < 0.0) {
         ASSERT_LT(clearance, 1e-9) << "trial " << trial;

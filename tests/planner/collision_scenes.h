@@ -9,10 +9,9 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
-
-#include <random>
 
 #include "uamp/planner/collision.h"
 #include "uamp/planner/math.h"
@@ -56,9 +55,8 @@ inline Geometry CylinderGeometry(double radius, double length) {
 }
 
 /// A closed box mesh (12 outward triangles) centred at `center`.
-inline std::shared_ptr<planner::TriangleMesh> BoxMesh(const Eigen::Vector3d& size,
-                                                      const Eigen::Vector3d& center =
-                                                          Eigen::Vector3d::Zero()) {
+inline std::shared_ptr<planner::TriangleMesh> BoxMesh(
+    const Eigen::Vector3d& size, const Eigen::Vector3d& center = Eigen::Vector3d::Zero()) {
   auto mesh = std::make_shared<planner::TriangleMesh>();
   for (int i = 0; i < 8; ++i) {
     mesh->vertices.push_back(center + 0.5 * Eigen::Vector3d((i & 1) ? size.x() : -size.x(),
@@ -71,8 +69,9 @@ inline std::shared_ptr<planner::TriangleMesh> BoxMesh(const Eigen::Vector3d& siz
   return mesh;
 }
 
-inline Geometry MeshGeometry(std::shared_ptr<const planner::TriangleMesh> mesh,
-                             std::vector<std::shared_ptr<const planner::TriangleMesh>> pieces = {}) {
+inline Geometry MeshGeometry(
+    std::shared_ptr<const planner::TriangleMesh> mesh,
+    std::vector<std::shared_ptr<const planner::TriangleMesh>> pieces = {}) {
   Geometry g;
   g.type = GeometryType::kMesh;
   g.mesh_file = "hand-built";
@@ -127,7 +126,7 @@ inline std::shared_ptr<Model> SingleLinkModel(const std::string& name, std::vect
 /// "world" and returns the index of the last virtual link, to which the body is attached.
 inline int AddVirtualBase(Model* model) {
   const int world = model->AddLink(Link{.name = "world"});
-  const std::array<const char*, 6> names = {"base_x", "base_y", "base_z",
+  const std::array<const char*, 6> names = {"base_x",    "base_y",     "base_z",
                                             "base_roll", "base_pitch", "base_yaw"};
   int parent = world;
   for (int i = 0; i < 5; ++i) {
@@ -144,8 +143,7 @@ inline int AddVirtualBase(Model* model) {
 /// Joins `child` to the virtual base's last link with the sixth virtual joint (yaw).
 inline void AttachToVirtualBase(Model* model, int last_virtual, int child) {
   model->AddJoint(MakeJoint("base_yaw", JointType::kRevolute, last_virtual, child,
-                            Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), -M_PI,
-                            M_PI));
+                            Eigen::Isometry3d::Identity(), Eigen::Vector3d::UnitZ(), -M_PI, M_PI));
 }
 
 struct UamStandInOptions {
@@ -163,18 +161,18 @@ inline std::shared_ptr<Model> UamStandIn(const UamStandInOptions& options = {}) 
   int last_virtual = -1;
   if (options.virtual_base) last_virtual = AddVirtualBase(model.get());
   Link base{.name = "base_link"};
-  base.collisions.push_back(MakeShape(BoxGeometry({0.10, 0.10, 0.04}), Eigen::Isometry3d::Identity(),
-                                      "frame"));
+  base.collisions.push_back(
+      MakeShape(BoxGeometry({0.10, 0.10, 0.04}), Eigen::Isometry3d::Identity(), "frame"));
   for (int i = 0; i < 4; ++i) {
     const double psi = M_PI / 4 + i * M_PI / 2;
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     // Tubes run from the frame to just inside the generators, along the arm's x axis.
     X.linear() = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                  Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-    X.translation() = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) *
-                      Eigen::Vector3d(0.085, 0.0, 0.0);
-    base.collisions.push_back(MakeShape(CapsuleGeometry(0.006, 0.07), X,
-                                        "tube" + std::to_string(i + 1)));
+    X.translation() =
+        Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(0.085, 0.0, 0.0);
+    base.collisions.push_back(
+        MakeShape(CapsuleGeometry(0.006, 0.07), X, "tube" + std::to_string(i + 1)));
   }
   const int base_link = model->AddLink(base);
   if (options.virtual_base) AttachToVirtualBase(model.get(), last_virtual, base_link);
@@ -183,13 +181,12 @@ inline std::shared_ptr<Model> UamStandIn(const UamStandInOptions& options = {}) 
     const std::string g = "gen" + std::to_string(i);
     const int gimbal = model->AddLink(Link{.name = g + "_gimbal"});
     Link rotor_link{.name = g + "_rotor"};
-    rotor_link.collisions.push_back(MakeShape(BoxGeometry({0.15, 0.15, 0.035}),
-                                              Eigen::Isometry3d::Identity(), "quadcopter"));
+    rotor_link.collisions.push_back(
+        MakeShape(BoxGeometry({0.15, 0.15, 0.035}), Eigen::Isometry3d::Identity(), "quadcopter"));
     const int rotor = model->AddLink(rotor_link);
-    Eigen::Isometry3d X_tilt =
-        planner::PoseFromXyzRpy(Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) *
-                                    Eigen::Vector3d(0.21, 0.0, 0.0),
-                                {0.0, 0.0, psi});
+    Eigen::Isometry3d X_tilt = planner::PoseFromXyzRpy(
+        Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(0.21, 0.0, 0.0),
+        {0.0, 0.0, psi});
     const JointType type = options.gimbals_fixed ? JointType::kFixed : JointType::kRevolute;
     Joint tilt = MakeJoint(g + "_tilt", type, base_link, gimbal, X_tilt, Eigen::Vector3d::UnitX(),
                            -M_PI / 2, M_PI / 2);
@@ -212,21 +209,21 @@ inline std::shared_ptr<Model> UamStandIn(const UamStandInOptions& options = {}) 
   const int arm3 = capsule_link("arm_link_3", 0.10);
   model->AddJoint(MakeJoint("arm_1", JointType::kRevolute, base_link, arm1,
                             Translation(0.0, 0.0, -0.035), Eigen::Vector3d::UnitZ(), -M_PI, M_PI));
-  model->AddJoint(MakeJoint("arm_2", JointType::kRevolute, arm1, arm2,
-                            Translation(0.0, 0.0, -0.04), Eigen::Vector3d::UnitY(), -2.0, 2.0));
-  model->AddJoint(MakeJoint("arm_3", JointType::kRevolute, arm2, arm3,
-                            Translation(0.0, 0.0, -0.13), Eigen::Vector3d::UnitY(), -2.2, 2.2));
+  model->AddJoint(MakeJoint("arm_2", JointType::kRevolute, arm1, arm2, Translation(0.0, 0.0, -0.04),
+                            Eigen::Vector3d::UnitY(), -2.0, 2.0));
+  model->AddJoint(MakeJoint("arm_3", JointType::kRevolute, arm2, arm3, Translation(0.0, 0.0, -0.13),
+                            Eigen::Vector3d::UnitY(), -2.2, 2.2));
   // Parallel gripper at the end of arm_link_3: fingers slide along y.
   Link left{.name = "gripper_finger_left"};
-  left.collisions.push_back(MakeShape(BoxGeometry({0.012, 0.004, 0.04}),
-                                      Translation(0.0, 0.002, -0.02)));
+  left.collisions.push_back(
+      MakeShape(BoxGeometry({0.012, 0.004, 0.04}), Translation(0.0, 0.002, -0.02)));
   Link right{.name = "gripper_finger_right"};
-  right.collisions.push_back(MakeShape(BoxGeometry({0.012, 0.004, 0.04}),
-                                       Translation(0.0, -0.002, -0.02)));
+  right.collisions.push_back(
+      MakeShape(BoxGeometry({0.012, 0.004, 0.04}), Translation(0.0, -0.002, -0.02)));
   const int finger_left = model->AddLink(left);
   const int finger_right = model->AddLink(right);
-  const int gripper = model->AddJoint(MakeJoint("gripper", JointType::kPrismatic, arm3,
-                                                finger_left, Translation(0.0, 0.0, -0.11),
+  const int gripper = model->AddJoint(MakeJoint("gripper", JointType::kPrismatic, arm3, finger_left,
+                                                Translation(0.0, 0.0, -0.11),
                                                 Eigen::Vector3d::UnitY(), 0.002, 0.0175));
   Joint mimic = MakeJoint("gripper_mimic", JointType::kPrismatic, arm3, finger_right,
                           Translation(0.0, 0.0, -0.11), -Eigen::Vector3d::UnitY(), 0.002, 0.0175);
@@ -253,16 +250,16 @@ inline std::shared_ptr<Model> CabinetStandIn() {
   auto model = std::make_shared<Model>("cabinet_stand_in");
   const double w = 0.5, d = 0.4, h = 0.7, t = 0.02;
   Link body{.name = "cabinet"};
-  body.collisions.push_back(MakeShape(BoxGeometry({t, w, h}), Translation(d - t / 2, 0, h / 2),
-                                      "back"));
-  body.collisions.push_back(MakeShape(BoxGeometry({d, t, h}), Translation(d / 2, w / 2 - t / 2,
-                                                                          h / 2), "left"));
-  body.collisions.push_back(MakeShape(BoxGeometry({d, t, h}), Translation(d / 2, -w / 2 + t / 2,
-                                                                          h / 2), "right"));
-  body.collisions.push_back(MakeShape(BoxGeometry({d, w, t}), Translation(d / 2, 0, h - t / 2),
-                                      "top"));
-  body.collisions.push_back(MakeShape(BoxGeometry({d, w, t}), Translation(d / 2, 0, t / 2),
-                                      "bottom"));
+  body.collisions.push_back(
+      MakeShape(BoxGeometry({t, w, h}), Translation(d - t / 2, 0, h / 2), "back"));
+  body.collisions.push_back(
+      MakeShape(BoxGeometry({d, t, h}), Translation(d / 2, w / 2 - t / 2, h / 2), "left"));
+  body.collisions.push_back(
+      MakeShape(BoxGeometry({d, t, h}), Translation(d / 2, -w / 2 + t / 2, h / 2), "right"));
+  body.collisions.push_back(
+      MakeShape(BoxGeometry({d, w, t}), Translation(d / 2, 0, h - t / 2), "top"));
+  body.collisions.push_back(
+      MakeShape(BoxGeometry({d, w, t}), Translation(d / 2, 0, t / 2), "bottom"));
   const int root = model->AddLink(body);
   Link door{.name = "door"};
   door.collisions.push_back(MakeShape(BoxGeometry({t, w, h}), Translation(-t / 2, w / 2, h / 2)));
@@ -301,10 +298,10 @@ inline CabinetScene MakeCabinetScene(double door_angle = 0.0, bool held_box = fa
   scene.uam = UamStandIn({.held_box = held_box});
   Eigen::VectorXd q(1);
   q << door_angle;
-  scene.statics.push_back(planner::MakeStaticBody("cabinet", *CabinetStandIn(),
-                                                  Translation(1.0, 0.0, 0.0), q));
-  scene.statics.push_back(planner::MakeStaticBody("floor", BoxGeometry({4.0, 4.0, 0.1}),
-                                                  Translation(0.0, 0.0, -0.05)));
+  scene.statics.push_back(
+      planner::MakeStaticBody("cabinet", *CabinetStandIn(), Translation(1.0, 0.0, 0.0), q));
+  scene.statics.push_back(
+      planner::MakeStaticBody("floor", BoxGeometry({4.0, 4.0, 0.1}), Translation(0.0, 0.0, -0.05)));
   return scene;
 }
 

@@ -98,19 +98,20 @@ TEST(CollisionDistance, SphereSphereMatchesClosedForm) {
     const Eigen::Isometry3d X_WA = RandomPose(rng, 1.0) * Eigen::Translation3d(0, 0, 0);
     Eigen::Isometry3d X = X_WA;
     // Half the trials close to B, so that many penetrate.
-    if (trial % 2) X.translation() = X_WB.translation() + 0.4 * (X_WA.translation() - X_WB.translation()).normalized() * (ra + rb);
+    if (trial % 2)
+      X.translation() = X_WB.translation() +
+                        0.4 * (X_WA.translation() - X_WB.translation()).normalized() * (ra + rb);
     const double expected = (X.translation() - X_WB.translation()).norm() - ra - rb;
     const DistancePair pair = Closest(scene, X, &ws);
     ASSERT_TRUE(PairMatches(
-        pair, expected,
-        [&](const Eigen::Vector3d& p) { return (p - X.translation()).norm() - ra; },
+        pair, expected, [&](const Eigen::Vector3d& p) { return (p - X.translation()).norm() - ra; },
         [&](const Eigen::Vector3d& p) { return (p - X_WB.translation()).norm() - rb; },
         kDistanceTolerance))
         << "trial " << trial;
     // The normal points from B to A.
     if (std::abs(expected) > 1e-3) {
-      ASSERT_TRUE(test::MatricesNear(pair.n_W,
-                                     (X.translation() - X_WB.translation()).normalized(), 1e-6));
+      ASSERT_TRUE(
+          test::MatricesNear(pair.n_W, (X.translation() - X_WB.translation()).normalized(), 1e-6));
     }
   }
 }
@@ -153,10 +154,9 @@ TEST(CollisionDistance, CapsuleSphereAndCapsuleCapsuleMatchClosedForm) {
     test::AxisSegment(X_WB, lb, &b0, &b1);
     const bool spheres = trial % 2 == 0;
     // Capsule A against sphere B, or against capsule B.
-    const double axis_distance = spheres ? (X_WB.translation() - test::ClosestOnSegment(
-                                                                     X_WB.translation(), a0, a1))
-                                               .norm()
-                                         : test::SegmentSegmentDistance(a0, a1, b0, b1);
+    const double axis_distance =
+        spheres ? (X_WB.translation() - test::ClosestOnSegment(X_WB.translation(), a0, a1)).norm()
+                : test::SegmentSegmentDistance(a0, a1, b0, b1);
     if (axis_distance < 1e-3) continue;  // Crossing axes: no simple closed form for the depth.
     const double expected = axis_distance - ra - rb;
     PairScene scene(CapsuleGeometry(ra, la), spheres ? SphereGeometry(rb) : CapsuleGeometry(rb, lb),
@@ -254,8 +254,8 @@ TEST(CollisionQuery, InCollisionHonoursTheSafetyMargin) {
       CollisionWorkspace ws(scene.world);
       CollidingPair first;
       const bool colliding = InCollision(scene.world, {X_WA}, &ws, &first);
-      ASSERT_EQ(colliding, d < margin) << "trial " << trial << " distance " << d << " margin "
-                                       << margin;
+      ASSERT_EQ(colliding, d < margin)
+          << "trial " << trial << " distance " << d << " margin " << margin;
       if (colliding) {
         EXPECT_EQ(first.link_a, 0);
         EXPECT_EQ(first.b, (CollisionLinkId{0, 0}));
@@ -297,12 +297,13 @@ TEST(CollisionQuery, PerLinkPairIsTheClosestOfItsPieces) {
   // A link with three shapes against a static body with two: every piece pair vs per link pair.
   std::mt19937 rng(7);
   auto moving = test::SingleLinkModel(
-      "a", {MakeShape(SphereGeometry(0.05)), MakeShape(BoxGeometry({0.1, 0.05, 0.2}),
-                                                      test::Translation(0.1, 0, 0)),
+      "a", {MakeShape(SphereGeometry(0.05)),
+            MakeShape(BoxGeometry({0.1, 0.05, 0.2}), test::Translation(0.1, 0, 0)),
             MakeShape(CapsuleGeometry(0.03, 0.2), test::Translation(0, 0.1, 0))});
   StaticBody b;
   b.name = "b";
-  b.links.push_back(StaticLink{"l", test::Translation(0.3, 0, 0),
+  b.links.push_back(StaticLink{"l",
+                               test::Translation(0.3, 0, 0),
                                {MakeShape(BoxGeometry({0.1, 0.3, 0.1})),
                                 MakeShape(SphereGeometry(0.08), test::Translation(0, 0, 0.2))}});
   CollisionWorld world(moving, {b});
@@ -378,8 +379,8 @@ TEST(CollisionMesh, UnloadedMeshIsLeftOutWithAWarning) {
   Geometry missing;
   missing.type = GeometryType::kMesh;
   missing.mesh_file = "/nowhere/handle.stl";
-  auto moving = test::SingleLinkModel("a", {MakeShape(missing, Eigen::Isometry3d::Identity(),
-                                                      "grip")});
+  auto moving =
+      test::SingleLinkModel("a", {MakeShape(missing, Eigen::Isometry3d::Identity(), "grip")});
   CollisionWorld world(moving, {});
   ASSERT_EQ(world.warnings().size(), 1u);
   EXPECT_THAT(world.warnings()[0], HasSubstr("/nowhere/handle.stl"));

@@ -106,7 +106,9 @@ TEST(CollisionRobustness, NearlyTouchingPolytopesNeitherCrashNorFail) {
         // Find the touching height above b by bisection on InCollision, then offset.
         // Small sideways offsets, so that the shapes overlap at z = 0 and touch at one height.
         Eigen::Isometry3d X = test::Translation(0.01 * (u(rng) - 0.5), 0.01 * (u(rng) - 0.5), 0.0);
-        if (trial % 2) X.linear() = Eigen::AngleAxisd(0.5 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        if (trial % 2)
+          X.linear() =
+              Eigen::AngleAxisd(0.5 * M_PI * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
         double lo = 0.0, hi = 1.0;
         ASSERT_TRUE(InCollision(world, {X}, &ws));
         for (int it = 0; it < 60; ++it) {
@@ -125,8 +127,8 @@ TEST(CollisionRobustness, NearlyTouchingPolytopesNeitherCrashNorFail) {
         ASSERT_TRUE(std::isfinite(pairs[0].distance));
         ASSERT_LT(std::abs(pairs[0].distance), 2e-3)
             << "trial " << trial << " shapes " << static_cast<int>(a.type) << ", "
-            << static_cast<int>(b.type) << " offset " << offset << " rotated " << trial % 2
-            << " z " << X.translation().z() << " n " << pairs[0].n_W.transpose();
+            << static_cast<int>(b.type) << " offset " << offset << " rotated " << trial % 2 << " z "
+            << X.translation().z() << " n " << pairs[0].n_W.transpose();
         ++cases;
       }
       EXPECT_EQ(ws.stats().fcl_failures, 0);

@@ -219,8 +219,7 @@ class CollisionWorld {
   /// The link with this qualified name, if any.
   std::optional<CollisionLinkId> FindLink(const std::string& qualified_name) const;
   /// Why the pair (a, b) is never checked, or nothing when it is checked.
-  std::optional<AllowedReason> WhyAllowed(const CollisionLinkId& a,
-                                          const CollisionLinkId& b) const;
+  std::optional<AllowedReason> WhyAllowed(const CollisionLinkId& a, const CollisionLinkId& b) const;
   /// The same by qualified names; throws std::invalid_argument for an unknown name.
   std::optional<AllowedReason> WhyAllowed(const std::string& a, const std::string& b) const;
 
@@ -295,10 +294,10 @@ double MinDistance(const CollisionWorld& world, const std::vector<Eigen::Isometr
 /// repeated calls allocate nothing themselves once it has grown (FCL's GJK still allocates inside
 /// the pairs it computes). Returns false (and leaves `out` empty) when a link pose is not finite.
 /// Never throws.
-[[nodiscard]] bool SignedDistances(
-    const CollisionWorld& world, const std::vector<Eigen::Isometry3d>& X_WL,
-    double max_distance, CollisionWorkspace* workspace, std::vector<DistancePair>* out,
-    DistancePairing pairing = DistancePairing::kClosestPerLinkPair);
+[[nodiscard]] bool SignedDistances(const CollisionWorld& world,
+                                   const std::vector<Eigen::Isometry3d>& X_WL, double max_distance,
+                                   CollisionWorkspace* workspace, std::vector<DistancePair>* out,
+                                   DistancePairing pairing = DistancePairing::kClosestPerLinkPair);
 
 /// Gradient of a pair's signed distance with respect to the moving model's configuration:
 ///   ∂d/∂q = n_Wᵀ (J_v(A at p_WA) − J_v(B at p_WB)),
