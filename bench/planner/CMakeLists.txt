@@ -5,3 +5,5 @@ target_compile_definitions(planner_urdf_benchmark PRIVATE
 uamp_add_benchmark(planner_collision_benchmark SOURCES collision_benchmark.cpp LIBS uamp::planner)
 target_compile_definitions(planner_collision_benchmark PRIVATE
                            UAMP_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_benchmark(planner_kinematics_benchmark SOURCES kinematics_benchmark.cpp LIBS uamp::planner)
+target_compile_definitions(planner_kinematics_benchmark PRIVATE UAMP_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")
