@@ -1,0 +1,9 @@
+# control: the seed paper's hierarchical controller. High-level feedback linearisation on SO(3)
+# with control allocation (pseudo-inverse, nullspace, downwash-aware), low-level gimbal loops with
+# motor mixing, and the arm's computed-torque controller. Depends on the planner's Model only.
+uamp_add_module(control
+  SOURCES
+    src/platform.cpp
+    src/gains.cpp
+    src/allocation.cpp
+  PUBLIC_DEPS uamp::planner Eigen3::Eigen)
