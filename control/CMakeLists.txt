@@ -6,4 +6,5 @@ uamp_add_module(control
     src/platform.cpp
     src/gains.cpp
     src/allocation.cpp
+    src/arm.cpp
   PUBLIC_DEPS uamp::planner Eigen3::Eigen)

@@ -2,15 +2,16 @@
 
 // A small dense strictly convex QP solver, primal active-set (Nocedal & Wright, Algorithm 16.3):
 //   minimise ½ xᵀ H x + gᵀ x   subject to   C x ≥ d,
-// with H symmetric positive definite, started from a feasible x. Storage is fixed at compile time
-// (MaxN variables, MaxM inequality rows): solving never allocates.
+// with H symmetric positive definite, started from a feasible x. N variables (compile time), at
+// most MaxM inequality rows: fixed storage, solving never allocates.
 //
-// Each iteration solves the equality-constrained subproblem on the working set with the Cholesky
-// factor L of H (computed once per solve): with Y = L⁻¹ A_Wᵀ and v = L⁻¹ (H x + g),
-//   (Yᵀ Y) λ = Yᵀ v,   p = −L⁻ᵀ (v − Y λ).
-// A constraint enters the working set when it blocks the step; the one with the most negative
-// multiplier leaves when the step is zero. Rows nearly parallel to the step cannot block, so
-// dependent rows never enter.
+// With H = L Lᵀ and w = Lᵀ x the problem becomes the least-distance problem
+//   minimise ½ ‖w + ĝ‖²  subject to  Ĉ w ≥ d,   ĝ = L⁻¹ g,  Ĉ = C L⁻ᵀ,
+// whose equality-constrained subproblems are projections: with Q an orthonormal basis of the
+// working rows (Ĉ_Wᵀ = Q R, kept up to date by Gram–Schmidt as rows enter and leave),
+//   p = −(I − Q Qᵀ)(w + ĝ),   multipliers R λ = Qᵀ (w + ĝ).
+// A row enters when it blocks the step; the one with the most negative multiplier leaves when the
+// step vanishes. Rows (nearly) dependent on the working set cannot block.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -23,76 +24,67 @@ namespace uamp::control::detail {
 
 enum class QpStatus { kOptimal, kMaxIterations, kNotConvex };
 
-template <int MaxN, int MaxM>
+template <int N, int MaxM>
 class ActiveSetQp {
  public:
-  using MatrixN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxN, MaxN>;
-  using VectorN = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxN, 1>;
-  using MatrixC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, MaxM, MaxN>;
-  using VectorM = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxM, 1>;
+  using MatrixN = Eigen::Matrix<double, N, N>;
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  using MatrixC = Eigen::Matrix<double, MaxM, N, Eigen::RowMajor>;
+  using VectorM = Eigen::Matrix<double, MaxM, 1>;
 
-  // Problem data, filled by the caller after Resize().
+  // Problem data, filled by the caller after Resize(); rows beyond m are ignored.
   MatrixN H;
   VectorN g;
   MatrixC C;
   VectorM d;
 
-  /// Sets the problem size (n variables, m rows) and zeroes the data. n ≤ MaxN, m ≤ MaxM.
-  void Resize(int n, int m) {
-    UAMP_DEMAND(n > 0 && n <= MaxN && m >= 0 && m <= MaxM, "QP size out of range");
-    H.setZero(n, n);
-    g.setZero(n);
-    C.setZero(m, n);
-    d.setZero(m);
-    n_ = n;
+  /// Sets the number of rows m ≤ MaxM and zeroes the data.
+  void Resize(int m) {
+    UAMP_DEMAND(m >= 0 && m <= MaxM, "QP size out of range");
+    H.setZero();
+    g.setZero();
+    C.topRows(m).setZero();
+    d.head(m).setZero();
     m_ = m;
   }
+  int rows() const { return m_; }
 
-  /// Solves from the feasible point *x (size n; it is overwritten by the solution). Constraints
-  /// violated at the start by more than `feasibility_tolerance` are a caller bug.
-  QpStatus Solve(VectorN* x, int max_iterations) {
-    UAMP_DEMAND(x->size() == n_, "QP start has the wrong size");
+  /// Solves from the feasible point *x (overwritten by the solution). `initial_working` optionally
+  /// lists rows active at *x to start the working set with.
+  QpStatus Solve(VectorN* x, int max_iterations, const int* initial_working = nullptr,
+                 int num_initial = 0) {
     llt_.compute(H);
     if (llt_.info() != Eigen::Success) return QpStatus::kNotConvex;
+    const auto L = llt_.matrixL();
+    g_hat_ = g;
+    L.solveInPlace(g_hat_);
+    for (int j = 0; j < m_; ++j) {
+      VectorN row = C.row(j).transpose();
+      L.solveInPlace(row);
+      C_hat_.row(j) = row.transpose();
+      row_norm_[j] = row.norm();
+      in_working_[j] = false;
+    }
+    VectorN w = llt_.matrixU() * (*x);
     num_working_ = 0;
-    iterations_ = 0;
-    multipliers_.setZero(m_);
-    VectorN p(n_);
-    VectorN gk(n_);
-    VectorN v(n_);
-    VectorN lambda;
-    for (; iterations_ < max_iterations; ++iterations_) {
-      gk.noalias() = H * (*x);
-      gk += g;
-      v = gk;
-      llt_.matrixL().solveInPlace(v);
-      if (num_working_ > 0) {
-        Y_.resize(n_, num_working_);
-        for (int k = 0; k < num_working_; ++k) Y_.col(k) = C.row(working_[k]).transpose();
-        llt_.matrixL().solveInPlace(Y_);
-        S_.resize(num_working_, num_working_);
-        S_.noalias() = Y_.transpose() * Y_;
-        rhs_.resize(num_working_);
-        rhs_.noalias() = Y_.transpose() * v;
-        ldlt_.compute(S_);
-        lambda = ldlt_.solve(rhs_);
-        v.noalias() -= Y_ * lambda;
-      } else {
-        lambda.resize(0);
-      }
-      p = -v;
-      llt_.matrixU().solveInPlace(p);
-
-      // Stationary on the working set when the step's objective gain ½ pᵀHp is at round-off
-      // level (a test on |p| alone is fooled by ill-conditioned H).
-      Hp_.noalias() = H * p;
-      const double gain = 0.5 * p.dot(Hp_);
-      const double level = std::abs(g.dot(*x)) + x->dot(H * (*x)) + 1.0;
-      if (gain <= 1e-14 * level ||
-          p.template lpNorm<Eigen::Infinity>() <= 1e-15 * (1.0 + x->template lpNorm<Eigen::Infinity>())) {
-        // Stationary on the working set: optimal if every multiplier is non-negative.
+    for (int k = 0; k < num_initial; ++k) AddToWorkingSet(initial_working[k]);
+    multipliers_.head(m_).setZero();
+    QpStatus status = QpStatus::kMaxIterations;
+    for (iterations_ = 0; iterations_ < max_iterations; ++iterations_) {
+      const VectorN v = w + g_hat_;
+      VectorN projected = v;
+      for (int k = 0; k < num_working_; ++k) projected -= Q_.col(k).dot(v) * Q_.col(k);
+      const VectorN p = -projected;
+      if (p.norm() <= 1e-12 * (1.0 + v.norm())) {
+        // Stationary on the working set: multipliers from R λ = Qᵀ v (back substitution).
+        double lambda[N];
+        for (int k = num_working_ - 1; k >= 0; --k) {
+          double s = Q_.col(k).dot(v);
+          for (int l = k + 1; l < num_working_; ++l) s -= R_(k, l) * lambda[l];
+          lambda[k] = s / R_(k, k);
+        }
         int leave = -1;
-        double most_negative = -1e-12;
+        double most_negative = -1e-12 * (1.0 + v.norm());
         for (int k = 0; k < num_working_; ++k) {
           if (lambda[k] < most_negative) {
             most_negative = lambda[k];
@@ -101,9 +93,10 @@ class ActiveSetQp {
         }
         if (leave < 0) {
           for (int k = 0; k < num_working_; ++k) multipliers_[working_[k]] = lambda[k];
-          return QpStatus::kOptimal;
+          status = QpStatus::kOptimal;
+          break;
         }
-        working_[leave] = working_[--num_working_];
+        RemoveFromWorkingSet(leave);
         continue;
       }
       // Longest step along p that keeps every row outside the working set feasible.
@@ -111,20 +104,22 @@ class ActiveSetQp {
       int blocking = -1;
       const double p_norm = p.norm();
       for (int j = 0; j < m_; ++j) {
-        if (InWorkingSet(j)) continue;
-        const double cp = C.row(j).dot(p);
-        if (cp >= -1e-12 * C.row(j).norm() * p_norm) continue;
-        const double slack = std::min(0.0, d[j] - C.row(j).dot(*x));
+        if (in_working_[j]) continue;
+        const double cp = C_hat_.row(j).dot(p);
+        if (cp >= -1e-12 * row_norm_[j] * p_norm) continue;
+        const double slack = std::min(0.0, d[j] - C_hat_.row(j).dot(w));
         const double s = slack / cp;
         if (s < step) {
           step = s;
           blocking = j;
         }
       }
-      *x += step * p;
-      if (blocking >= 0 && num_working_ < n_) working_[num_working_++] = blocking;
+      w += step * p;
+      if (blocking >= 0) AddToWorkingSet(blocking);
     }
-    return QpStatus::kMaxIterations;
+    *x = w;
+    llt_.matrixU().solveInPlace(*x);
+    return status;
   }
 
   int iterations() const { return iterations_; }
@@ -132,25 +127,53 @@ class ActiveSetQp {
   const VectorM& multipliers() const { return multipliers_; }
 
  private:
-  bool InWorkingSet(int j) const {
-    for (int k = 0; k < num_working_; ++k) {
-      if (working_[k] == j) return true;
+  // Appends row j to the orthonormal basis (Gram–Schmidt, twice for stability).
+  void AddToWorkingSet(int j) {
+    if (num_working_ >= N || in_working_[j]) return;
+    VectorN a = C_hat_.row(j).transpose();
+    VectorN q = a;
+    double r[N] = {};
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int k = 0; k < num_working_; ++k) {
+        const double c = Q_.col(k).dot(q);
+        r[k] += c;
+        q -= c * Q_.col(k);
+      }
     }
-    return false;
+    const double norm = q.norm();
+    if (!(norm > 1e-10 * row_norm_[j])) return;  // Dependent on the working set.
+    Q_.col(num_working_) = q / norm;
+    for (int k = 0; k < num_working_; ++k) R_(k, num_working_) = r[k];
+    R_(num_working_, num_working_) = norm;
+    working_[num_working_++] = j;
+    in_working_[j] = true;
   }
 
-  int n_ = 0;
+  // Removes the k-th working row and rebuilds the basis of the others.
+  void RemoveFromWorkingSet(int k) {
+    int rows[N];
+    int count = 0;
+    for (int l = 0; l < num_working_; ++l) {
+      if (l != k) rows[count++] = working_[l];
+    }
+    in_working_[working_[k]] = false;
+    for (int l = 0; l < num_working_; ++l) in_working_[working_[l]] = false;
+    num_working_ = 0;
+    for (int l = 0; l < count; ++l) AddToWorkingSet(rows[l]);
+  }
+
   int m_ = 0;
   int num_working_ = 0;
   int iterations_ = 0;
-  int working_[MaxN] = {};
+  int working_[N] = {};
+  bool in_working_[MaxM] = {};
+  double row_norm_[MaxM] = {};
   Eigen::LLT<MatrixN> llt_;
-  Eigen::LDLT<MatrixN> ldlt_;
-  MatrixN Y_;
-  MatrixN S_;
-  VectorN rhs_;
-  VectorN Hp_;
-  VectorM multipliers_;
+  VectorN g_hat_ = VectorN::Zero();
+  MatrixC C_hat_ = MatrixC::Zero();
+  MatrixN Q_ = MatrixN::Zero();
+  MatrixN R_ = MatrixN::Zero();
+  VectorM multipliers_ = VectorM::Zero();
 };
 
 }  // namespace uamp::control::detail

@@ -6,8 +6,6 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <cstdio>
-#include <cstdlib>
 
 #include "active_set_qp.h"
 #include "uamp/planner/demand.h"
@@ -154,6 +152,7 @@ struct SqpPoint {
   double objective = 0.0;
   std::array<double, kNumCategories> violation{};
   double merit = 0.0;
+  bool converged = false;  // The SQP stopped on a negligible model decrease or step.
 };
 
 struct AllocationWorkspace::Impl {
@@ -170,6 +169,7 @@ struct AllocationWorkspace::Impl {
   SqpPoint best;
   SqpPoint warm;
   SqpPoint trial;
+  unsigned explore_counter = 0;
 };
 
 AllocationWorkspace::AllocationWorkspace() : impl_(std::make_unique<Impl>()) {}
@@ -207,11 +207,11 @@ ControlAllocator::ControlAllocator(const PlatformModel& platform, const Allocati
     std::vector<Cone>& cones = cones_[i];
     if (gi.twist.upper < 0.5 * M_PI - 1e-12) {
       cones.push_back({Eigen::Vector3d::UnitX(), 0.5 * M_PI - gi.twist.upper,
-                       0.5 * M_PI - gi.twist.upper, kGimbalCategory, -1});
+                       0.5 * M_PI - gi.twist.upper, 1.0, 0.0, kGimbalCategory, -1});
     }
     if (gi.twist.lower > -0.5 * M_PI + 1e-12) {
       cones.push_back({-Eigen::Vector3d::UnitX(), 0.5 * M_PI + gi.twist.lower,
-                       0.5 * M_PI + gi.twist.lower, kGimbalCategory, -1});
+                       0.5 * M_PI + gi.twist.lower, 1.0, 0.0, kGimbalCategory, -1});
     }
     for (int j = 0; j < kNumGenerators; ++j) {
       if (j == i) continue;
@@ -228,9 +228,13 @@ ControlAllocator::ControlAllocator(const PlatformModel& platform, const Allocati
         throw std::invalid_argument("downwash cone plus margin reaches 90°: reduce the margin");
       }
       if (r > 0.0) {
-        cones.push_back({gi.R_BA.transpose() * d / distance, h + o.downwash_margin, h,
+        cones.push_back({gi.R_BA.transpose() * d / distance, h + o.downwash_margin, h, 1.0, 0.0,
                          kDownwashCategory, j});
       }
+    }
+    for (Cone& cone : cones) {
+      cone.cos_half_angle = std::cos(cone.half_angle);
+      cone.sin_half_angle = std::sin(cone.half_angle);
     }
   }
 }
@@ -296,8 +300,7 @@ class DownwashSolver {
           std::max(p->violation[kGimbalCategory], WedgeViolation(f, g.tilt));
       for (const ControlAllocator::Cone& cone : allocator_.cones(i)) {
         double& v = p->violation[cone.category];
-        v = std::max(v, ConeViolation(f, cone.axis_A, std::cos(cone.half_angle),
-                                      std::sin(cone.half_angle)));
+        v = std::max(v, ConeViolation(f, cone.axis_A, cone.cos_half_angle, cone.sin_half_angle));
       }
     }
     p->objective = objective;
@@ -309,10 +312,14 @@ class DownwashSolver {
   int Solve(SqpPoint* p) {
     int iterations = 0;
     thrust_multiplier_.fill(0.0);
+    p->converged = false;
     for (; iterations < options_.max_sqp_iterations; ++iterations) {
       BuildQp(*p, /*use_hint=*/iterations == 0);
       const double decrease = SolveQp();
-      if (!(decrease < -1e-12 * (1.0 + std::abs(p->merit)))) break;
+      if (!(decrease < -1e-12 * (1.0 + std::abs(p->merit)))) {
+        p->converged = true;
+        break;
+      }
       bool accepted = false;
       Evaluate(p->z + step_, &ws_.trial);
       if (ws_.trial.merit <= p->merit + 1e-4 * decrease) {
@@ -344,10 +351,17 @@ class DownwashSolver {
         Evaluate(p->z + s * step_, &ws_.trial);
         accepted = ws_.trial.merit <= p->merit + 1e-4 * s * decrease;
       }
-      if (!accepted) break;
+      if (!accepted) {
+        // No progress possible at round-off level is convergence too.
+        p->converged = decrease > -1e-9 * (1.0 + std::abs(p->merit));
+        break;
+      }
       const double moved = (ws_.trial.z - p->z).lpNorm<Eigen::Infinity>();
       *p = ws_.trial;
-      if (moved < 1e-11) break;
+      if (moved < 1e-11) {
+        p->converged = true;
+        break;
+      }
     }
     return iterations;
   }
@@ -363,7 +377,7 @@ class DownwashSolver {
       rows += 1 + (g.min_thrust > 0.0 ? 1 : 0) + static_cast<int>(allocator_.cones(i).size());
       if (!g.tilt.unbounded()) rows += g.tilt.upper - g.tilt.lower <= M_PI ? 2 : 1;
     }
-    qp.Resize(kDownwashVariables, rows);
+    qp.Resize(rows);
     const double w = options_.thrust_regularisation;
     const double eps2 = options_.thrust_smoothing * options_.thrust_smoothing;
     int row = 0;
@@ -411,8 +425,7 @@ class DownwashSolver {
           if (perpendicular.norm() < 1e-6) perpendicular = Eigen::Vector3d::UnitY() - e.y() * e;
         }
         perpendicular.normalize();
-        const Eigen::Vector3d n =
-            std::cos(cone.half_angle) * perpendicular - std::sin(cone.half_angle) * e;
+        const Eigen::Vector3d n = cone.cos_half_angle * perpendicular - cone.sin_half_angle * e;
         add_row(n.transpose() * Ni, cone.category, -n.dot(f));
       }
       if (!g.tilt.unbounded()) {
@@ -446,14 +459,19 @@ class DownwashSolver {
   double SolveQp() {
     auto& qp = ws_.downwash_qp;
     const Matrix12x6& N = allocator_.nullspace();
-    x_.setZero(kDownwashVariables);
+    x_.setZero();
     for (int r = 0; r < num_rows_ - kNumCategories; ++r) {
       const int c = row_category_[r];
       x_[6 + c] = std::max(x_[6 + c], qp.d[r]);
     }
     x0_ = x_;
-    qp.Solve(&x_, 8 * kDownwashVariables + 4 * num_rows_);
-    if (std::getenv("UAMP_DEBUG_QP")) std::fprintf(stderr, "dwqp %d rows %d\n", qp.iterations(), num_rows_);
+    // Slacks that start at zero start on their bound: put those rows in the working set.
+    int initial[kNumCategories];
+    int num_initial = 0;
+    for (int c = 0; c < kNumCategories; ++c) {
+      if (x_[6 + c] == 0.0) initial[num_initial++] = num_rows_ - kNumCategories + c;
+    }
+    qp.Solve(&x_, 8 * kDownwashVariables + 4 * num_rows_, initial, num_initial);
     for (int i = 0; i < kNumGenerators; ++i) {
       thrust_multiplier_[i] = std::min(qp.multipliers()[thrust_row_[i]], kPenalty[kGimbalCategory]);
     }
@@ -477,8 +495,8 @@ class DownwashSolver {
   const AllocationOptions& options_;
   AllocationWorkspace::Impl& ws_;
   const Vector12d& F0_;
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kDownwashVariables, 1> x_;
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kDownwashVariables, 1> x0_;
+  Eigen::Matrix<double, kDownwashVariables, 1> x_;
+  Eigen::Matrix<double, kDownwashVariables, 1> x0_;
   Eigen::Matrix<double, 6, 1> step_ = Eigen::Matrix<double, 6, 1>::Zero();
   std::array<double, kNumGenerators> thrust_multiplier_{};
   std::array<int, kNumGenerators> thrust_row_{};
@@ -497,71 +515,116 @@ bool Better(const SqpPoint& a, const SqpPoint& b) {
   return a.merit < b.merit;
 }
 
-}  // namespace
 
-// Solves the downwash-aware program for the wrench u from the warm start (if any) and the
-// pseudo-inverse, plus alternative starts around active downwash cones. Result in ws.best.
-static int SolveDownwash(const ControlAllocator& allocator, const Vector6d& u,
-                         AllocationWorkspace::Impl& ws, bool alternatives) {
+// True when a reverse-convex constraint (downwash or twist cone, a tilt range wider than π, a
+// positive minimum thrust) is active or violated at p, or a generator is off (f_i = 0 touches all
+// of them). When none is, a converged point is a KKT point of the convex program without them,
+// hence its global minimum, and feasible for the full program: no other start can do better.
+bool HasActiveNonconvex(const ControlAllocator& allocator, const SqpPoint& p) {
+  constexpr double kAngle = 1e-5;
+  for (int i = 0; i < kNumGenerators; ++i) {
+    const Generator& g = allocator.platform().generator(i);
+    const Eigen::Vector3d f = p.F.segment<3>(3 * i);
+    const double rho = f.norm();
+    if (rho < 1e-6) return true;
+    if (g.min_thrust > 0.0 && rho < g.min_thrust + 1e-6) return true;
+    for (const ControlAllocator::Cone& cone : allocator.cones(i)) {
+      if (cone.axis_A.dot(f) / rho >= cone.cos_half_angle - kAngle * cone.sin_half_angle) {
+        return true;
+      }
+    }
+    if (!g.tilt.unbounded() && g.tilt.upper - g.tilt.lower > M_PI) {
+      const double alpha = std::atan2(-f.y(), f.z());
+      for (int k = -1; k <= 1; ++k) {
+        const double a = alpha + 2.0 * M_PI * k;
+        if (std::abs(a - g.tilt.lower) < kAngle || std::abs(a - g.tilt.upper) < kAngle) return true;
+      }
+    }
+  }
+  return false;
+}
+
+// Solves the downwash-aware program for the wrench u. Starts: the previous solution projected onto
+// the new wrench (warm), the pseudo-inverse, and "alternative" starts that pass an active downwash
+// cone on another side. A full search runs every start; a warm search (closed loop) runs the warm
+// start and one of the others in turn per call. Result in ws.best.
+int SolveDownwash(const ControlAllocator& allocator, const Vector6d& u, AllocationWorkspace::Impl& ws,
+                  bool full_search) {
   const Vector12d F0 = allocator.pseudo_inverse() * u;
   DownwashSolver solver(allocator, ws, F0);
   int iterations = 0;
   ws.hint_generator = -1;
-  bool have_warm = false;
-  if (ws.has_previous) {
+  const bool have_warm = ws.has_previous;
+  if (have_warm) {
     solver.Evaluate(allocator.nullspace().transpose() * (ws.F_previous - F0), &ws.warm);
     iterations += solver.Solve(&ws.warm);
-    have_warm = true;
+    ws.best = ws.warm;
+  } else {
+    solver.Evaluate(Eigen::Matrix<double, 6, 1>::Zero(), &ws.best);
+    iterations += solver.Solve(&ws.best);
   }
-  solver.Evaluate(Eigen::Matrix<double, 6, 1>::Zero(), &ws.candidate);
-  iterations += solver.Solve(&ws.candidate);
-  ws.best = (have_warm && !Better(ws.candidate, ws.warm)) ? ws.warm : ws.candidate;
+  if (Feasible(ws.best) && ws.best.converged && !HasActiveNonconvex(allocator, ws.best)) {
+    return iterations;
+  }
 
-  if (alternatives && allocator.options().max_alternative_starts > 0) {
-    // Active downwash cones of the best solution, most loaded generator first.
-    struct Active {
-      int generator;
-      int cone;
-      double thrust;
-      Eigen::Vector3d perpendicular;
-    };
-    std::array<Active, kNumGenerators * kMaxConesPerGenerator> active{};
-    int num_active = 0;
-    const SqpPoint reference = ws.best;
-    for (int i = 0; i < kNumGenerators; ++i) {
-      const Eigen::Vector3d f = reference.F.segment<3>(3 * i);
-      const double rho = f.norm();
-      if (rho < 0.02 * allocator.platform().generator(i).max_thrust) continue;
-      const auto& cones = allocator.cones(i);
-      for (int c = 0; c < static_cast<int>(cones.size()); ++c) {
-        if (cones[c].category != kDownwashCategory) continue;
-        const Eigen::Vector3d& e = cones[c].axis_A;
-        const double angle = std::acos(std::clamp(e.dot(f) / rho, -1.0, 1.0));
-        if (angle > cones[c].half_angle + 1e-3) continue;
-        Eigen::Vector3d perpendicular = f - e.dot(f) * e;
-        if (perpendicular.norm() < 1e-9 * rho) continue;
-        active[num_active++] = {i, c, rho, perpendicular.normalized()};
-      }
+  // Alternative starts around the active downwash cones of the current best, most loaded first.
+  struct Active {
+    int generator;
+    int cone;
+    double thrust;
+    Eigen::Vector3d perpendicular;
+  };
+  std::array<Active, kNumGenerators * kMaxConesPerGenerator> active{};
+  int num_active = 0;
+  const SqpPoint reference = ws.best;
+  for (int i = 0; i < kNumGenerators; ++i) {
+    const Eigen::Vector3d f = reference.F.segment<3>(3 * i);
+    const double rho = f.norm();
+    if (rho < 0.02 * allocator.platform().generator(i).max_thrust) continue;
+    const auto& cones = allocator.cones(i);
+    for (int c = 0; c < static_cast<int>(cones.size()); ++c) {
+      if (cones[c].category != kDownwashCategory) continue;
+      const Eigen::Vector3d& e = cones[c].axis_A;
+      const double angle = std::acos(std::clamp(e.dot(f) / rho, -1.0, 1.0));
+      if (angle > cones[c].half_angle + 1e-3) continue;
+      Eigen::Vector3d perpendicular = f - e.dot(f) * e;
+      if (perpendicular.norm() < 1e-9 * rho) continue;
+      active[num_active++] = {i, c, rho, perpendicular.normalized()};
     }
-    std::sort(active.begin(), active.begin() + num_active,
-              [](const Active& a, const Active& b) { return a.thrust > b.thrust; });
-    // Pass each active cone on the opposite side, then a quarter turn either way.
-    int starts = 0;
-    for (int turn = 0; turn < 3 && starts < allocator.options().max_alternative_starts; ++turn) {
-      for (int k = 0; k < num_active && starts < allocator.options().max_alternative_starts; ++k) {
-        const Eigen::Vector3d& e = allocator.cones(active[k].generator)[active[k].cone].axis_A;
-        const Eigen::Vector3d& p = active[k].perpendicular;
-        const Eigen::Vector3d q = e.cross(p);
-        ws.hint_generator = active[k].generator;
-        ws.hint_cone = active[k].cone;
-        ws.hint_direction = turn == 0 ? Eigen::Vector3d(-p) : turn == 1 ? q : Eigen::Vector3d(-q);
-        solver.Evaluate(reference.z, &ws.candidate);
-        iterations += solver.Solve(&ws.candidate);
-        ++starts;
-        if (Better(ws.candidate, ws.best)) ws.best = ws.candidate;
-      }
+  }
+  std::sort(active.begin(), active.begin() + num_active,
+            [](const Active& a, const Active& b) { return a.thrust > b.thrust; });
+  // Start 0: the pseudo-inverse (when the warm start was used); then each active cone passed on
+  // the opposite side, then a quarter turn either way.
+  const int num_alternatives =
+      std::min(allocator.options().max_alternative_starts, 3 * num_active);
+  const int num_starts = (have_warm ? 1 : 0) + num_alternatives;
+  const auto run_start = [&](int start) {
+    if (have_warm && start == 0) {
+      solver.Evaluate(Eigen::Matrix<double, 6, 1>::Zero(), &ws.candidate);
+    } else {
+      const int k = start - (have_warm ? 1 : 0);
+      const Active& a = active[k % num_active];
+      const int turn = k / num_active;
+      const Eigen::Vector3d& e = allocator.cones(a.generator)[a.cone].axis_A;
+      const Eigen::Vector3d q = e.cross(a.perpendicular);
+      ws.hint_generator = a.generator;
+      ws.hint_cone = a.cone;
+      ws.hint_direction = turn == 0 ? Eigen::Vector3d(-a.perpendicular)
+                          : turn == 1 ? q
+                                      : Eigen::Vector3d(-q);
+      solver.Evaluate(reference.z, &ws.candidate);
     }
+    iterations += solver.Solve(&ws.candidate);
     ws.hint_generator = -1;
+    if (Better(ws.candidate, ws.best)) ws.best = ws.candidate;
+  };
+  if (num_starts > 0) {
+    if (full_search || !have_warm) {
+      for (int start = 0; start < num_starts; ++start) run_start(start);
+    } else {
+      run_start(static_cast<int>(ws.explore_counter++ % static_cast<unsigned>(num_starts)));
+    }
   }
   // Hysteresis: stay with the warm-started branch unless another is clearly cheaper.
   if (have_warm && Feasible(ws.warm) == Feasible(ws.best) &&
@@ -571,6 +634,8 @@ static int SolveDownwash(const ControlAllocator& allocator, const Vector6d& u,
   }
   return iterations;
 }
+
+}  // namespace
 
 // ----------------------------------------------------------------------------------------------
 // Allocate.
@@ -599,7 +664,7 @@ void ControlAllocator::Allocate(const Vector6d& u_B, double dt, AllocationWorksp
       break;
 
     case AllocationMethod::kDownwashAware: {
-      result->iterations += SolveDownwash(*this, u_B, ws, true);
+      result->iterations += SolveDownwash(*this, u_B, ws, !ws.has_previous);
       if (!Feasible(ws.best)) {
         // Not reachable within the thrust and gimbal limits: keep the force and scale the torque;
         // if even the pure force is out of reach, scale the force (bisection on the scale).
@@ -690,7 +755,7 @@ void ControlAllocator::Allocate(const Vector6d& u_B, double dt, AllocationWorksp
         }
         M = M * scale.asDiagonal();
         const Vector6d residual = u_B - A_ * F_x;
-        qp.Resize(12, 24);
+        qp.Resize(24);
         qp.H.noalias() = M.transpose() * options_.wrench_weights.asDiagonal() * M;
         qp.H.diagonal().array() += (1.0 + options_.preference_weight) * kChangeWeight;
         qp.g.noalias() = -M.transpose() * options_.wrench_weights.asDiagonal() * residual;
@@ -703,10 +768,8 @@ void ControlAllocator::Allocate(const Vector6d& u_B, double dt, AllocationWorksp
           qp.C(2 * j + 1, j) = -1.0;
           qp.d[2 * j + 1] = y[j] - upper[j];
         }
-        Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 12, 1> change =
-            Eigen::Matrix<double, 12, 1>::Zero();
+        Eigen::Matrix<double, 12, 1> change = Eigen::Matrix<double, 12, 1>::Zero();
         qp.Solve(&change, 200);
-        if (std::getenv("UAMP_DEBUG_QP")) std::fprintf(stderr, "nsqp %d\n", qp.iterations());
         y += change;
         if (change.lpNorm<Eigen::Infinity>() < 1e-12) break;
       }

@@ -149,6 +149,8 @@ class ControlAllocator {
     Eigen::Vector3d axis_A = Eigen::Vector3d::UnitX();  ///< Unit axis in the arm frame A_i.
     double half_angle = 0.0;  ///< [rad] as the solver uses it (margin included for downwash).
     double true_half_angle = 0.0;  ///< [rad] without margin.
+    double cos_half_angle = 1.0;   ///< cos and sin of half_angle.
+    double sin_half_angle = 0.0;
     int category = 0;         ///< 1: gimbal twist limit, 2: downwash.
     int other = -1;           ///< The generator hit (downwash cones).
   };
