@@ -22,6 +22,8 @@ struct CallbackData {
   // CCSAQ has no equality constraints: the chain rows h become h − ε ≤ 0 and −h − ε ≤ 0.
   bool equalities_as_inequalities = false;
   double equality_band = 0.0;
+  // The objective NLopt sees is objective_scale × the problem's (see SolveTrajectoryProblem).
+  double objective_scale = 1.0;
   Eigen::VectorXd c_eq;
   RowMajorMatrixXd jacobian_eq;
 };
@@ -38,7 +40,9 @@ double ObjectiveCallback(unsigned n, const double* x, double* grad, void* data) 
   PollCancel(d);
   const Eigen::Map<const Eigen::VectorXd> z(x, n);
   Eigen::Map<Eigen::VectorXd> g(grad, grad ? n : 0);
-  return d->problem->Objective(z, g);
+  const double f = d->problem->Objective(z, g);
+  if (grad) g *= d->objective_scale;
+  return d->objective_scale * f;
 }
 
 void EqualityCallback(unsigned m, double* result, unsigned n, const double* x, double* grad,
@@ -127,8 +131,18 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
     x[i] = std::clamp(x[i], problem->lower_bounds()[i], problem->upper_bounds()[i]);
   }
   const int evaluations_before = problem->evaluations();
+  // The objective is normalised to 1 at the start. AUGLAG picks its first penalty weight as
+  // min(10, 2|f|/Σc²), i.e. 10 from a feasible start, whatever the objective's scale; relative to a
+  // normalised objective that penalty keeps the first subproblem from cutting deep through
+  // obstacles (measured on the grove step: 3× fewer evaluations, a lower optimum).
+  Eigen::VectorXd none(0);
+  const double f_start =
+      problem->Objective(Eigen::Map<const Eigen::VectorXd>(x.data(), n), none);
+  const double objective_scale = f_start > 1e-12 ? 1.0 / f_start : 1.0;
   std::ostringstream message;
-  constexpr int kMaxRounds = 3;
+  // Rounds: the first solve; a solve from the best feasible iterate after NLopt failed (a line
+  // search that gave up on a kink of the distance function); solves that add step limits.
+  constexpr int kMaxRounds = 4;
   for (int round = 0; round < kMaxRounds; ++round) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     const int used = problem->evaluations() - evaluations_before;
@@ -162,6 +176,7 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
     data.cancel = cancel;
     data.opt = outer.opt;
     data.equalities_as_inequalities = equalities_as_inequalities;
+    data.objective_scale = objective_scale;
     // Half the allowed chain error: the band must have an interior for CCSA's conservative steps.
     data.equality_band = 0.5 * options.max_chain_error;
 
@@ -201,6 +216,8 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
       if (options.auglag_local == AuglagLocalAlgorithm::kSlsqp) local_algorithm = NLOPT_LD_SLSQP;
       if (options.auglag_local == AuglagLocalAlgorithm::kCcsaq) local_algorithm = NLOPT_LD_CCSAQ;
       Opt local(local_algorithm, n);
+      // The subproblems a tenth tighter than the outer tolerance (measured: looser subproblems
+      // save evaluations but leave AUGLAG short of feasible more often).
       nlopt_set_ftol_rel(local.opt, 0.1 * options.objective_tolerance);
       nlopt_set_xtol_rel(local.opt, 1e-8);
       if (options.auglag_local == AuglagLocalAlgorithm::kCcsaq) LimitCcsaDual(local.opt);
@@ -231,6 +248,18 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
     if (data.cancelled) {
       report.cancelled = true;
       message << " (cancelled)";
+      break;
+    }
+    if (result < 0 && result != NLOPT_FORCED_STOP) {
+      // NLopt gave up. Go on from the best feasible iterate if it is better than where this round
+      // started; otherwise there is nothing to go on from.
+      const auto& best = problem->best_feasible();
+      const Eigen::Map<const Eigen::VectorXd> from(x_start.data(), n);
+      if (best && problem->best_feasible_objective() < problem->Objective(from, none) * (1 - 1e-9)) {
+        x.assign(best->data(), best->data() + n);
+        message << ", restarting from the best feasible iterate";
+        continue;
+      }
       break;
     }
     // Constraint generation: enable the step limits this answer violates and solve again.

@@ -1,6 +1,8 @@
 // Algorithm names, option validation, arc-length resampling and path measures.
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -47,7 +49,7 @@ std::vector<std::string> ValidateOptimizationOptions(const OptimizationOptions& 
   };
   auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto finite_non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
-  require(o.waypoints >= 3, "waypoints must be at least 3 (got " + std::to_string(o.waypoints) + ")");
+  require(o.waypoints >= 2, "waypoints must be at least 2 (got " + std::to_string(o.waypoints) + ")");
   require(finite_non_negative(o.velocity_weight), "velocity_weight must be finite and ≥ 0");
   require(finite_non_negative(o.acceleration_weight), "acceleration_weight must be finite and ≥ 0");
   require(o.velocity_weight + o.acceleration_weight > 0.0,
@@ -64,6 +66,7 @@ std::vector<std::string> ValidateOptimizationOptions(const OptimizationOptions& 
           "safety_distance must be finite and ≥ 0 m");
   require(finite_non_negative(o.clearance_margin), "clearance_margin must be finite and ≥ 0 m");
   require(finite_positive(o.collision_band), "collision_band must be finite and > 0 m");
+  require(o.segment_checks >= 0 && o.segment_checks <= 10, "segment_checks must be in [0, 10]");
   require(o.goal_tolerance_fraction > 0.0 && o.goal_tolerance_fraction <= 1.0,
           "goal_tolerance_fraction must be in (0, 1]");
   require(finite_positive(o.max_chain_error), "max_chain_error must be finite and > 0");
@@ -128,6 +131,57 @@ std::vector<Eigen::VectorXd> ResampleByArcLength(const std::vector<Eigen::Vector
     out[k] = path[segment - 1] + u * (path[segment] - path[segment - 1]);
   }
   out.back() = path.back();
+  return out;
+}
+
+std::vector<Eigen::VectorXd> ResampleKeepingVertices(const std::vector<Eigen::VectorXd>& path,
+                                                     int num_waypoints,
+                                                     const Eigen::VectorXd& weights) {
+  CheckPath(path, weights, "ResampleKeepingVertices");
+  if (num_waypoints < 2) {
+    throw std::invalid_argument("ResampleKeepingVertices: need at least 2 waypoints, got " +
+                                std::to_string(num_waypoints));
+  }
+  // Drop repeated points: they would take waypoints and add nothing.
+  std::vector<Eigen::VectorXd> vertices{path.front()};
+  std::vector<double> lengths;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const double length = WeightedNorm(path[i] - vertices.back(), weights);
+    if (length > 0.0) {
+      vertices.push_back(path[i]);
+      lengths.push_back(length);
+    }
+  }
+  const int segments = static_cast<int>(lengths.size());
+  if (segments == 0 || segments > num_waypoints - 1) {
+    return ResampleByArcLength(path, num_waypoints, weights);
+  }
+  // Every segment gets at least one step; the others go by length, largest remainder first.
+  const double total = std::accumulate(lengths.begin(), lengths.end(), 0.0);
+  const int spare = num_waypoints - 1 - segments;
+  std::vector<int> steps(segments, 1);
+  std::vector<std::pair<double, int>> remainders;
+  int given = 0;
+  for (int i = 0; i < segments; ++i) {
+    const double share = spare * lengths[i] / total;
+    const int whole = static_cast<int>(std::floor(share));
+    steps[i] += whole;
+    given += whole;
+    remainders.emplace_back(share - whole, i);
+  }
+  std::sort(remainders.begin(), remainders.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second < b.second;
+  });
+  for (int k = 0; k < spare - given; ++k) ++steps[remainders[k].second];
+  std::vector<Eigen::VectorXd> out;
+  out.reserve(num_waypoints);
+  out.push_back(vertices.front());
+  for (int i = 0; i < segments; ++i) {
+    for (int k = 1; k <= steps[i]; ++k) {
+      out.push_back(vertices[i] + (static_cast<double>(k) / steps[i]) * (vertices[i + 1] - vertices[i]));
+    }
+    out.back() = vertices[i + 1];
+  }
   return out;
 }
 

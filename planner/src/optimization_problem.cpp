@@ -27,15 +27,41 @@ struct TrajectoryProblem::WaypointCache {
   KinematicsData kinematics;
   Eigen::Matrix<double, 6, 1> chain_h = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::MatrixXd chain_J;
-  std::vector<double> distances;
-  std::vector<double> distance_gradients;
-  double clearance_target = 0.0;  // d_opt of this waypoint
-  double clearance_value = 0.0;
-  Eigen::VectorXd clearance_gradient;
+};
+
+// A configuration whose clearance is constrained: waypoint `step` itself (fraction 0), or the
+// point (1 − fraction)·x_step + fraction·x_{step+1} of a segment.
+//
+// Rows, each (depth² − b²)/(2b) with depth = (aim + b − d)⁺ and b the band (so c ≤ 0 ⟺ d ≥ aim
+// for one pair, C¹ where pairs enter the band): one per tracked pair (its own aim), and one for
+// the sum over every other pair (aim = safety distance + margin). A tracked pair missing from the
+// query is farther than its aim + band: depth 0.
+struct TrajectoryProblem::ClearancePoint {
+  struct Tracked {
+    std::int64_t key = 0;
+    double aim = 0.0;
+  };
+  int step = 1;
+  double fraction = 0.0;
+  bool valid = false;
+  Eigen::VectorXd x;            // segment points only (waypoints use their WaypointCache)
+  KinematicsData kinematics;    // segment points only
+  std::vector<ClearancePair> pairs;
+  std::vector<double> gradients;  // n per pair
+  std::vector<Tracked> tracked;
+  double others_aim = 0.0;
+  Eigen::VectorXd values;         // tracked rows, then the others row
+  Eigen::MatrixXd row_gradients;  // n × rows
+  double query_distance() const {
+    double reach = others_aim;
+    for (const Tracked& t : tracked) reach = std::max(reach, t.aim);
+    return reach;
+  }
+  int rows() const { return static_cast<int>(tracked.size()) + 1; }
 };
 
 TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedChain> chain,
-                                     TrajectoryGoal goal,
+                                     StepGoal goal,
                                      const Eigen::Ref<const Eigen::VectorXd>& start,
                                      const OptimizationOptions& options,
                                      ClearanceFunction* clearance, double max_step,
@@ -46,8 +72,6 @@ TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedCha
       start_(start),
       num_waypoints_(options.waypoints),
       n_(model.num_positions()),
-      velocity_weight_(options.velocity_weight),
-      acceleration_weight_(options.acceleration_weight),
       chain_tolerance_(options.chain_tolerance),
       max_step_(max_step),
       max_step_change_(max_step_change),
@@ -55,11 +79,17 @@ TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedCha
   UAMP_DEMAND(ValidateOptimizationOptions(options, n_).empty(), "invalid optimisation options");
   UAMP_DEMAND(start_.size() == n_, "start has the wrong size");
   UAMP_DEMAND(max_step_ > 0.0 && max_step_change_ > 0.0, "step limits must be positive");
+  // The sums as integrals over a trajectory of unit duration (Δt = 1/(T−1)):
+  // ∫‖ẋ‖² ≈ (T−1) Σ‖Δx‖², ∫‖ẍ‖² ≈ (T−1)³ Σ‖Δ²x‖², so the weights mean the same for any T.
+  const double steps = num_waypoints_ - 1.0;
+  velocity_scale_ = options.velocity_weight * (options.time_normalized_objective ? steps : 1.0);
+  acceleration_scale_ = options.acceleration_weight *
+                        (options.time_normalized_objective ? steps * steps * steps : 1.0);
   weights_sq_ = options.variable_weights.size() == 0
                     ? Eigen::VectorXd::Ones(n_)
                     : Eigen::VectorXd(options.variable_weights.array().square());
   safety_distance_ = options.safety_distance.value_or(0.0);
-  const double d_opt = safety_distance_ + options.clearance_margin;
+  aim_ = safety_distance_ + options.clearance_margin;
   band_ = options.collision_band;
   goal_tolerance_ = {goal_.position_tolerance, goal_.orientation_tolerance,
                      goal_.variable_tolerance};
@@ -113,9 +143,21 @@ TrajectoryProblem::TrajectoryProblem(const Model& model, std::optional<ClosedCha
     c.x = Eigen::VectorXd::Zero(n_);
     c.kinematics = MakeKinematicsData(model_);
     c.chain_J = Eigen::MatrixXd::Zero(6, n_);
-    c.clearance_gradient = Eigen::VectorXd::Zero(n_);
-    c.clearance_target = d_opt;
   }
+  if (clearance_) {
+    for (int t = 1; t < num_waypoints_; ++t) {
+      auto p = std::make_unique<ClearancePoint>();
+      p->step = t;
+      p->others_aim = aim_;
+      points_.push_back(std::move(p));
+    }
+    for (int t = 0; t + 1 < num_waypoints_; ++t) {
+      for (int k = 1; k <= options.segment_checks; ++k) {
+        AddSegmentClearance(t, static_cast<double>(k) / (options.segment_checks + 1));
+      }
+    }
+  }
+  CountClearanceRows();
 }
 
 TrajectoryProblem::~TrajectoryProblem() = default;
@@ -154,47 +196,107 @@ void TrajectoryProblem::UpdateWaypoint(int t, const Eigen::Ref<const Eigen::Vect
     c.chain_h = CalcPoseResidual(model_, c.kinematics, chain_->link, chain_->X_WB_fixed,
                                  chain_->weights, c.chain_J);
   }
-  if (clearance_) {
-    c.distances.clear();
-    c.distance_gradients.clear();
-    clearance_->Calc(x, c.kinematics, c.clearance_target + band_, &c.distances,
-                     &c.distance_gradients);
-    UAMP_DEMAND(c.distance_gradients.size() == c.distances.size() * static_cast<std::size_t>(n_),
-                "clearance function returned gradients of the wrong size");
-    UpdateClearanceRow(&c);
-  }
+  if (clearance_) QueryClearance(points_[t - 1].get(), c.kinematics);
 }
 
-void TrajectoryProblem::UpdateClearanceRow(WaypointCache* c) const {
-  // c = (Σ depth² − b²) / (2b), depth = (d_act − d)⁺, d_act = target + b, b = the band.
-  const double d_act = c->clearance_target + band_;
-  double sum = 0.0;
-  c->clearance_gradient.setZero();
-  for (std::size_t p = 0; p < c->distances.size(); ++p) {
-    const double depth = d_act - c->distances[p];
+void TrajectoryProblem::QueryClearance(ClearancePoint* p, const KinematicsData& kinematics) {
+  p->pairs.clear();
+  p->gradients.clear();
+  const Eigen::VectorXd& x = p->fraction == 0.0 ? cache_[p->step]->x : p->x;
+  clearance_->Calc(x, kinematics, p->query_distance() + band_, &p->pairs, &p->gradients);
+  UAMP_DEMAND(p->gradients.size() == p->pairs.size() * static_cast<std::size_t>(n_),
+              "clearance function returned gradients of the wrong size");
+  p->valid = true;
+  ComputeClearanceRows(p);
+}
+
+void TrajectoryProblem::ComputeClearanceRows(ClearancePoint* p) const {
+  const int rows = p->rows();
+  const int others = rows - 1;
+  p->values.setConstant(rows, -0.5 * band_);  // depth 0
+  p->row_gradients.setZero(n_, rows);
+  double others_sum = 0.0;
+  for (std::size_t k = 0; k < p->pairs.size(); ++k) {
+    const ClearancePair& pair = p->pairs[k];
+    int row = others;
+    double aim = p->others_aim;
+    for (int j = 0; j < others; ++j) {
+      if (p->tracked[j].key == pair.key) {
+        row = j;
+        aim = p->tracked[j].aim;
+        break;
+      }
+    }
+    const double depth = aim + band_ - pair.distance;
     if (depth <= 0.0) continue;
-    sum += depth * depth;
-    const Eigen::Map<const Eigen::VectorXd> gradient(c->distance_gradients.data() + p * n_, n_);
-    c->clearance_gradient -= (depth / band_) * gradient;
+    const Eigen::Map<const Eigen::VectorXd> gradient(p->gradients.data() + k * n_, n_);
+    p->row_gradients.col(row) -= (depth / band_) * gradient;
+    if (row == others) {
+      others_sum += depth * depth;
+    } else {
+      p->values[row] = (depth * depth - band_ * band_) / (2.0 * band_);  // one pair per key
+    }
   }
-  c->clearance_value = (sum - band_ * band_) / (2.0 * band_);
+  p->values[others] = (others_sum - band_ * band_) / (2.0 * band_);
+}
+
+void TrajectoryProblem::CountClearanceRows() {
+  num_clearance_rows_ = 0;
+  for (const auto& p : points_) num_clearance_rows_ += p->rows();
 }
 
 double TrajectoryProblem::clearance_target(int t) const {
   UAMP_DEMAND(t >= 1 && t < num_waypoints_, "waypoint index");
-  return cache_[t]->clearance_target;
+  if (!clearance_) return aim_;
+  const ClearancePoint& p = *points_[t - 1];
+  double aim = p.others_aim;
+  for (const ClearancePoint::Tracked& tracked : p.tracked) aim = std::min(aim, tracked.aim);
+  return aim;
+}
+
+int TrajectoryProblem::num_segment_points() const {
+  return clearance_ ? static_cast<int>(points_.size()) - (num_waypoints_ - 1) : 0;
+}
+
+void TrajectoryProblem::TrackClearancePairs(const Eigen::Ref<const Eigen::VectorXd>& z,
+                                            bool raise) {
+  if (!clearance_) return;
+  Update(z);
+  for (auto& point : points_) {
+    ClearancePoint& p = *point;
+    if (raise) {
+      // Give tracked pairs back the margin where z leaves room (a pair missing from the query is
+      // farther than any aim).
+      for (ClearancePoint::Tracked& t : p.tracked) {
+        double d = std::numeric_limits<double>::infinity();
+        for (const ClearancePair& pair : p.pairs) {
+          if (pair.key == t.key) d = pair.distance;
+        }
+        t.aim = std::max(t.aim, std::min(d, aim_));
+      }
+    }
+    // The query reached at least the others' aim + band: every pair that row could feel.
+    for (const ClearancePair& pair : p.pairs) {
+      if (pair.distance >= p.others_aim + band_) continue;
+      // Relaxing, a new pair may stay as close as z has it; raising (z the last answer, which the
+      // new rows are meant to correct), it gets the whole margin.
+      const double aim = raise ? aim_ : std::clamp(pair.distance, safety_distance_, aim_);
+      bool known = false;
+      for (ClearancePoint::Tracked& t : p.tracked) {
+        if (t.key == pair.key) {
+          if (!raise) t.aim = std::min(t.aim, aim);
+          known = true;
+        }
+      }
+      if (!known) p.tracked.push_back({pair.key, aim});
+    }
+    ComputeClearanceRows(&p);
+  }
+  CountClearanceRows();
 }
 
 void TrajectoryProblem::RelaxToSeed(const Eigen::Ref<const Eigen::VectorXd>& z) {
   Update(z);
-  for (int t = 1; t <= num_clearance_rows(); ++t) {
-    WaypointCache& c = *cache_[t];
-    // The distances were queried out to the current target + band, which is at least the new one.
-    double closest = std::numeric_limits<double>::infinity();
-    for (double d : c.distances) closest = std::min(closest, d);
-    c.clearance_target = std::clamp(closest, safety_distance_, c.clearance_target);
-    UpdateClearanceRow(&c);
-  }
   for (GoalRow& g : goal_rows_) {
     const int offset = g.kind == GoalRow::Kind::kPosition ? 0 : 3;
     const double error = goal_error_[g.target].segment<3>(offset).norm();
@@ -212,6 +314,7 @@ void TrajectoryProblem::RelaxToSeed(const Eigen::Ref<const Eigen::VectorXd>& z) 
       upper_[last + index] = std::min({x, value + goal_tolerance_[2], model_upper_[index]});
     }
   }
+  TrackClearancePairs(z, false);
 }
 
 void TrajectoryProblem::UpdateGoal() {
@@ -229,11 +332,39 @@ void TrajectoryProblem::Update(const Eigen::Ref<const Eigen::VectorXd>& z) {
   for (int t = 1; t < num_waypoints_; ++t) {
     const auto x = z.segment((t - 1) * n_, n_);
     WaypointCache& c = *cache_[t];
-    if (c.valid && c.x == x) continue;
+    if (c.valid && c.x == x) {
+      // Rows may have been added (tracking) since this waypoint's last query.
+      if (clearance_ && !points_[t - 1]->valid) QueryClearance(points_[t - 1].get(), c.kinematics);
+      continue;
+    }
     UpdateWaypoint(t, x);
     if (t == num_waypoints_ - 1) goal_valid_ = false;
   }
   if (!goal_valid_) UpdateGoal();
+  for (std::size_t k = num_waypoints_ - 1; k < points_.size(); ++k) {
+    ClearancePoint& p = *points_[k];
+    const Eigen::VectorXd& a = p.step == 0 ? start_ : cache_[p.step]->x;
+    const Eigen::VectorXd& b = cache_[p.step + 1]->x;
+    scratch_x_ = a + p.fraction * (b - a);
+    if (p.valid && p.x == scratch_x_) continue;
+    p.x = scratch_x_;
+    CalcForwardKinematics(model_, Eigen::Isometry3d::Identity(), p.x, &p.kinematics);
+    QueryClearance(&p, p.kinematics);
+  }
+}
+
+void TrajectoryProblem::AddSegmentClearance(int step, double fraction) {
+  UAMP_DEMAND(clearance_ != nullptr, "segment clearance points need a clearance function");
+  UAMP_DEMAND(step >= 0 && step + 1 < num_waypoints_, "segment index");
+  UAMP_DEMAND(fraction > 0.0 && fraction < 1.0, "segment fraction must be in (0, 1)");
+  auto p = std::make_unique<ClearancePoint>();
+  p->step = step;
+  p->fraction = fraction;
+  p->others_aim = aim_;
+  p->x = Eigen::VectorXd::Zero(n_);
+  p->kinematics = MakeKinematicsData(model_);
+  points_.push_back(std::move(p));
+  CountClearanceRows();
 }
 
 double TrajectoryProblem::Objective(const Eigen::Ref<const Eigen::VectorXd>& z,
@@ -247,7 +378,7 @@ double TrajectoryProblem::Objective(const Eigen::Ref<const Eigen::VectorXd>& z,
   for (int t = 0; t + 1 < num_waypoints_; ++t) {
     for (int i = 0; i < n_; ++i) {
       const double d = WaypointValue(z, t + 1, i) - WaypointValue(z, t, i);
-      const double w = velocity_weight_ * weights_sq_[i];
+      const double w = velocity_scale_ * weights_sq_[i];
       value += w * d * d;
       if (want_gradient) {
         gradient[t * n_ + i] += 2.0 * w * d;
@@ -260,7 +391,7 @@ double TrajectoryProblem::Objective(const Eigen::Ref<const Eigen::VectorXd>& z,
     for (int i = 0; i < n_; ++i) {
       const double a =
           WaypointValue(z, t + 1, i) - 2.0 * WaypointValue(z, t, i) + WaypointValue(z, t - 1, i);
-      const double w = acceleration_weight_ * weights_sq_[i];
+      const double w = acceleration_scale_ * weights_sq_[i];
       value += w * a * a;
       if (want_gradient) {
         gradient[t * n_ + i] += 2.0 * w * a;
@@ -310,7 +441,7 @@ void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::Vector
 }
 
 int TrajectoryProblem::num_inequality_constraints() const {
-  return num_goal_rows() + num_clearance_rows() + static_cast<int>(step_rows_.size());
+  return num_goal_rows() + num_clearance_rows_ + static_cast<int>(step_rows_.size());
 }
 
 double TrajectoryProblem::StepLimitValue(const StepLimitRow& row,
@@ -348,11 +479,25 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
     }
     ++row;
   }
-  for (int t = 1; t <= num_clearance_rows(); ++t) {
-    const WaypointCache& w = *cache_[t];
-    c[row] = w.clearance_value;
-    if (want_jacobian) jacobian.row(row).segment((t - 1) * n_, n_) = w.clearance_gradient;
-    ++row;
+  for (const auto& point : points_) {
+    const ClearancePoint& p = *point;
+    for (int j = 0; j < p.rows(); ++j) {
+      c[row] = p.values[j];
+      if (want_jacobian) {
+        if (p.fraction == 0.0) {
+          jacobian.row(row).segment((p.step - 1) * n_, n_) = p.row_gradients.col(j).transpose();
+        } else {
+          // x(s) = (1 − s) x_t + s x_{t+1}.
+          if (p.step >= 1) {
+            jacobian.row(row).segment((p.step - 1) * n_, n_) =
+                (1.0 - p.fraction) * p.row_gradients.col(j).transpose();
+          }
+          jacobian.row(row).segment(p.step * n_, n_) =
+              p.fraction * p.row_gradients.col(j).transpose();
+        }
+      }
+      ++row;
+    }
   }
   for (const StepLimitRow& s : step_rows_) {
     c[row] = StepLimitValue(s, z);
@@ -399,11 +544,27 @@ std::string TrajectoryProblem::InequalityName(int row) const {
     return s.str();
   }
   row -= num_goal_rows();
-  if (row < num_clearance_rows()) {
-    s << "clearance t=" << row + 1;
-    return s.str();
+  if (row < num_clearance_rows_) {
+    for (const auto& point : points_) {
+      const ClearancePoint& p = *point;
+      if (row >= p.rows()) {
+        row -= p.rows();
+        continue;
+      }
+      if (p.fraction == 0.0) {
+        s << "clearance t=" << p.step;
+      } else {
+        s << "clearance between t=" << p.step << " and t=" << p.step + 1 << " at " << p.fraction;
+      }
+      if (row < static_cast<int>(p.tracked.size())) {
+        s << ": " << clearance_->DescribePair(p.tracked[row].key);
+      } else {
+        s << ": other pairs";
+      }
+      return s.str();
+    }
   }
-  row -= num_clearance_rows();
+  row -= num_clearance_rows_;
   const StepLimitRow& r = step_rows_[row];
   s << (r.kind == StepLimitRow::Kind::kVelocity ? "velocity t=" : "acceleration t=") << r.step
     << " x[" << r.variable << "]";
@@ -418,7 +579,7 @@ Eigen::VectorXd TrajectoryProblem::InequalityTolerances() const {
   Eigen::VectorXd tolerance(num_inequality_constraints());
   int row = 0;
   for (const GoalRow& g : goal_rows_) tolerance[row++] = kRelativeInequalityTolerance * g.radius;
-  for (int t = 1; t <= num_clearance_rows(); ++t) {
+  for (int k = 0; k < num_clearance_rows_; ++k) {
     tolerance[row++] = kRelativeInequalityTolerance * band_;
   }
   for (const StepLimitRow& r : step_rows_) {

@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <random>
@@ -59,17 +60,17 @@ class PillarClearance : public ClearanceFunction {
   }
 
   void Calc(const Eigen::Ref<const Eigen::VectorXd>&, const KinematicsData& kinematics,
-            double max_distance, std::vector<double>* distances,
+            double max_distance, std::vector<ClearancePair>* pairs,
             std::vector<double>* gradients) override {
     const int n = model_.num_positions();
-    for (const Sphere& s : spheres_) {
-      for (const Pillar& p : pillars_) {
+    for (std::size_t i = 0; i < spheres_.size(); ++i) {
+      for (std::size_t j = 0; j < pillars_.size(); ++j) {
         Eigen::Vector3d p_WS, n_W;
-        const double d = Distance(kinematics, s, p, &p_WS, &n_W);
+        const double d = Distance(kinematics, spheres_[i], pillars_[j], &p_WS, &n_W);
         if (d >= max_distance) continue;
-        CalcPointJacobianWorld(model_, kinematics, s.link, p_WS, J_);
+        CalcPointJacobianWorld(model_, kinematics, spheres_[i].link, p_WS, J_);
         const Eigen::VectorXd g = J_.topRows<3>().transpose() * n_W;
-        distances->push_back(d);
+        pairs->push_back({static_cast<std::int64_t>(100 * i + j), d});
         gradients->insert(gradients->end(), g.data(), g.data() + n);
       }
     }
@@ -116,7 +117,7 @@ struct DoorStep {
   std::unique_ptr<Vkc> vkc;
   Eigen::VectorXd start;
   int hinge_variable = -1;
-  TrajectoryGoal goal;
+  StepGoal goal;
   std::vector<Eigen::VectorXd> seed;
 };
 
@@ -191,7 +192,7 @@ struct PillarStep {
   ChainRobot robot;
   std::unique_ptr<Vkc> vkc;
   Eigen::VectorXd start;
-  TrajectoryGoal goal;
+  StepGoal goal;
   std::vector<Eigen::VectorXd> seed;
   std::unique_ptr<PillarClearance> clearance;
 };

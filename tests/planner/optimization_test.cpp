@@ -7,7 +7,12 @@
 
 #include <random>
 
+#include <atomic>
+#include <chrono>
+#include <thread>
+
 #include "optimization_fixtures.h"
+#include "planning_scenes.h"
 #include "test_util.h"
 
 namespace uamp::planner {
@@ -86,6 +91,57 @@ TEST(ResampleByArcLength, DegenerateAndBadInput) {
                "3 weights for points of 2 values");
 }
 
+TEST(ResampleKeepingVertices, KeepsEveryVertexAndCutsSegmentsEvenly) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    const int n = 1 + trial % 6;
+    const int points = 2 + trial % 8;
+    const int T = points + trial % 30;  // at least one step per segment
+    std::vector<Eigen::VectorXd> path;
+    for (int i = 0; i < points; ++i) {
+      path.push_back(Eigen::VectorXd::NullaryExpr(n, [&] { return u(rng); }));
+    }
+    const std::vector<Eigen::VectorXd> out = ResampleKeepingVertices(path, T);
+    ASSERT_EQ(static_cast<int>(out.size()), T);
+    // Every vertex appears, in order, exactly; between two vertices the steps are equal.
+    std::size_t found = 0;
+    for (int i = 0; i < points; ++i) {
+      while (found < out.size() && !(out[found] == path[i])) ++found;
+      ASSERT_LT(found, out.size()) << "trial " << trial << ": vertex " << i << " is missing";
+    }
+    ASSERT_NEAR(PathLength(out), PathLength(path), 1e-9 * (1.0 + PathLength(path)));
+    // Segment i gets k_i ≥ 1 equal steps, within one of its share 1 + spare·L_i/L.
+    const double total = PathLength(path);
+    const int spare = T - 1 - (points - 1);
+    std::size_t at = 0;
+    for (int i = 1; i < points; ++i) {
+      std::size_t next = at + 1;
+      while (!(out[next] == path[i])) ++next;
+      const int k = static_cast<int>(next - at);
+      const double length = (path[i] - path[i - 1]).norm();
+      ASSERT_GE(k, 1);
+      ASSERT_LT(std::abs(k - 1 - spare * length / total), 1.0 + 1e-9) << "trial " << trial;
+      for (std::size_t t = at + 1; t <= next; ++t) {
+        ASSERT_NEAR((out[t] - out[t - 1]).norm(), length / k, 1e-12) << "trial " << trial;
+      }
+      at = next;
+    }
+  }
+  // More segments than steps: plain arc-length resampling.
+  std::vector<Eigen::VectorXd> many;
+  for (int i = 0; i < 10; ++i) many.push_back(Eigen::Vector2d(i, i % 2));
+  const auto out = ResampleKeepingVertices(many, 5);
+  const auto expected = ResampleByArcLength(many, 5);
+  for (int t = 0; t < 5; ++t) EXPECT_TRUE(MatricesNear(out[t], expected[t], 0.0)) << t;
+  // Repeated points take no waypoints.
+  const std::vector<Eigen::VectorXd> repeated{Eigen::Vector2d(0, 0), Eigen::Vector2d(0, 0),
+                                              Eigen::Vector2d(1, 0), Eigen::Vector2d(1, 0)};
+  const auto cut = ResampleKeepingVertices(repeated, 5);
+  ASSERT_EQ(cut.size(), 5u);
+  for (int t = 0; t < 5; ++t) EXPECT_TRUE(MatricesNear(cut[t], Eigen::Vector2d(t / 4.0, 0), 1e-15));
+}
+
 TEST(PathMeasures, LengthAndSmoothnessOfKnownPaths) {
   const std::vector<Eigen::VectorXd> line{Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0),
                                           Eigen::Vector2d(2, 0)};
@@ -114,12 +170,12 @@ TEST(OptimizerAlgorithm, NamesRoundTripAndUnknownNamesListTheValidOnes) {
 TEST(OptimizationOptions, ValidationNamesTheField) {
   EXPECT_TRUE(ValidateOptimizationOptions({}, 10).empty());
   OptimizationOptions o;
-  o.waypoints = 2;
+  o.waypoints = 1;
   o.chain_tolerance = 1e-3;
   o.variable_weights = Eigen::VectorXd::Ones(3);
   const std::vector<std::string> problems = ValidateOptimizationOptions(o, 10);
   ASSERT_EQ(problems.size(), 3u);
-  EXPECT_EQ(problems[0], "waypoints must be at least 3 (got 2)");
+  EXPECT_EQ(problems[0], "waypoints must be at least 2 (got 1)");
   EXPECT_EQ(problems[1], "variable_weights must have one value per chain variable (10), got 3");
   EXPECT_EQ(problems[2], "chain_tolerance must be > 0 and below max_chain_error");
 }
@@ -233,7 +289,11 @@ TEST(TrajectoryProblem, PoseGoalAndClearanceGradientsMatchFiniteDifferences) {
   options.collision_band = 0.3;
   TrajectoryProblem p(step.vkc->model(), std::nullopt, step.goal, step.start, options,
                       step.clearance.get(), 0.3, 0.3);
-  ASSERT_EQ(p.num_inequality_constraints(), 4 + (T - 1));
+  // Goal rows, then before tracking one clearance row per waypoint and segment midpoint.
+  ASSERT_EQ(p.num_inequality_constraints(), 4 + 2 * (T - 1));
+  // Track the pairs near the seed: they get rows of their own.
+  p.TrackClearancePairs(p.Pack(step.seed));
+  ASSERT_GT(p.num_inequality_constraints(), 4 + 2 * (T - 1));
   const double h = 1e-5;
   int active = 0;
   for (int trial = 0; trial < 40; ++trial) {
@@ -241,7 +301,7 @@ TEST(TrajectoryProblem, PoseGoalAndClearanceGradientsMatchFiniteDifferences) {
     Eigen::VectorXd c(p.num_inequality_constraints());
     RowMajorMatrixXd none(0, 0);
     p.InequalityConstraints(z, c, none);
-    for (int t = 1; t < T; ++t) active += c[4 + t - 1] > -0.5 * options.collision_band;
+    for (int r = 4; r < c.size(); ++r) active += c[r] > -0.5 * options.collision_band;
     CheckObjectiveGradient(&p, z, h);
     // Rows (v² − r²)/(2r) have third derivatives of order (|v v'''| + 3|v' v''|)/r; the smallest
     // r is the goal's 0.005 m, so 1e3 bounds them.
@@ -414,6 +474,292 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, PillarSolve,
                          ::testing::Values(SolveCase{OptimizerAlgorithm::kAuglag, 30},
                                            SolveCase{OptimizerAlgorithm::kCcsaq, 30}),
                          CaseName);
+
+
+// ---------------------------------------------------------------------------------------------
+// The optimisation stage against a real collision world (FCL signed distances)
+
+StepGoal BaseGoal(const Vkc& vkc, const Eigen::Vector3d& p) {
+  StepGoal goal;
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = p;
+  goal.pose_targets.push_back(PoseTarget{vkc.base_link(), X});
+  return goal;
+}
+
+// Fly from (−1.5, 0, 1) to (1.5, 0, 1) past a pillar (radius 0.1) at the origin; the seed
+// zig-zags around it on the +y side, turning and swinging the arm.
+struct PillarFlight {
+  test::FreeFlight flight;
+  StepGoal goal;
+  std::vector<Eigen::VectorXd> seed;
+};
+
+// `world_margin`: the collision world's safety margin (the checker's notion of valid).
+PillarFlight MakePillarFlight(double world_margin = 0.005) {
+  PillarFlight p{test::MakeFreeFlight({test::Floor(), test::Pillar("pillar", 0.0, 0.0)},
+                                      {-1.5, 0.0, 1.0}),
+                 {},
+                 {}};
+  if (world_margin != 0.005) {
+    CollisionWorldOptions world_options = test::SceneOptions(p.flight.robot);
+    world_options.safety_margin = world_margin;
+    p.flight.checker = std::make_unique<ConfigurationChecker>(
+        p.flight.vkc,
+        CollisionWorld(p.flight.vkc->shared_model(),
+                       {test::Floor(), test::Pillar("pillar", 0.0, 0.0)}, world_options));
+  }
+  const Vkc& vkc = *p.flight.vkc;
+  p.goal = BaseGoal(vkc, {1.5, 0.0, 1.0});
+  const int arm_1 = vkc.model().joint(*vkc.model().FindJoint("arm_1")).q_index;
+  const double xs[] = {-1.5, -1.1, -0.6, -0.2, 0.3, 0.7, 1.1, 1.5};
+  const double ys[] = {0.0, 0.5, 0.9, 0.7, 1.0, 0.8, 0.4, 0.0};
+  for (int k = 0; k < 8; ++k) {
+    Eigen::VectorXd c(vkc.num_positions());
+    c = p.flight.start;
+    const bool inner = k > 0 && k < 7;
+    c[0] = xs[k];
+    c[1] = ys[k];
+    c[2] = 1.0 + (k % 2 ? 0.15 : -0.1) * inner;
+    c[5] = (k % 2 ? 0.3 : -0.2) * inner;
+    c[arm_1] = (k % 2 ? 0.4 : -0.3) * inner;
+    p.seed.push_back(c);
+  }
+  return p;
+}
+
+double MinWaypointClearance(const ConfigurationChecker& checker,
+                            const std::vector<Eigen::VectorXd>& path) {
+  double c = std::numeric_limits<double>::infinity();
+  for (const Eigen::VectorXd& x : path) c = std::min(c, checker.Clearance(x));
+  return c;
+}
+
+TEST(OptimizeTrajectory, FreeFlightPastAPillarIsShorterSmootherAndKeepsTheSafetyDistance) {
+  PillarFlight p = MakePillarFlight();
+  const ConfigurationChecker& checker = *p.flight.checker;
+  ASSERT_EQ(FirstInvalidSegment(checker, p.seed, 0.005), -1) << "the seed must be valid";
+  // The straight line is blocked, or the pillar proves nothing.
+  ASSERT_GE(FirstInvalidSegment(checker, {p.seed.front(), p.seed.back()}, 0.005), 0);
+  OptimizationOptions options;  // AUGLAG, 30 waypoints, the world's margin as safety
+  options.time_limit_s = 60.0;  // a correctness test: no wall-clock limit on a loaded machine
+  const OptimizationResult r = OptimizeTrajectory(checker, p.seed, p.goal, options);
+  ASSERT_EQ(r.status, OptimizationStatus::kOptimized) << r.message;
+  ASSERT_EQ(static_cast<int>(r.path.size()), options.waypoints);
+  EXPECT_TRUE(r.measures.valid) << r.measures.problem;
+  const std::vector<Eigen::VectorXd> resampled =
+      ResampleKeepingVertices(p.seed, options.waypoints);
+  EXPECT_LT(PathLength(r.path), 0.7 * PathLength(resampled))
+      << PathLength(r.path) << " vs seed " << PathLength(resampled);
+  EXPECT_LT(PathSmoothness(r.path), 0.3 * PathSmoothness(resampled))
+      << PathSmoothness(r.path) << " vs seed " << PathSmoothness(resampled);
+  EXPECT_DOUBLE_EQ(r.seed_length, PathLength(resampled));
+  // Independently: every waypoint clear by the safety distance, every segment densely valid.
+  const double safety = checker.world().safety_margin();
+  EXPECT_GE(MinWaypointClearance(checker, r.path), safety);
+  EXPECT_GE(r.measures.min_clearance, safety);
+  EXPECT_EQ(FirstInvalidSegment(checker, r.path, 0.002), -1);
+  EXPECT_TRUE(r.path.front() == p.flight.start);
+  EXPECT_TRUE(GoalReached(*p.flight.vkc, p.goal, r.path.back()));
+  EXPECT_LT(r.objective_after, r.objective_before);
+}
+
+// A seed on the closed-chain manifold: the hinge moves linearly, every waypoint is projected
+// onto the manifold by IK from a disturbed guess (valid, but far from smooth).
+std::vector<Eigen::VectorXd> WigglyDoorSeed(const test::DoorOpening& d, double hinge_goal,
+                                            int waypoints) {
+  const Model& m = d.vkc->model();
+  const ClosedChain& chain = *d.vkc->closed_chain();
+  IkWorkspace w(m);
+  std::vector<bool> hold(m.num_positions(), false);
+  hold[d.hinge_variable] = true;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Eigen::VectorXd> seed(waypoints, d.start);
+  IkOptions options;
+  options.tolerance = 1e-9;
+  options.max_iterations = 200;
+  for (int t = 1; t < waypoints; ++t) {
+    Eigen::VectorXd guess = seed[t - 1];
+    guess[d.hinge_variable] = d.start[d.hinge_variable] +
+                              (hinge_goal - d.start[d.hinge_variable]) * t / (waypoints - 1);
+    guess[2] += 0.02 * u(rng);
+    guess[5] += 0.03 * u(rng);
+    SolveIk(m, {PoseTarget{chain.link, chain.X_WB_fixed, chain.weights}}, hold, options, &guess,
+            &w);
+    seed[t] = guess;
+  }
+  return seed;
+}
+
+TEST(OptimizeTrajectory, ClosedChainStaysClosedAtEveryWaypoint) {
+  test::DoorOpening d = test::MakeDoorOpening();
+  const ConfigurationChecker& checker = *d.checker;
+  const double hinge_goal = d.vkc->variables()[d.hinge_variable].sign * 1.0;
+  StepGoal goal;
+  goal.variable_targets = {{d.hinge_variable, hinge_goal}};
+  const std::vector<Eigen::VectorXd> seed = WigglyDoorSeed(d, hinge_goal, 40);
+  ASSERT_EQ(FirstInvalidSegment(checker, seed, 0.005), -1) << "the seed must be valid";
+  OptimizationOptions options;
+  options.time_limit_s = 60.0;
+  const OptimizationResult r = OptimizeTrajectory(checker, seed, goal, options);
+  ASSERT_EQ(r.status, OptimizationStatus::kOptimized) << r.message;
+  double worst = 0.0;
+  for (const Eigen::VectorXd& x : r.path) worst = std::max(worst, checker.ChainError(x));
+  EXPECT_LE(worst, 1e-4);
+  EXPECT_DOUBLE_EQ(r.measures.max_chain_error, worst);
+  EXPECT_NEAR(r.path.back()[d.hinge_variable], hinge_goal, goal.variable_tolerance);
+  EXPECT_EQ(FirstInvalidSegment(checker, r.path, 0.002), -1);
+  const std::vector<Eigen::VectorXd> resampled = ResampleByArcLength(seed, options.waypoints);
+  EXPECT_LT(PathSmoothness(r.path), 0.3 * PathSmoothness(resampled))
+      << PathSmoothness(r.path) << " vs seed " << PathSmoothness(resampled);
+  EXPECT_LT(PathLength(r.path), PathLength(resampled));
+}
+
+TEST(OptimizeTrajectory, TheRecheckRejectsAnInfeasibleOptimumAndKeepsTheSeed) {
+  // Asking the optimiser for no clearance at all while the checker's world keeps a 2 cm margin:
+  // the shortest path hugs the pillar closer than the checker allows. NLopt calls that optimal;
+  // the re-check must not.
+  PillarFlight p = MakePillarFlight(0.02);
+  ASSERT_EQ(FirstInvalidSegment(*p.flight.checker, p.seed, 0.005), -1) << "the seed must be valid";
+  const ConfigurationChecker& checker = *p.flight.checker;
+  ASSERT_GT(checker.world().safety_margin(), 0.0);
+  OptimizationOptions options;
+  options.safety_distance = 0.0;
+  options.clearance_margin = 0.0;
+  options.time_limit_s = 60.0;
+  const OptimizationResult r = OptimizeTrajectory(checker, p.seed, p.goal, options);
+  EXPECT_EQ(r.status, OptimizationStatus::kSeedKept) << r.message;
+  EXPECT_NE(r.message.find("fails the re-check"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("pillar"), std::string::npos) << r.message;
+  EXPECT_LT(r.objective_optimized, r.objective_before) << "the rejected optimum was better";
+  // What comes back is the resampled seed, and it is valid.
+  const std::vector<Eigen::VectorXd> resampled =
+      ResampleKeepingVertices(p.seed, options.waypoints);
+  ASSERT_EQ(r.path.size(), resampled.size());
+  for (std::size_t t = 0; t < resampled.size(); ++t) EXPECT_TRUE(r.path[t] == resampled[t]) << t;
+  EXPECT_TRUE(r.measures.valid) << r.measures.problem;
+  EXPECT_EQ(FirstInvalidSegment(checker, r.path, 0.005), -1);
+}
+
+TEST(OptimizeTrajectory, NoneReturnsTheSeedAsGivenWithItsMeasures) {
+  PillarFlight p = MakePillarFlight();
+  OptimizationOptions options;
+  options.algorithm = OptimizerAlgorithm::kNone;
+  const OptimizationResult r = OptimizeTrajectory(*p.flight.checker, p.seed, p.goal, options);
+  EXPECT_EQ(r.status, OptimizationStatus::kSkipped);
+  ASSERT_EQ(r.path.size(), p.seed.size());
+  for (std::size_t t = 0; t < p.seed.size(); ++t) EXPECT_TRUE(r.path[t] == p.seed[t]);
+  EXPECT_TRUE(r.measures.valid) << r.measures.problem;
+  EXPECT_DOUBLE_EQ(r.measures.length, PathLength(p.seed));
+  EXPECT_EQ(r.evaluations, 0);
+}
+
+TEST(OptimizeTrajectory, CancelStopsTheSolveAndReturnsTheSeed) {
+  PillarFlight p = MakePillarFlight();
+  std::atomic<bool> cancel{true};
+  const OptimizationResult before =
+      OptimizeTrajectory(*p.flight.checker, p.seed, p.goal, {}, &cancel);
+  EXPECT_EQ(before.status, OptimizationStatus::kCancelled);
+  EXPECT_EQ(before.evaluations, 0);
+  // Cancelled from another thread while NLopt runs (a solve takes tens of milliseconds).
+  cancel = false;
+  OptimizationOptions options;
+  options.objective_tolerance = 1e-9;  // keep it busy
+  options.max_evaluations = 100000;
+  options.time_limit_s = 60.0;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    cancel = true;
+  });
+  const OptimizationResult r = OptimizeTrajectory(*p.flight.checker, p.seed, p.goal, options,
+                                                  &cancel);
+  stopper.join();
+  EXPECT_EQ(r.status, OptimizationStatus::kCancelled) << r.message;
+  EXPECT_EQ(r.path.size(), p.seed.size());
+  EXPECT_LT(r.evaluations, options.max_evaluations);
+}
+
+TEST(OptimizeTrajectory, BadInputIsAFailureWithAReason) {
+  PillarFlight p = MakePillarFlight();
+  const ConfigurationChecker& checker = *p.flight.checker;
+  OptimizationResult r = OptimizeTrajectory(checker, {}, p.goal, {});
+  EXPECT_EQ(r.status, OptimizationStatus::kFailed);
+  EXPECT_EQ(r.message, "the seed path is empty");
+  std::vector<Eigen::VectorXd> short_point = p.seed;
+  short_point[3] = Eigen::VectorXd::Zero(4);
+  r = OptimizeTrajectory(checker, short_point, p.goal, {});
+  EXPECT_EQ(r.status, OptimizationStatus::kFailed);
+  EXPECT_EQ(r.message, "seed waypoint 3 is not a finite configuration of 10 values");
+  OptimizationOptions options;
+  options.waypoints = 1;
+  options.time_limit_s = 0.0;
+  r = OptimizeTrajectory(checker, p.seed, p.goal, options);
+  EXPECT_EQ(r.status, OptimizationStatus::kFailed);
+  EXPECT_EQ(r.message,
+            "invalid optimisation options: waypoints must be at least 2 (got 1); time_limit_s "
+            "must be finite and > 0 s");
+  // A seed through the pillar comes back as given with "none", and the re-check names the problem.
+  std::vector<Eigen::VectorXd> colliding = p.seed;
+  colliding[4][1] = 0.0;  // through the pillar
+  colliding[4][0] = 0.0;
+  options = {};
+  options.algorithm = OptimizerAlgorithm::kNone;
+  r = OptimizeTrajectory(checker, colliding, p.goal, options);
+  EXPECT_EQ(r.status, OptimizationStatus::kSkipped);
+  EXPECT_FALSE(r.measures.valid);
+  EXPECT_NE(r.measures.problem.find("at waypoint 4 (base_link — pillar) is below the safety"),
+            std::string::npos)
+      << r.measures.problem;
+  EXPECT_NE(r.message.find("fails the re-check"), std::string::npos) << r.message;
+}
+
+// The clearance rows with real signed distances (boxes and prisms, FCL): gradients against
+// central differences where the closest features do not change within the step.
+TEST(TrajectoryProblem, CollisionClearanceRowsMatchFiniteDifferences) {
+  PillarFlight p = MakePillarFlight();
+  const ConfigurationChecker& checker = *p.flight.checker;
+  const int T = 8;
+  CollisionClearance clearance(checker.world());
+  OptimizationOptions options;
+  options.waypoints = T;
+  options.safety_distance = 0.005;
+  options.collision_band = 0.3;  // wide, so that many pairs take part
+  TrajectoryProblem problem(p.flight.vkc->model(), std::nullopt, p.goal, p.flight.start, options,
+                            &clearance, 1.0, 1.0);
+  std::mt19937 rng(21);
+  std::vector<Eigen::VectorXd> near = ResampleByArcLength(p.seed, T);
+  for (auto& x : near) x[1] *= 0.5;  // closer to the pillar
+  const int m = problem.num_inequality_constraints();
+  const int N = problem.num_variables();
+  const double h = 1e-6;
+  int checked = 0, active = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const Eigen::VectorXd z = RandomNear(rng, problem, near, 0.05);
+    Eigen::VectorXd c(m), cp(m), cm(m);
+    RowMajorMatrixXd J(m, N), none(0, 0);
+    problem.InequalityConstraints(z, c, J);
+    for (int i = 0; i < N; ++i) {
+      Eigen::VectorXd zp = z, zm = z;
+      zp[i] += h;
+      zm[i] -= h;
+      problem.InequalityConstraints(zp, cp, none);
+      problem.InequalityConstraints(zm, cm, none);
+      for (int r = 2; r < m; ++r) {  // the clearance rows (after the 2 goal rows)
+        const double fd = (cp[r] - cm[r]) / (2 * h);
+        // Where a closest feature switches inside ±h the one-sided slopes differ; skip those
+        // (the second difference exposes them), check the rest.
+        const double curvature = std::abs(cp[r] - 2 * c[r] + cm[r]) / (h * h);
+        if (curvature > 1e3) continue;
+        ++checked;
+        active += std::abs(J(r, i)) > 1e-9;
+        ASSERT_NEAR(J(r, i), fd, 1e-6 * (1.0 + std::abs(fd)))
+            << problem.InequalityName(r) << " column " << i << " trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(active, 200) << "too few clearance gradients were non-zero (" << checked << " checked)";
+}
 
 }  // namespace
 }  // namespace uamp::planner
