@@ -119,73 +119,18 @@ void AccumulatePathMetrics(const Vkc& vkc, const std::vector<Eigen::VectorXd>& p
   (void)vkc;
 }
 
-// Signed distances of the chain against the scene and itself, for the optimiser.
-class WorldClearance : public ClearanceFunction {
- public:
-  explicit WorldClearance(const CollisionWorld& world)
-      : world_(world), workspace_(world), gradient_(world.moving_model().num_positions()) {}
-  void Calc(const Eigen::Ref<const Eigen::VectorXd>& /*x*/, const KinematicsData& kinematics,
-            double max_distance, std::vector<double>* distances,
-            std::vector<double>* gradients) override {
-    if (!SignedDistances(world_, kinematics.X_WL, max_distance, &workspace_, &pairs_)) return;
-    for (const DistancePair& pair : pairs_) {
-      CalcSignedDistanceGradient(world_, kinematics, pair, &workspace_, gradient_);
-      distances->push_back(pair.distance);
-      gradients->insert(gradients->end(), gradient_.data(), gradient_.data() + gradient_.size());
-    }
-  }
-
- private:
-  const CollisionWorld& world_;
-  CollisionWorkspace workspace_;
-  std::vector<DistancePair> pairs_;
-  Eigen::VectorXd gradient_;
-};
-
-struct Refined {
-  std::vector<Eigen::VectorXd> path;
-  double time_s = 0.0;
-  std::string outcome;
-};
-
-// The optimisation stage on a sampled path: resample to the task's waypoint count, solve, then
-// re-check every constraint ourselves; an infeasible result falls back to the seed.
-Refined OptimizePath(const ConfigurationChecker& checker, const std::vector<Eigen::VectorXd>& seed_path,
-                     const StepGoal& goal, const PlannerOptions& planner,
-                     const std::atomic<bool>* cancel) {
-  const Clock::time_point t0 = Clock::now();
-  const Vkc& vkc = checker.vkc();
+// The optimisation stage with the task's options (OptimizeTrajectory re-checks its answer and
+// falls back to the seed).
+OptimizationResult OptimizePath(const ConfigurationChecker& checker,
+                                const std::vector<Eigen::VectorXd>& seed_path, const StepGoal& goal,
+                                const PlannerOptions& planner, const std::atomic<bool>* cancel) {
   OptimizationOptions options;
   options.algorithm = ParseOptimizerAlgorithm(planner.optimizer);
   options.waypoints = planner.waypoints;
   options.velocity_weight = planner.velocity_weight;
   options.acceleration_weight = planner.acceleration_weight;
-  options.safety_distance = checker.world().safety_margin();
-  const std::vector<Eigen::VectorXd> seed = ResampleByArcLength(seed_path, options.waypoints);
-  Refined refined{seed, 0.0, "seed kept"};
-  if (FirstInvalidSegment(checker, seed, 0.005) >= 0) refined.path = seed_path;
-  TrajectoryGoal target{goal.pose_targets, goal.variable_targets, goal.position_tolerance,
-                        goal.orientation_tolerance, goal.variable_tolerance};
-  WorldClearance clearance(checker.world());
-  const double inf = std::numeric_limits<double>::infinity();
-  TrajectoryProblem problem(vkc.model(), vkc.closed_chain(), target, seed.front(), options,
-                            &clearance, inf, inf);
-  const Eigen::VectorXd z0 = problem.Pack(seed);
-  problem.RelaxToSeed(z0);
-  const SolveReport report = SolveTrajectoryProblem(&problem, z0, options, cancel);
-  refined.time_s = SecondsSince(t0);
-  std::vector<Eigen::VectorXd> candidate = problem.Unpack(report.z);
-  double goal_error = 0.0;
-  const bool feasible = GoalReached(vkc, goal, candidate.back(), &goal_error) &&
-                        FirstInvalidSegment(checker, candidate, 0.005) < 0 &&
-                        PathLength(candidate) <= PathLength(refined.path) + 1e-9;
-  if (feasible) {
-    refined.path = std::move(candidate);
-    refined.outcome = "optimized";
-  } else {
-    refined.outcome = "seed kept: the optimised trajectory failed the re-check (" + report.message + ")";
-  }
-  return refined;
+  options.safety_distance = planner.safety_distance;
+  return OptimizeTrajectory(checker, seed_path, goal, options, cancel);
 }
 
 class TaskPlanner {
@@ -507,12 +452,15 @@ class TaskPlanner {
         }
         std::vector<Eigen::VectorXd> path = sampled.path;
         if (task_.planner.optimizer != "none") {
-          const Refined refined =
+          const OptimizationResult refined =
               OptimizePath(*checker, path, segment.goal, task_.planner, context_.cancel);
           step->metrics.optimization_time_s += refined.time_s;
           step->metrics.optimizer = task_.planner.optimizer;
-          step->metrics.optimizer_outcome = refined.outcome;
-          path = refined.path;
+          step->metrics.optimizer_outcome = refined.message;
+          if (refined.status == OptimizationStatus::kCancelled) {
+            throw StepFailure{PlanStatus::kCancelled, "cancelled"};
+          }
+          if (refined.status != OptimizationStatus::kFailed) path = refined.path;
         } else {
           step->metrics.optimizer = "none";
         }

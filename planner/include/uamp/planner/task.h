@@ -223,7 +223,7 @@ struct PlannerOptions {
   std::string optimizer = std::string(kDefaultOptimizer);  ///< One of kOptimizerNames.
   int waypoints = 30;                                      ///< Per step, in [2, kMaxWaypoints].
   double time_limit_s = 120.0;                             ///< [s] for the whole task, > 0.
-  double safety_distance = 0.02;                           ///< [m] clearance kept from obstacles, >= 0.
+  double safety_distance = 0.005;                          ///< [m] clearance kept from obstacles, >= 0.
   double velocity_weight = 5.0;      ///< Weight of Σ‖x_{t+1} − x_t‖², >= 0.
   double acceleration_weight = 5.0;  ///< Weight of Σ‖x_{t+1} − 2x_t + x_{t−1}‖², >= 0.
   std::string mode = "vkc";          ///< One of kPlanningModeNames.
