@@ -321,6 +321,13 @@ class TaskPlanner {
     options.allow_overlaps_at_reference = false;
     options.allowed_pairs = RobotAllowedPairs(robot_);
     for (const AllowedPair& a : allowed) options.allowed_pairs.push_back(a);
+    if (!world_.held.empty()) {
+      // The fingers close on the grasped link: they touch it for as long as it is held.
+      const HeldObject& h = world_.held.back();
+      const ObjectState& o = world_.objects[h.object];
+      const std::string grasped = o.name + "/" + o.model->link(h.grasped_link).name;
+      for (const std::string& hand : robot_hand_links_) options.allowed_pairs.push_back({hand, grasped});
+    }
     CollisionWorld world(vkc->shared_model(), std::move(statics), options);
     return std::make_unique<ConfigurationChecker>(std::move(vkc), std::move(world), 1e-4);
   }
