@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ccache
   libeigen3-dev libompl-dev libfcl-dev libnlopt-cxx-dev liburdfdom-dev liburdfdom-tools libode-dev
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   nlohmann-json3-dev libasio-dev libcli11-dev libspdlog-dev
