@@ -130,6 +130,9 @@ OptimizationResult OptimizePath(const ConfigurationChecker& checker,
   options.velocity_weight = planner.velocity_weight;
   options.acceleration_weight = planner.acceleration_weight;
   options.safety_distance = planner.safety_distance;
+  // The evaluation limit ends a solve; the wall-clock limit is only a safety net, so that the
+  // result does not depend on the machine's load (same seed, same plan).
+  options.time_limit_s = 10.0;
   return OptimizeTrajectory(checker, seed_path, goal, options, cancel);
 }
 
@@ -223,6 +226,7 @@ class TaskPlanner {
       }
       world_.robot_q[robot_model->joint(*j).q_index] = value;
     }
+    for (const std::string& w : task_.warnings) result_.warnings.push_back(w);
     for (const SceneObject& object : task_.scene) {
       ObjectState state;
       state.name = object.name;
@@ -293,6 +297,11 @@ class TaskPlanner {
     StepGoal goal;
     bool straight = false;  // a straight line of goal.pose_targets[0]'s link
     std::vector<AllowedPair> allowed;
+    // A straight segment traced beforehand (PlanApproach), from near the current configuration
+    // to the goal; its first point is replaced by the current configuration.
+    std::vector<Eigen::VectorXd> traced;
+    // A part of a decoupled-mode segment (base phase or arm phase): planned as it is.
+    bool decoupled_phase = false;
   };
 
   struct SegmentPlan {
@@ -356,8 +365,37 @@ class TaskPlanner {
 
   // A straight line of a link's frame (translation interpolated, rotation slerped) by IK from
   // waypoint to waypoint, keeping the chain closed and the configuration valid.
+  // The arm's chain variables (the gripper excluded).
+  std::vector<int> ArmVariables(const Vkc& vkc) const {
+    std::vector<int> arm;
+    for (int v : vkc.robot_variables()) {
+      if (vkc.model().joint(vkc.model().position_joint(v)).name != robot_.gripper_joint) {
+        arm.push_back(v);
+      }
+    }
+    return arm;
+  }
+
+  // StraightPath with the arm frozen first (the vehicle carries the rigid arm along the line: the
+  // six base variables can realise any motion of one frame), then with the whole chain.
+  std::vector<Eigen::VectorXd> StraightPathPreferRigid(const ConfigurationChecker& checker,
+                                                       const Eigen::VectorXd& start,
+                                                       const StepGoal& goal) {
+    if (checker.vkc().closed_chain()) return StraightPath(checker, start, goal, false);
+    try {
+      return StraightPath(checker, start, goal, true);
+    } catch (const StepFailure& rigid) {
+      try {
+        return StraightPath(checker, start, goal, false);
+      } catch (const StepFailure& whole) {
+        throw StepFailure{whole.status, whole.message + " (with the arm frozen: " + rigid.message + ")"};
+      }
+    }
+  }
+
   std::vector<Eigen::VectorXd> StraightPath(const ConfigurationChecker& checker,
-                                            const Eigen::VectorXd& start, const StepGoal& goal) {
+                                            const Eigen::VectorXd& start, const StepGoal& goal,
+                                            bool freeze_arm) {
     const Vkc& vkc = checker.vkc();
     const PoseTarget& target = goal.pose_targets.front();
     KinematicsData data = MakeKinematicsData(vkc.model());
@@ -379,6 +417,9 @@ class TaskPlanner {
     }
     std::vector<bool> fixed(vkc.num_positions(), false);
     for (const auto& [variable, value] : goal.variable_targets) fixed[variable] = true;
+    if (freeze_arm) {
+      for (int v : ArmVariables(vkc)) fixed[v] = true;
+    }
     Eigen::VectorXd x = start;
     for (const auto& [variable, value] : goal.variable_targets) x[variable] = value;
     for (int k = 1; k <= steps; ++k) {
@@ -413,8 +454,86 @@ class TaskPlanner {
     return path;
   }
 
+  bool Decoupled() const { return task_.planner.mode == "decoupled"; }
+
+  // The decoupled baseline's free segment: a goal configuration of the whole chain is sampled,
+  // then the base flies to its base pose with the arm (and gripper) frozen, then the arm moves to
+  // the goal with the base frozen. Each phase is planned like a VKC segment (sampling and
+  // optimisation stages) on its smaller space.
+  SegmentPlan PlanDecoupled(Segment segment, StepPlan* step) {
+    auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, segment.chain));
+    std::unique_ptr<ConfigurationChecker> checker = MakeChecker(vkc, segment.allowed);
+    const Eigen::VectorXd start = CurrentConfiguration(world_, *vkc);
+    std::string why_none;
+    const Clock::time_point t0 = Clock::now();
+    const std::vector<Eigen::VectorXd> goals = SampleGoalConfigurations(
+        *checker, start, segment.goal, 1, 400, SegmentSeed(0) ^ 0x2545f491u, &why_none);
+    step->metrics.sampling_time_s += SecondsSince(t0);
+    if (goals.empty()) {
+      throw StepFailure{PlanStatus::kInfeasible,
+                        why_none.empty() ? "no goal configuration was found" : why_none};
+    }
+    const Eigen::VectorXd& x_goal = goals.front();
+
+    Segment base = segment;
+    base.decoupled_phase = true;
+    base.goal = StepGoal{};
+    for (int v = 0; v < 6; ++v) base.goal.variable_targets.push_back({v, x_goal[v]});
+    base.goal.variable_tolerance = 1e-3;
+    for (const std::string& joint : robot_.arm_joints) base.chain.frozen_robot_joints.push_back(joint);
+    if (!robot_.gripper_joint.empty()) base.chain.frozen_robot_joints.push_back(robot_.gripper_joint);
+    PlanSegment(std::move(base), step);
+
+    Segment arm = std::move(segment);
+    arm.decoupled_phase = true;
+    const Eigen::VectorXd here = CurrentConfiguration(world_, BuildVkc(world_, robot_, arm.chain));
+    arm.chain.base_limits.lower = here.head<6>();
+    arm.chain.base_limits.upper = here.head<6>();
+    return PlanSegment(std::move(arm), step);
+  }
+
+  // The decoupled baseline's move_joint: the object joint is stepped from its value to the target
+  // and the robot follows the handle by IK at every step (base and arm, from the previous
+  // configuration), keeping the chain closed; nothing is planned ahead.
+  std::vector<Eigen::VectorXd> FollowJoint(const Segment& segment) {
+    auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, segment.chain));
+    std::unique_ptr<ConfigurationChecker> checker = MakeChecker(vkc, segment.allowed);
+    const Eigen::VectorXd start = CurrentConfiguration(world_, *vkc);
+    const auto& [variable, target] = segment.goal.variable_targets.front();
+    const int steps = std::max(2, static_cast<int>(std::ceil(std::abs(target - start[variable]) / 0.01)));
+    std::vector<bool> fixed(vkc->num_positions(), false);
+    fixed[variable] = true;
+    const ClosedChain& chain = *vkc->closed_chain();
+    const std::vector<PoseTarget> targets{PoseTarget{chain.link, chain.X_WB_fixed, chain.weights}};
+    IkWorkspace ik(vkc->model());
+    IkOptions options;
+    options.tolerance = 1e-8;
+    std::vector<Eigen::VectorXd> path{start};
+    Eigen::VectorXd x = start;
+    for (int k = 1; k <= steps; ++k) {
+      const double s = static_cast<double>(k) / steps;
+      x[variable] = (1.0 - s) * start[variable] + s * target;
+      const IkResult r = SolveIk(vkc->model(), targets, fixed, options, &x, &ik);
+      if (!r.converged) {
+        throw StepFailure{PlanStatus::kInfeasible,
+                          "the robot cannot follow the handle at " +
+                              std::to_string(static_cast<int>(100 * s)) + "% of the joint motion"};
+      }
+      if (!checker->IsValid(x)) {
+        throw StepFailure{PlanStatus::kCollision,
+                          "following the handle collides at " +
+                              std::to_string(static_cast<int>(100 * s)) + "%: " + checker->Explain(x)};
+      }
+      path.push_back(x);
+    }
+    return path;
+  }
+
   SegmentPlan PlanSegment(Segment segment, StepPlan* step) {
     CheckTime();
+    if (Decoupled() && !segment.straight && !segment.decoupled_phase) {
+      return PlanDecoupled(std::move(segment), step);
+    }
     auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, segment.chain));
     std::unique_ptr<ConfigurationChecker> checker = MakeChecker(vkc, segment.allowed);
     const Eigen::VectorXd start = CurrentConfiguration(world_, *vkc);
@@ -426,9 +545,17 @@ class TaskPlanner {
       }
     }
 
-    if (segment.straight) {
+    if (segment.straight && !segment.traced.empty()) {
+      plan.path = segment.traced;
+      plan.path.front() = start;
+      Eigen::VectorXd where;
+      if (FirstInvalidSegment(*checker, plan.path, 0.005, &where) >= 0) {
+        throw StepFailure{PlanStatus::kCollision,
+                          "the traced segment is blocked: " + checker->Explain(where)};
+      }
+    } else if (segment.straight) {
       const Clock::time_point t0 = Clock::now();
-      plan.path = StraightPath(*checker, start, segment.goal);
+      plan.path = StraightPathPreferRigid(*checker, start, segment.goal);
       step->metrics.sampling_time_s += SecondsSince(t0);
     } else {
       std::string last_message;
@@ -602,6 +729,57 @@ class TaskPlanner {
     PlanSegment(segment, step);
   }
 
+  // A free segment to a pre-pose and a straight segment from there to the final pose, planned
+  // backwards: final configurations are sampled first (closest to the current one first) and the
+  // straight line is traced from each back to the pre-pose, until one reaches a pre-pose
+  // configuration that the free segment may end at. The free segment then goes to exactly that
+  // configuration, so the straight segment cannot be blocked by the arm posture the free segment
+  // happened to end in. `to_pre`'s variable targets (the open gripper) hold along the line.
+  void PlanApproach(Segment to_pre, Segment straight, StepPlan* step) {
+    CheckTime();
+    auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, straight.chain));
+    std::unique_ptr<ConfigurationChecker> final_checker = MakeChecker(vkc, straight.allowed);
+    std::unique_ptr<ConfigurationChecker> pre_checker = MakeChecker(vkc, to_pre.allowed);
+    const Eigen::VectorXd start = CurrentConfiguration(world_, *vkc);
+    StepGoal final_goal = straight.goal;
+    for (const auto& target : to_pre.goal.variable_targets) final_goal.variable_targets.push_back(target);
+    StepGoal back_goal = to_pre.goal;
+    const Clock::time_point t0 = Clock::now();
+    std::string why_none;
+    const std::vector<Eigen::VectorXd> finals = SampleGoalConfigurations(
+        *final_checker, start, final_goal, 8, 400, SegmentSeed(0) ^ 0x5bd1e995u, &why_none);
+    std::string last_problem = why_none.empty() ? "no final configuration was found" : why_none;
+    std::vector<Eigen::VectorXd> traced;
+    for (const Eigen::VectorXd& x_final : finals) {
+      try {
+        std::vector<Eigen::VectorXd> back = StraightPathPreferRigid(*final_checker, x_final, back_goal);
+        if (!pre_checker->IsValid(back.back())) {
+          last_problem = "the pre-pose configuration is invalid: " + pre_checker->Explain(back.back());
+          continue;
+        }
+        traced.assign(back.rbegin(), back.rend());
+        break;
+      } catch (const StepFailure& failure) {
+        last_problem = failure.message;
+      }
+    }
+    step->metrics.sampling_time_s += SecondsSince(t0);
+    if (traced.empty()) {
+      // No traced line: plan forwards as before (the straight segment may still succeed).
+      PlanSegment(std::move(to_pre), step);
+      PlanSegment(std::move(straight), step);
+      return;
+    }
+    (void)last_problem;
+    const Eigen::VectorXd& x_pre = traced.front();
+    to_pre.goal.variable_targets.clear();
+    for (int v = 0; v < vkc->num_positions(); ++v) to_pre.goal.variable_targets.push_back({v, x_pre[v]});
+    to_pre.goal.variable_tolerance = 1e-3;
+    PlanSegment(std::move(to_pre), step);
+    straight.traced = std::move(traced);
+    PlanSegment(std::move(straight), step);
+  }
+
   // The hand against every link of `object` (static or held). Empty when the object has no
   // collision geometry (a pattern must match some link).
   std::vector<AllowedPair> HandAgainst(const std::string& object) const {
@@ -687,13 +865,11 @@ class TaskPlanner {
     if (gripper >= 0) {
       to_pre.goal.variable_targets = {{gripper, robot_chain.model().PositionUpperLimits()[gripper]}};
     }
-    PlanSegment(to_pre, step);
-
     Segment approach;
     approach.straight = true;
     approach.goal.pose_targets = {PoseTarget{ee, X_WE_grasp}};
     approach.allowed = HandAgainst(o.name);
-    PlanSegment(approach, step);
+    PlanApproach(std::move(to_pre), std::move(approach), step);
 
     PlanGripper(false, HandAgainst(o.name), step);
     step->events.push_back({StepEvent::Kind::kGripperClose, Now(*step), "", ""});
@@ -737,8 +913,6 @@ class TaskPlanner {
     to_pre.goal.pose_targets = {PoseTarget{root, X_WO_pre}};
     to_pre.goal.position_tolerance = p.tolerance.position;
     to_pre.goal.orientation_tolerance = p.tolerance.orientation;
-    PlanSegment(to_pre, step);
-
     // The final segment may touch what the object rests on at the target: find it there.
     Segment final_segment;
     final_segment.straight = true;
@@ -752,7 +926,7 @@ class TaskPlanner {
       SolveIk(at_pre.model(), final_segment.goal.pose_targets, {}, {}, &x, &ik);
       final_segment.allowed = TouchingPairs(at_pre, x);
     }
-    PlanSegment(final_segment, step);
+    PlanApproach(std::move(to_pre), std::move(final_segment), step);
     step->target_object_pose = p.X_WO;
     step->target_tolerance = p.tolerance.position;
     if (p.into_object) step->target_container = *p.into_object + "/" + p.into_link.value_or("");
@@ -780,6 +954,10 @@ class TaskPlanner {
     // The object's base rests on what it stands on (a cabinet on the floor) by design.
     segment.allowed = TouchingPairs(chain, CurrentConfiguration(world_, chain));
     segment.goal.variable_tolerance = m.tolerance;
+    if (Decoupled()) {
+      segment.traced = FollowJoint(segment);
+      segment.straight = true;
+    }
     PlanSegment(segment, step);
     step->target_joint = m.object + "/" + m.joint;
     step->target_joint_value = m.to;
@@ -834,7 +1012,23 @@ class TaskPlanner {
       retreat.straight = true;
       retreat.goal.pose_targets = {PoseTarget{chain.end_effector_link(), X_WE}};
       retreat.allowed = hand;
-      PlanSegment(retreat, step);
+      try {
+        PlanSegment(retreat, step);
+      } catch (const StepFailure& back) {
+        // Backing out along the approach is blocked (a wrist inside a drawer, under its front
+        // panel): rise straight up by the same distance instead.
+        if (back.status == PlanStatus::kCancelled) throw;
+        Eigen::Isometry3d X_WE_up = X_WE;
+        X_WE_up.translation() = X_WE.translation() + r.retreat * X_WE.linear().col(2) +
+                                Eigen::Vector3d(0.0, 0.0, r.retreat);
+        retreat.goal.pose_targets = {PoseTarget{chain.end_effector_link(), X_WE_up}};
+        try {
+          PlanSegment(retreat, step);
+        } catch (const StepFailure& up) {
+          throw StepFailure{up.status, "the retreat is blocked backwards (" + back.message +
+                                           ") and upwards (" + up.message + ")"};
+        }
+      }
     }
   }
 

@@ -107,7 +107,7 @@ Eigen::Isometry3d PoseFromBaseConfiguration(const Eigen::Ref<const Eigen::Vector
 
 Vkc Vkc::Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
                const std::vector<Attachment>& attachments, const BaseLimits& base_limits,
-               bool hold_gripper) {
+               bool hold_gripper, const std::vector<std::string>& frozen_joints) {
   if (!robot.model || !robot.model->finalized()) {
     throw std::invalid_argument("the VKC needs a finalized robot model");
   }
@@ -164,7 +164,9 @@ Vkc Vkc::Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>&
       Joint copy = joint;
       copy.parent_link = parent;
       copy.child_link = child;
-      if (hold_gripper && joint.name == robot.gripper_joint) {
+      const bool frozen = std::find(frozen_joints.begin(), frozen_joints.end(), joint.name) !=
+                          frozen_joints.end();
+      if ((hold_gripper && joint.name == robot.gripper_joint) || frozen) {
         copy.limits.lower = copy.limits.upper = robot_values[j];
       }
       robot_joint_in_vkc[j] = b.AddJoint(

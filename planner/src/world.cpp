@@ -68,7 +68,7 @@ Vkc BuildVkc(const WorldState& world, const ChainRobot& robot, const ChainOption
   }
   // While something is held the gripper keeps its grip.
   return Vkc::Build(robot, world.robot_q, attachments, options.base_limits,
-                    !world.held.empty());
+                    !world.held.empty(), options.frozen_robot_joints);
 }
 
 Eigen::VectorXd CurrentConfiguration(const WorldState& world, const Vkc& vkc) {

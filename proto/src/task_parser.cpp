@@ -1063,7 +1063,10 @@ TaskParseResult ParseTask(const std::string& json_text, const TaskContext& conte
   if (!document) return result;
   TaskParser parser(context, &result.problems, &result.warnings);
   std::optional<Task> task = parser.Parse(*document);
-  if (result.problems.empty()) result.task = std::move(task);
+  if (result.problems.empty()) {
+    for (const Problem& warning : result.warnings) task.warnings.push_back(FormatProblem(warning));
+    result.task = std::move(task);
+  }
   return result;
 }
 

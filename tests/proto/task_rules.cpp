@@ -246,7 +246,7 @@ std::vector<RuleCase> MakeCases() {
   c.push_back({"sampler_not_string", Set("/planner/sampler", 1),
                {"/planner/sampler: expected sampler name (a string), got 1"}});
   c.push_back({"optimizer_unknown", Set("/planner/optimizer", "ipopt"),
-               {R"(/planner/optimizer: unknown optimizer "ipopt" (optimizers: SLSQP, AUGLAG, CCSAQ, none))"}});
+               {R"(/planner/optimizer: unknown optimizer "ipopt" (optimizers: AUGLAG, SLSQP, CCSAQ, none))"}});
   c.push_back({"waypoints_too_few", Set("/planner/waypoints", 1),
                {"/planner/waypoints: must be an integer between 2 and 1000, got 1"}});
   c.push_back({"waypoints_too_many", Set("/planner/waypoints", 5000),

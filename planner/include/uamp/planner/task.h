@@ -37,7 +37,7 @@ inline constexpr std::string_view kDefaultSampler = kSamplerNames[0];
 
 /// Trajectory optimisers (NLopt algorithms); the first is the default. "none" turns the optimisation stage
 /// off: the sampled path, time-parameterised, is the result.
-inline constexpr std::array<std::string_view, 4> kOptimizerNames = {"SLSQP", "AUGLAG", "CCSAQ",
+inline constexpr std::array<std::string_view, 4> kOptimizerNames = {"AUGLAG", "SLSQP", "CCSAQ",
                                                                      "none"};
 inline constexpr std::string_view kDefaultOptimizer = kOptimizerNames[0];
 
@@ -249,6 +249,9 @@ struct Task {
   std::vector<Step> steps;
   PlannerOptions planner;
   SimulationOptions simulation;
+  /// Findings of loading the document that do not stop planning (a missing visual mesh), as
+  /// sentences; the plan result repeats them in its warnings.
+  std::vector<std::string> warnings;
   /// The document's "extensions" object as JSON text ("{}" when absent); opaque to the planner.
   std::string extensions_json = "{}";
 

@@ -20,6 +20,11 @@
 ///  - move_joint: one free segment on the closed-chain manifold until the joint reaches its target.
 ///  - release:    gripper opens; detach (re-parent to the world or a container); straight retreat
 ///                of E along −z by `retreat`.
+/// A free segment followed by a straight one (pick's approach, place's final segment) is planned
+/// backwards: final configurations are sampled first, the straight line is traced from each back
+/// to the pre-pose, and the free segment goes to exactly where the traced line starts. Straight
+/// lines are traced by IK with the arm frozen first (the vehicle carries the rigid arm along the
+/// line), then with the whole chain.
 /// Contacts by design are allowed during the segments that make them: the hand against the object
 /// being grasped or released during the approach, closing, opening and retreat; the held object and
 /// the hand against whatever the object touches at the start of a lift or the end of a placement.

@@ -113,13 +113,16 @@ class Vkc {
   /// Builds the chain for the robot at joint values `robot_q` (the robot model's q order, used
   /// for the locked joints) holding `attachments` (a stack: each hangs from the previous one's
   /// link, or from `attach_to`). With `hold_gripper` the gripper stays a chain variable but its
-  /// limits shrink to its current value (it keeps its grip while the chain moves). Throws
+  /// limits shrink to its current value (it keeps its grip while the chain moves); so do the
+  /// limits of every robot joint named in `frozen_joints` (the decoupled baseline moves the base
+  /// with the arm frozen). Throws
   /// std::invalid_argument for unknown names, a movable
   /// object joint off the inverted path, or a closed chain on an attachment that is not last.
   static Vkc Build(const ChainRobot& robot, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
                    const std::vector<Attachment>& attachments,
                    const BaseLimits& base_limits = BaseLimits::Default(),
-                   bool hold_gripper = false);
+                   bool hold_gripper = false,
+                   const std::vector<std::string>& frozen_joints = {});
 
   const Model& model() const { return *model_; }
   std::shared_ptr<const Model> shared_model() const { return model_; }

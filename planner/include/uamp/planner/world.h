@@ -64,6 +64,8 @@ struct ChainOptions {
   bool closed_chain = false;
   Eigen::Matrix<double, 6, 1> chain_weights = Eigen::Matrix<double, 6, 1>::Ones();
   BaseLimits base_limits = BaseLimits::Default();
+  /// Robot joints whose range shrinks to their current value (Vkc::Build's frozen_joints).
+  std::vector<std::string> frozen_robot_joints;
 };
 
 /// The VKC of the world's robot and held objects. While something is held the gripper's range is

@@ -1,0 +1,4 @@
+uamp_add_test(system_tasks_test SOURCES tasks_test.cpp LIBS uamp::proto uamp::planner LABELS system)
+target_compile_definitions(system_tasks_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
+add_dependencies(system_tasks_test uamp)

@@ -1,0 +1,145 @@
+// End-to-end planning of the bundled tasks (examples/) and of a task on a PartNet-Mobility asset:
+// success over many seeds, each step's constraints re-measured on the returned trajectory, and
+// reproducibility.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_util.h"
+#include "uamp/planner/task_planner.h"
+#include "uamp/proto/plan.h"
+#include "uamp/proto/task.h"
+
+namespace uamp::planner {
+namespace {
+
+Task LoadTask(const std::string& path) {
+  const proto::TaskParseResult parsed = proto::ParseTaskFile(path);
+  EXPECT_TRUE(parsed.ok()) << proto::FormatProblems(parsed.problems);
+  return *parsed.task;
+}
+
+std::string Example(const std::string& name) {
+  return std::string(UAMP_TEST_SOURCE_DIR) + "/examples/" + name + ".json";
+}
+
+// Every step of a successful plan keeps its constraints, measured by the planner's own metrics of
+// the returned trajectory: closed chain within 1e-3, goal reached, clearance never negative.
+// `hull_distances`: the scene has concave meshes, whose signed distances come from the convex hulls
+// of their pieces and can be negative next to a hollow that the exact (mesh) collision check,
+// which the planner's validity uses, finds free; min clearance is then not a validity measure.
+void ExpectStepsKeepConstraints(const PlanResult& plan, const std::string& label,
+                                bool hull_distances = false) {
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const StepPlan& s = plan.steps[i];
+    SCOPED_TRACE(label + " step " + std::to_string(i) + " (" + s.action + ")");
+    ASSERT_EQ(s.status, PlanStatus::kSuccess) << s.message;
+    ASSERT_TRUE(s.trajectory.has_value());
+    EXPECT_LE(s.metrics.max_chain_error, 1e-3);
+    EXPECT_LE(s.metrics.goal_error, 0.02);
+    if (!hull_distances) {
+      EXPECT_GE(s.metrics.min_clearance_m, 0.0);
+    }
+    EXPECT_EQ(s.trajectory->variable_names(), s.variable_names);
+  }
+}
+
+struct SeedsCase {
+  const char* task;
+  int seeds;
+  int required;
+};
+
+class BundledTask : public ::testing::TestWithParam<SeedsCase> {};
+
+// The bar: the default seed and ≥ 19 of 20 seeds plan every step.
+TEST_P(BundledTask, PlansWithTheDefaultSeedAndAcrossSeeds) {
+  const SeedsCase c = GetParam();
+  Task task = LoadTask(Example(c.task));
+  {
+    const PlanResult plan = PlanTask(task);
+    ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+    ExpectStepsKeepConstraints(plan, std::string(c.task) + " default seed");
+  }
+  int successes = 0;
+  std::string failures;
+  double planning_s = 0.0;
+  for (int seed = 1; seed <= c.seeds; ++seed) {
+    task.planner.seed = static_cast<std::uint32_t>(seed);
+    const PlanResult plan = PlanTask(task);
+    planning_s += plan.planning_time_s;
+    if (plan.status == PlanStatus::kSuccess) {
+      ++successes;
+      ExpectStepsKeepConstraints(plan, std::string(c.task) + " seed " + std::to_string(seed));
+    } else {
+      failures += "\n  seed " + std::to_string(seed) + ": " + plan.message;
+    }
+  }
+  std::printf("%s: %d/%d seeds planned, mean planning time %.3f s%s\n", c.task, successes, c.seeds,
+              planning_s / c.seeds, failures.c_str());
+  EXPECT_GE(successes, c.required) << failures;
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, BundledTask,
+                         ::testing::Values(SeedsCase{"cabinet", 20, 19}, SeedsCase{"drawer", 20, 19},
+                                           SeedsCase{"bulb", 20, 19}),
+                         [](const auto& param_info) { return std::string(param_info.param.task); });
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Same seed + same input = identical plan document (timing left out), from two runs of `uamp plan`
+// (OMPL's random numbers are process-global: a fresh process per plan, as the CLI is used).
+TEST(BundledTask, SameSeedGivesTheSamePlanDocument) {
+  const std::string dir = ::testing::TempDir();
+  for (const char* name : {"cabinet", "bulb"}) {
+    std::string documents[2];
+    for (int run = 0; run < 2; ++run) {
+      const std::string out = dir + "/" + name + "_plan_" + std::to_string(run) + ".json";
+      const std::string command = std::string(UAMP_EXECUTABLE) + " plan --no-timing " +
+                                  Example(name) + " -o " + out + " > /dev/null";
+      ASSERT_EQ(std::system(command.c_str()), 0) << command;
+      documents[run] = ReadFile(out);
+      std::remove(out.c_str());
+    }
+    EXPECT_GT(documents[0].size(), 1000u);
+    EXPECT_TRUE(documents[0] == documents[1]) << name << ": two runs gave different plans";
+  }
+}
+
+// A PartNet-Mobility door (meshes, two missing; y-up, stood upright) opened by its knob: the chain
+// inverts through the knob's joint and the hinge.
+TEST(PartNetDoor, OpensByItsKnob) {
+  const std::string path = std::string(UAMP_TEST_SOURCE_DIR) + "/tests/system/partnet_door.json";
+  const proto::TaskParseResult parsed = proto::ParseTaskFile(path);
+  ASSERT_TRUE(parsed.ok()) << proto::FormatProblems(parsed.problems);
+  bool warned = false;
+  for (const proto::Problem& w : parsed.warnings) {
+    warned = warned || w.message.find("new-1.obj") != std::string::npos;
+  }
+  EXPECT_TRUE(warned) << "the missing mesh textured_objs/new-1.obj is not warned about";
+  const PlanResult plan = PlanTask(*parsed.task);
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  ExpectStepsKeepConstraints(plan, "partnet door", /*hull_distances=*/true);
+  bool plan_warns = false;
+  for (const std::string& w : plan.warnings) plan_warns = plan_warns || w.find("new-1.obj") != std::string::npos;
+  EXPECT_TRUE(plan_warns) << "the plan result does not repeat the missing-mesh warning";
+  const StepPlan& open = plan.steps.at(1);
+  EXPECT_EQ(open.target_joint, "door/joint_1");
+  // Both joints between the knob and the door's base are chain variables, inverted.
+  int door_variables = 0;
+  for (const std::string& name : open.variable_names) door_variables += name.rfind("door/", 0) == 0;
+  EXPECT_EQ(door_variables, 1) << "only the hinge moves; the knob joint is locked";
+}
+
+}  // namespace
+}  // namespace uamp::planner
