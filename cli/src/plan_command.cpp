@@ -1,7 +1,5 @@
 // `uamp plan TASK.json [-o PLAN.json]`: plan every step and write the plan document.
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -9,6 +7,7 @@
 
 #include "command.h"
 #include "plan_summary.h"
+#include "progress.h"
 #include "task_input.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/plan.h"
@@ -35,16 +34,20 @@ class PlanCommand : public Command {
   int Run() override {
     std::optional<planner::Task> task = LoadTask(task_path_, std::cerr);
     if (!task) return kExitBadInput;
-    const bool terminal = isatty(STDERR_FILENO) != 0;
     planner::PlanningContext context;
-    if (terminal) {
-      context.on_step = [](int step, int total, const planner::StepPlan& plan) {
-        std::fprintf(stderr, "\r[%d/%d] %-10s %-12s", step + 1, total, plan.action.c_str(),
-                     planner::PlanStatusName(plan.status));
-        if (step + 1 == total) std::fprintf(stderr, "\n");
+    const planner::PlanResult plan = [&] {
+      // On a terminal: the elapsed time and the steps done so far, on one line of stderr.
+      Progress progress("planning " + task->name);
+      const int total = static_cast<int>(task->steps.size());
+      if (total > 0) progress.Set("step 1/" + std::to_string(total));
+      context.on_step = [&progress](int step, int total_steps, const planner::StepPlan& done) {
+        std::string status = "step " + std::to_string(step + 1) + "/" + std::to_string(total_steps) + " " +
+                             done.action + ": " + planner::PlanStatusName(done.status);
+        if (step + 1 < total_steps) status += ", planning step " + std::to_string(step + 2);
+        progress.Set(std::move(status));
       };
-    }
-    const planner::PlanResult plan = planner::PlanTask(*task, context);
+      return planner::PlanTask(*task, context);
+    }();
     proto::PlanJsonOptions options;
     options.include_timing = !no_timing_;
     if (!WriteFile(output_path_, proto::PlanToJson(plan, task->name, options))) {

@@ -1,0 +1,202 @@
+// The JSON-RPC server under load, over real loopback sockets:
+//  - ping round trip (p50 / p99 in counters) with 1 and 32 clients, idle or while both workers plan;
+//  - plans per second of a small task with 1 and 2 workers (clients = workers, closed loop);
+//  - resident memory of a real `uamp serve` process with 32 clients connected and working.
+// Figures: bench/RESULTS.md ("Server").
+
+#include <benchmark/benchmark.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <fcntl.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "../../tests/server/rpc_client.h"
+#include "uamp/server/server.h"
+
+namespace {
+
+using json = nlohmann::json;
+using uamp::test::RpcClient;
+using Clock = std::chrono::steady_clock;
+
+class BenchServer {
+ public:
+  explicit BenchServer(int workers) {
+    uamp::server::ServerOptions options;
+    options.port = 0;
+    options.workers = workers;
+    options.queue = 256;
+    options.log = [](const std::string&) {};
+    server_ = std::make_unique<uamp::server::Server>(options);
+    thread_ = std::thread([this] { server_->Run(); });
+  }
+  ~BenchServer() {
+    server_->Stop();
+    thread_.join();
+  }
+  std::uint16_t port() const { return server_->port(); }
+
+ private:
+  std::unique_ptr<uamp::server::Server> server_;
+  std::thread thread_;
+};
+
+void WaitUntilRunning(std::uint16_t port, int running) {
+  RpcClient probe(port);
+  for (int i = 0; i < 10000; ++i) {
+    if (probe.Call("server.info", nullptr, i)["result"]["load"]["running"].get<int>() >= running) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+double Percentile(std::vector<double>& values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const std::size_t i = std::min(values.size() - 1, static_cast<std::size_t>(q * static_cast<double>(values.size())));
+  return values[i];
+}
+
+// Args: clients, busy (1: both workers plan a never-ending task meanwhile). Every client pings in a
+// closed loop (next ping when the answer is in) for the benchmark's iterations.
+void BM_PingRoundTrip(benchmark::State& state) {
+  const int clients = static_cast<int>(state.range(0));
+  const bool busy = state.range(1) != 0;
+  BenchServer server(2);
+  std::vector<std::unique_ptr<RpcClient>> planners;
+  if (busy) {
+    for (int i = 0; i < 2; ++i) {
+      planners.push_back(std::make_unique<RpcClient>(server.port()));
+      planners.back()->Send(uamp::test::Request("plan", {{"task", uamp::test::CageTask(600.0)}}, "busy"));
+    }
+    WaitUntilRunning(server.port(), 2);
+  }
+  std::vector<std::unique_ptr<RpcClient>> connections;
+  for (int c = 0; c < clients; ++c) connections.push_back(std::make_unique<RpcClient>(server.port()));
+  std::vector<double> all_ms;
+  std::mutex mutex;
+  for (auto _ : state) {
+    // One iteration: every client makes 50 round trips, all clients at once.
+    std::vector<std::thread> threads;
+    const Clock::time_point start = Clock::now();
+    for (int c = 0; c < clients; ++c) {
+      threads.emplace_back([&, c] {
+        std::vector<double> ms;
+        for (int i = 0; i < 50; ++i) {
+          const Clock::time_point t = Clock::now();
+          connections[c]->Call("ping", nullptr, i);
+          ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - t).count());
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        all_ms.insert(all_ms.end(), ms.begin(), ms.end());
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  state.counters["p50_ms"] = Percentile(all_ms, 0.50);
+  state.counters["p99_ms"] = Percentile(all_ms, 0.99);
+  state.counters["max_ms"] = Percentile(all_ms, 1.0);
+  state.counters["pings"] = static_cast<double>(all_ms.size());
+  for (auto& p : planners) p->Send(uamp::test::Request("cancel", {{"id", "busy"}}, "c"));
+  for (auto& p : planners) {
+    p->Receive();
+    p->Receive();
+  }
+}
+BENCHMARK(BM_PingRoundTrip)
+    ->ArgNames({"clients", "busy"})
+    ->Args({1, 0})
+    ->Args({1, 1})
+    ->Args({32, 0})
+    ->Args({32, 1})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
+// Args: workers. As many clients as workers, each planning the small task in a closed loop.
+void BM_PlansPerSecond(benchmark::State& state) {
+  const int workers = static_cast<int>(state.range(0));
+  BenchServer server(workers);
+  std::vector<std::unique_ptr<RpcClient>> clients;
+  for (int c = 0; c < workers; ++c) clients.push_back(std::make_unique<RpcClient>(server.port()));
+  const json task = uamp::test::SmallTask(3);
+  std::int64_t plans = 0;
+  for (auto _ : state) {
+    std::vector<std::thread> threads;
+    for (int c = 0; c < workers; ++c) {
+      threads.emplace_back([&, c] {
+        const json r = clients[c]->Call("plan", {{"task", task}}, c, 600.0);
+        if (!r.contains("result") || r["result"]["status"] != "success") std::abort();
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    plans += workers;
+  }
+  state.counters["plans_per_s"] = benchmark::Counter(static_cast<double>(plans), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlansPerSecond)->ArgName("workers")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+long StatusKb(pid_t pid, const std::string& key) {
+  std::ifstream file("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(file, line)) {
+    if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
+  }
+  return -1;
+}
+
+// A real `uamp serve --workers 2` with 32 clients: each validates and plans the small task and then
+// stays connected; RSS and peak RSS of the server process after all have been answered.
+void BM_ServerMemory32Clients(benchmark::State& state) {
+  for (auto _ : state) {
+    int out[2];
+    if (::pipe(out) != 0) std::abort();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::dup2(out[1], STDOUT_FILENO);
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDERR_FILENO);
+      ::execl(UAMP_EXECUTABLE, UAMP_EXECUTABLE, "serve", "--port", "0", "--workers", "2", nullptr);
+      ::_exit(127);
+    }
+    ::close(out[1]);
+    std::FILE* stdout_pipe = ::fdopen(out[0], "r");
+    char line[256] = {};
+    if (!std::fgets(line, sizeof(line), stdout_pipe)) std::abort();
+    const std::string text = line;
+    const auto port = static_cast<std::uint16_t>(std::stoi(text.substr(text.rfind(':') + 1)));
+    const long idle_kb = StatusKb(pid, "VmRSS");
+    std::vector<std::unique_ptr<RpcClient>> clients;
+    for (int c = 0; c < 32; ++c) clients.push_back(std::make_unique<RpcClient>(port));
+    std::vector<std::thread> threads;
+    for (int c = 0; c < 32; ++c) {
+      threads.emplace_back([&, c] {
+        clients[c]->Call("task.validate", {{"task", uamp::test::SmallTask(static_cast<std::uint32_t>(c))}}, 1, 600.0);
+        clients[c]->Call("plan", {{"task", uamp::test::SmallTask(static_cast<std::uint32_t>(c))}}, 2, 600.0);
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    state.counters["idle_rss_MB"] = static_cast<double>(idle_kb) / 1024.0;
+    state.counters["rss_MB"] = static_cast<double>(StatusKb(pid, "VmRSS")) / 1024.0;
+    state.counters["peak_rss_MB"] = static_cast<double>(StatusKb(pid, "VmHWM")) / 1024.0;
+    clients.clear();
+    ::kill(pid, SIGTERM);
+    ::waitpid(pid, nullptr, 0);
+    std::fclose(stdout_pipe);
+  }
+}
+BENCHMARK(BM_ServerMemory32Clients)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

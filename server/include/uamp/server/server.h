@@ -1,0 +1,93 @@
+#pragma once
+
+/// @file
+/// The uamp JSON-RPC 2.0 server (contract: shared/spec/protocol.md; README "Protocol").
+///
+/// One JSON value per line over TCP. One I/O thread reads, parses the envelopes and answers the
+/// light methods (`ping`, `server.info`, `cancel`) itself; `task.validate`, `plan`, `simulate` and
+/// `plan_and_simulate` run on a pool of worker threads behind a bounded queue. Responses carry the
+/// request's id and come back in completion order.
+///
+/// Planning is serialised (one plan at a time in the process, whatever the worker count): OMPL's
+/// random numbers come from one process-global seed generator (planner/sampling.h), so a plan is
+/// reproducible only when it starts from a freshly seeded generator and no other plan draws from
+/// it meanwhile. Each plan reseeds the generator with the task's seed, which makes the server's
+/// plan of a task identical to `uamp plan` of the same task in a fresh process. The other jobs
+/// (validation, simulation) run in parallel with it.
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace uamp::server {
+
+/// Version of the wire protocol (shared/spec/protocol.md, "version 1").
+inline constexpr int kProtocolVersion = 1;
+
+/// JSON-RPC error codes of the contract.
+namespace error {
+inline constexpr int kParseError = -32700;      ///< Not JSON, or not UTF-8.
+inline constexpr int kInvalidRequest = -32600;  ///< JSON, but not a JSON-RPC 2.0 request.
+inline constexpr int kMethodNotFound = -32601;
+inline constexpr int kInvalidParams = -32602;   ///< error.data.problems: [{pointer, message}].
+inline constexpr int kInternalError = -32603;
+inline constexpr int kCancelled = -32800;       ///< Stopped by `cancel` or by the shutdown.
+inline constexpr int kTimeout = -32001;         ///< The request's timeout_s ran out.
+inline constexpr int kBusy = -32002;            ///< The work queue is full.
+inline constexpr int kTooLarge = -32003;        ///< A line longer than max_line_bytes.
+}  // namespace error
+
+struct ServerOptions {
+  std::string host = "127.0.0.1";  ///< Address to listen on.
+  int port = 7700;                 ///< TCP port; 0 picks a free one (see Server::port()).
+  /// Model root: relative paths in task documents resolve under it and may not leave it (also
+  /// through `..` or symbolic links); absolute paths are rejected. Empty: no root, so only
+  /// `package://uamp/...` paths are accepted.
+  std::string models_dir;
+  int workers = 2;      ///< Worker threads, >= 1.
+  int queue = 64;       ///< Jobs waiting for a worker beyond which requests get kBusy, >= 0.
+  /// Default and upper bound of a request's `timeout_s` [s], counted from its arrival, > 0.
+  double timeout_s = 600.0;
+  std::size_t max_line_bytes = std::size_t{16} << 20;  ///< Longest request line, newline excluded.
+  /// How long a shutdown waits for cancelled work to stop and answers to be written [s].
+  double shutdown_grace_s = 5.0;
+  /// Receives one line per request (and the start/stop lines), without the newline. Called from
+  /// the I/O thread only. Empty: standard error.
+  std::function<void(const std::string& line)> log;
+};
+
+/// Checks the options; returns "" when they are usable, else a sentence naming the bad one.
+std::string CheckOptions(const ServerOptions& options);
+
+class Server {
+ public:
+  /// Binds and listens (so connections queue up before Run). Throws std::runtime_error when the
+  /// options are invalid or the address cannot be bound.
+  explicit Server(ServerOptions options);
+  /// Stops (as Stop(), then waits like Run()) if still running.
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// The port listened on (the chosen one when options.port was 0).
+  std::uint16_t port() const;
+
+  /// Serves on the calling thread until Stop() or, when `handle_signals`, SIGINT/SIGTERM. Then
+  /// stops accepting, cancels queued and running work (their requests answer kCancelled), writes
+  /// the pending answers and closes the connections, all within options.shutdown_grace_s. Returns
+  /// true when every worker stopped within that time (false: a worker is still running and the
+  /// caller should end the process without joining it). Call at most once.
+  bool Run(bool handle_signals = false);
+
+  /// Asks Run() to shut down as above. Thread-safe; returns at once.
+  void Stop();
+
+  class Impl;  ///< Opaque (server.cpp).
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace uamp::server

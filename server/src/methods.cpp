@@ -1,0 +1,162 @@
+#include "methods.h"
+
+#include <cmath>
+
+#include "planning_lock.h"
+#include "uamp/planner/task.h"
+#include "uamp/planner/task_planner.h"
+#include "uamp/proto/plan.h"
+#include "uamp/proto/problem.h"
+
+namespace uamp::server {
+namespace {
+
+using json = nlohmann::json;
+
+json ProblemsJson(const std::vector<proto::Problem>& problems, const std::string& prefix) {
+  json list = json::array();
+  for (const proto::Problem& p : problems) {
+    list.push_back({{"pointer", prefix + p.pointer}, {"message", p.message}});
+  }
+  return list;
+}
+
+Reply InvalidParams(const std::string& pointer, const std::string& message) {
+  return Reply::Error(error::kInvalidParams, "invalid params: " + proto::FormatProblem({pointer, message}),
+                      {{"problems", json::array({{{"pointer", pointer}, {"message", message}}})}});
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+// Keys each pool method accepts in its params object; the first is required.
+std::vector<std::string> ParamKeys(const std::string& method) {
+  if (method == "task.validate") return {"task"};
+  if (method == "simulate") return {"task", "plan", "timeout_s"};
+  return {"task", "timeout_s"};  // plan, plan_and_simulate
+}
+
+}  // namespace
+
+bool IsPoolMethod(const std::string& method) {
+  return method == "task.validate" || method == "plan";
+}
+
+std::vector<std::string> MethodNames() {
+  return {"ping", "server.info", "task.validate", "plan", "cancel"};
+}
+
+Methods::Methods(const ServerOptions& options)
+    : options_(options), context_(proto::ModelRootContext(options.models_dir)) {
+  context_.load_model = proto::CachingModelLoader(context_.data_dir);
+}
+
+Reply Methods::CheckParams(const std::string& method, const json* params, double* timeout_s) const {
+  *timeout_s = options_.timeout_s;
+  const std::vector<std::string> keys = ParamKeys(method);
+  if (params == nullptr || !params->is_object()) {
+    return InvalidParams("", method + " takes its params by name: an object with the keys " +
+                                 Join(keys));
+  }
+  for (const auto& [key, value] : params->items()) {
+    if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
+      return InvalidParams(proto::PointerAppend("", key), "unknown key \"" + key + "\" (valid keys: " +
+                                                              Join(keys) + ")");
+    }
+  }
+  for (const std::string& key : keys) {
+    if (key != "timeout_s" && !params->contains(key)) {
+      return InvalidParams("/" + key, "missing required key \"" + key + "\"");
+    }
+  }
+  if (params->contains("timeout_s")) {
+    const json& t = params->at("timeout_s");
+    if (!t.is_number() || !(t.get<double>() > 0.0) || !std::isfinite(t.get<double>())) {
+      return InvalidParams("/timeout_s", "timeout_s must be a number of seconds > 0");
+    }
+    *timeout_s = std::min(t.get<double>(), options_.timeout_s);
+  }
+  return {};
+}
+
+Reply Methods::Run(const std::string& method, const json& params,
+                   const std::atomic<bool>& cancel) const {
+  try {
+    if (method == "task.validate") return Validate(params);
+    if (method == "plan") return Plan(params, cancel);
+    return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
+  } catch (const std::exception& e) {
+    return Reply::Error(error::kInternalError, std::string("internal error: ") + e.what());
+  }
+}
+
+Reply Methods::Validate(const json& params) const {
+  const proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
+  json result = {{"valid", parsed.ok()},
+                 {"problems", ProblemsJson(parsed.problems, "")},
+                 {"warnings", ProblemsJson(parsed.warnings, "")}};
+  return Reply::Result(result);
+}
+
+Reply Methods::Plan(const json& params, const std::atomic<bool>& cancel) const {
+  const proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
+  if (!parsed.ok()) {
+    const std::size_t n = parsed.problems.size();
+    return Reply::Error(error::kInvalidParams,
+                        "the task document has " + std::to_string(n) + " problem" +
+                            (n == 1 ? "" : "s") + ", first: " +
+                            proto::FormatProblem({"/task" + parsed.problems[0].pointer,
+                                                  parsed.problems[0].message}),
+                        {{"problems", ProblemsJson(parsed.problems, "/task")},
+                         {"warnings", ProblemsJson(parsed.warnings, "/task")}});
+  }
+  const planner::Task& task = *parsed.task;
+  PlanningSlot slot(cancel, task.planner.seed);
+  if (!slot.acquired()) return Reply::Error(error::kCancelled, "cancelled");
+  planner::PlanningContext context;
+  context.cancel = &cancel;
+  const planner::PlanResult plan = planner::PlanTask(task, context);
+  if (plan.status == planner::PlanStatus::kCancelled) {
+    return Reply::Error(error::kCancelled, "cancelled");
+  }
+  proto::PlanJsonOptions options;
+  options.indent = -1;
+  std::string text = proto::PlanToJson(plan, task.name, options);
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();  // one line
+  return Reply::Raw(std::move(text));
+}
+
+json Methods::Info(int running, int queued) const {
+  json robots = json::array();
+  for (const planner::BuiltinRobot& r : planner::kBuiltinRobots) robots.push_back(std::string(r.name));
+  json samplers = json::array();
+  for (std::string_view s : planner::kSamplerNames) samplers.push_back(std::string(s));
+  json optimizers = json::array();
+  for (std::string_view s : planner::kOptimizerNames) optimizers.push_back(std::string(s));
+  json modes = json::array();
+  for (std::string_view s : planner::kPlanningModeNames) modes.push_back(std::string(s));
+  return {{"name", "uamp"},
+          {"version", UAMP_VERSION},
+          {"protocol_version", kProtocolVersion},
+          {"task_format", proto::kTaskFormat},
+          {"plan_format", proto::kPlanFormat},
+          {"methods", MethodNames()},
+          {"robots", robots},
+          {"samplers", samplers},
+          {"optimizers", optimizers},
+          {"planning_modes", modes},
+          {"workers", options_.workers},
+          {"limits",
+           {{"workers", options_.workers},
+            {"queue", options_.queue},
+            {"timeout_s", options_.timeout_s},
+            {"max_line_bytes", options_.max_line_bytes}}},
+          {"models_root", !options_.models_dir.empty()},
+          {"planning", "serialised"},
+          {"load", {{"running", running}, {"queued", queued}}}};
+}
+
+}  // namespace uamp::server

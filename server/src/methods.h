@@ -1,0 +1,47 @@
+#pragma once
+
+// The methods of the protocol: parameter checks (cheap, on the I/O thread) and the work (on a
+// worker thread).
+
+#include <atomic>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "reply.h"
+#include "uamp/proto/task.h"
+#include "uamp/server/server.h"
+
+namespace uamp::server {
+
+/// Methods whose work runs on the worker pool.
+bool IsPoolMethod(const std::string& method);
+/// Every method this build serves, in the contract's order.
+std::vector<std::string> MethodNames();
+
+class Methods {
+ public:
+  explicit Methods(const ServerOptions& options);
+
+  /// Checks the params of a pool method (the task itself is checked by the work); returns the
+  /// -32602 reply, or a Reply with code 0 when they are fine. `timeout_s` receives the request's
+  /// timeout (the server's limit when none is given, capped by it).
+  Reply CheckParams(const std::string& method, const nlohmann::json* params,
+                    double* timeout_s) const;
+
+  /// Runs a pool method (after CheckParams accepted its params). Never throws.
+  Reply Run(const std::string& method, const nlohmann::json& params,
+            const std::atomic<bool>& cancel) const;
+
+  /// The result of server.info.
+  nlohmann::json Info(int running, int queued) const;
+
+ private:
+  Reply Validate(const nlohmann::json& params) const;
+  Reply Plan(const nlohmann::json& params, const std::atomic<bool>& cancel) const;
+
+  ServerOptions options_;
+  proto::TaskContext context_;
+};
+
+}  // namespace uamp::server

@@ -1,0 +1,641 @@
+#include "uamp/server/server.h"
+
+#include <asio.hpp>
+#include <atomic>
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "methods.h"
+#include "reply.h"
+#include "worker_pool.h"
+
+namespace uamp::server {
+namespace {
+
+using json = nlohmann::json;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+/// Nesting deeper than this is refused before parsing (the task format allows 128 levels).
+constexpr int kMaxEnvelopeDepth = 256;
+/// Reading pauses while this many response bytes wait to be written to a slow reader.
+constexpr std::size_t kMaxPendingWriteBytes = std::size_t{64} << 20;
+constexpr std::size_t kReadChunk = 64 * 1024;
+
+std::string UtcNow() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const int ms = static_cast<int>(
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900,
+                tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, ms);
+  return buffer;
+}
+
+// Deepest nesting of arrays and objects in `text`, outside strings; stops counting past `limit`.
+int NestingDepth(const std::string& text, int limit) {
+  int depth = 0;
+  int deepest = 0;
+  bool in_string = false;
+  bool escape = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escape) {
+        escape = false;
+      } else if (c == '\\') {
+        escape = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > limit) return deepest;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
+// nlohmann's messages start with "[json.exception.parse_error.101] ".
+std::string CleanParseMessage(const std::string& what) {
+  const std::size_t end = what.find("] ");
+  return what.rfind("[json.exception", 0) == 0 && end != std::string::npos ? what.substr(end + 2)
+                                                                           : what;
+}
+
+bool IsBlank(const std::string& line) {
+  return line.find_first_not_of(" \t\r") == std::string::npos;
+}
+
+}  // namespace
+
+std::string CheckOptions(const ServerOptions& o) {
+  if (o.port < 0 || o.port > 65535) return "the port must be within 0 … 65535";
+  if (o.workers < 1 || o.workers > 256) return "the worker count must be within 1 … 256";
+  if (o.queue < 0 || o.queue > 100000) return "the queue length must be within 0 … 100000";
+  if (!(o.timeout_s > 0.0) || !std::isfinite(o.timeout_s)) return "the timeout must be > 0 s";
+  if (o.max_line_bytes < 1024) return "the line limit must be at least 1024 bytes";
+  if (!(o.shutdown_grace_s >= 0.0) || !std::isfinite(o.shutdown_grace_s)) {
+    return "the shutdown grace must be >= 0 s";
+  }
+  return "";
+}
+
+class Connection;
+
+struct Batch {
+  std::vector<std::string> lines;  // One per member; "" for notifications.
+  std::size_t pending = 0;
+};
+
+// A request being answered. Owned by the I/O thread (the worker only carries a weak pointer).
+struct Request {
+  json id;  // null when unknown
+  bool notification = false;
+  std::string id_key;  // id.dump(), the key of the connection's in-flight map
+  std::string method = "?";
+  Clock::time_point received;
+  std::shared_ptr<Job> job;
+  std::unique_ptr<asio::steady_timer> timer;
+  int forced_error = 0;  // kCancelled or kTimeout once decided
+  bool done = false;
+  std::shared_ptr<Batch> batch;
+  std::size_t slot = 0;
+};
+
+class Server::Impl {
+ public:
+  explicit Impl(ServerOptions options)
+      : options_(std::move(options)),
+        methods_(options_),
+        acceptor_(io_),
+        signals_(io_),
+        shutdown_timer_(io_),
+        pool_(options_.workers, options_.queue) {
+    asio::error_code ec;
+    const asio::ip::address address = asio::ip::make_address(options_.host, ec);
+    if (ec) throw std::runtime_error("cannot listen on \"" + options_.host + "\": not an IP address");
+    const tcp::endpoint endpoint(address, static_cast<unsigned short>(options_.port));
+    acceptor_.open(endpoint.protocol(), ec);
+    if (!ec) acceptor_.set_option(tcp::acceptor::reuse_address(true), ec);
+    if (!ec) acceptor_.bind(endpoint, ec);
+    if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
+    if (ec) {
+      throw std::runtime_error("cannot listen on " + options_.host + ":" +
+                               std::to_string(options_.port) + ": " + ec.message());
+    }
+    port_ = acceptor_.local_endpoint().port();
+  }
+
+  std::uint16_t port() const { return port_; }
+
+  bool Run(bool handle_signals) {
+    Log(UtcNow() + " listening on " + options_.host + ":" + std::to_string(port_) + " (" +
+        std::to_string(options_.workers) + " workers, queue " + std::to_string(options_.queue) + ")");
+    if (handle_signals) {
+      signals_.add(SIGINT);
+      signals_.add(SIGTERM);
+      signals_.async_wait([this](const asio::error_code& ec, int signal) {
+        if (ec) return;
+        Log(UtcNow() + " signal " + std::to_string(signal) + ": shutting down");
+        BeginShutdown();
+      });
+    }
+    Accept();
+    io_.run();
+    const bool stopped = pool_.WaitIdle(shutdown_deadline_);
+    Log(UtcNow() + (stopped ? " stopped" : " stopped with work still running"));
+    return stopped;
+  }
+
+  void Stop() {
+    asio::post(io_, [this] { BeginShutdown(); });
+  }
+
+  // --- used by connections (I/O thread) ---
+  void Log(const std::string& line) {
+    if (options_.log) {
+      options_.log(line);
+    } else {
+      std::fprintf(stderr, "%s\n", line.c_str());
+      std::fflush(stderr);
+    }
+  }
+  const ServerOptions& options() const { return options_; }
+  const Methods& methods() const { return methods_; }
+  WorkerPool& pool() { return pool_; }
+  asio::io_context& io() { return io_; }
+  bool stopping() const { return stopping_; }
+  void Forget(const std::shared_ptr<Connection>& c) { connections_.erase(c); }
+
+ private:
+  void Accept();
+  void BeginShutdown();
+  void CheckShutdown();
+
+  ServerOptions options_;
+  Methods methods_;
+  asio::io_context io_;
+  tcp::acceptor acceptor_;
+  asio::signal_set signals_;
+  asio::steady_timer shutdown_timer_;
+  std::uint16_t port_ = 0;
+  std::set<std::shared_ptr<Connection>> connections_;
+  bool stopping_ = false;
+  Clock::time_point shutdown_deadline_ = Clock::now();
+  // Last member: its destructor joins the workers before the io_context they post to goes away.
+  WorkerPool pool_;
+};
+
+class Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(Server::Impl& server, tcp::socket socket)
+      : server_(server), socket_(std::move(socket)), chunk_(kReadChunk) {
+    asio::error_code ec;
+    const tcp::endpoint peer = socket_.remote_endpoint(ec);
+    peer_ = ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
+    socket_.set_option(tcp::no_delay(true), ec);
+  }
+
+  void Start() { Read(); }
+
+  // Shutdown: no more reading; cancel everything in flight (`dropped`: jobs that will never run).
+  void CancelAll(const std::vector<std::shared_ptr<Job>>& dropped) {
+    reading_stopped_ = true;
+    std::vector<std::shared_ptr<Request>> requests;
+    for (auto& [key, r] : inflight_) requests.push_back(r);
+    for (const std::shared_ptr<Request>& r : requests) {
+      if (r->forced_error == 0) r->forced_error = error::kCancelled;
+      if (!r->job) continue;
+      r->job->cancel = true;
+      const bool never_runs =
+          std::find(dropped.begin(), dropped.end(), r->job) != dropped.end() ||
+          server_.pool().RemoveQueued(r->job.get());
+      if (never_runs) Finish(r, Reply::Error(r->forced_error, "cancelled: the server is shutting down"));
+    }
+    MaybeClose();
+  }
+
+  bool Idle() const { return inflight_.empty() && writes_.empty() && !writing_; }
+
+  void Close() {
+    if (closed_) return;
+    closed_ = true;
+    for (auto& [key, r] : inflight_) {
+      if (r->job) {
+        r->job->cancel = true;
+        server_.pool().RemoveQueued(r->job.get());
+      }
+      if (r->timer) r->timer->cancel();
+    }
+    inflight_.clear();
+    asio::error_code ec;
+    socket_.shutdown(tcp::socket::shutdown_both, ec);
+    socket_.close(ec);
+    server_.Forget(shared_from_this());
+  }
+
+ private:
+  void Read() {
+    if (closed_ || reading_ || reading_stopped_ || eof_) return;
+    if (pending_write_bytes_ > kMaxPendingWriteBytes) return;  // resumed by Write
+    reading_ = true;
+    socket_.async_read_some(asio::buffer(chunk_), [self = shared_from_this()](
+                                                      const asio::error_code& ec, std::size_t n) {
+      self->reading_ = false;
+      if (self->closed_) return;
+      if (ec) {
+        if (ec == asio::error::eof) {
+          self->eof_ = true;
+          self->MaybeClose();
+        } else {
+          self->Close();
+        }
+        return;
+      }
+      self->OnData(n);
+      self->Read();
+    });
+  }
+
+  void OnData(std::size_t n) {
+    const std::size_t limit = server_.options().max_line_bytes;
+    std::size_t begin = 0;
+    while (begin < n && !closed_) {
+      const char* start = chunk_.data() + begin;
+      const void* found = std::memchr(start, '\n', n - begin);
+      const std::size_t end = found ? static_cast<std::size_t>(static_cast<const char*>(found) - chunk_.data()) : n;
+      if (!discarding_) {
+        line_.append(start, end - begin);
+        if (line_.size() > limit) {
+          Oversize();
+        }
+      }
+      if (found) {
+        if (discarding_) {
+          discarding_ = false;
+        } else {
+          std::string line;
+          line.swap(line_);
+          HandleLine(line);
+        }
+        begin = end + 1;
+      } else {
+        begin = n;
+      }
+    }
+  }
+
+  void Oversize() {
+    const std::size_t limit = server_.options().max_line_bytes;
+    line_.clear();
+    line_.shrink_to_fit();
+    discarding_ = true;
+    auto r = NewRequest(nullptr, 0);
+    r->method = "(too large)";
+    Finish(r, Reply::Error(error::kTooLarge,
+                           "request too large: a line may hold at most " + std::to_string(limit) +
+                               " bytes; the rest of the line is skipped",
+                           {{"max_line_bytes", limit}}));
+  }
+
+  void HandleLine(std::string& line) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (IsBlank(line)) return;
+    json message;
+    if (NestingDepth(line, kMaxEnvelopeDepth) > kMaxEnvelopeDepth) {
+      auto r = NewRequest(nullptr, 0);
+      Finish(r, Reply::Error(error::kInvalidRequest, "the request nests arrays and objects deeper than " +
+                                                         std::to_string(kMaxEnvelopeDepth) + " levels"));
+      return;
+    }
+    try {
+      message = json::parse(line);
+    } catch (const json::parse_error& e) {
+      auto r = NewRequest(nullptr, 0);
+      r->method = "(parse error)";
+      Finish(r, Reply::Error(error::kParseError, "parse error: " + CleanParseMessage(e.what())));
+      return;
+    }
+    line.clear();
+    line.shrink_to_fit();
+    if (message.is_array()) {
+      if (message.empty()) {
+        Finish(NewRequest(nullptr, 0),
+               Reply::Error(error::kInvalidRequest, "invalid request: an empty batch"));
+        return;
+      }
+      auto batch = std::make_shared<Batch>();
+      batch->lines.resize(message.size());
+      batch->pending = message.size();
+      for (std::size_t i = 0; i < message.size(); ++i) Dispatch(std::move(message[i]), batch, i);
+    } else {
+      Dispatch(std::move(message), nullptr, 0);
+    }
+  }
+
+  std::shared_ptr<Request> NewRequest(std::shared_ptr<Batch> batch, std::size_t slot) {
+    auto r = std::make_shared<Request>();
+    r->received = Clock::now();
+    r->batch = std::move(batch);
+    r->slot = slot;
+    return r;
+  }
+
+  void Dispatch(json message, std::shared_ptr<Batch> batch, std::size_t slot) {
+    auto r = NewRequest(std::move(batch), slot);
+    auto invalid = [&](const std::string& why) {
+      Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: " + why));
+    };
+    if (!message.is_object()) return invalid("a request must be a JSON object");
+    // Invalid requests are answered even without an id (JSON-RPC 2.0, section 5).
+    const bool notification = !message.contains("id");
+    if (!notification) {
+      const json& id = message["id"];
+      if (!id.is_string() && !id.is_number() && !id.is_null()) {
+        return invalid("\"id\" must be a string, a number or null");
+      }
+      r->id = id;
+    }
+    for (const auto& [key, value] : message.items()) {
+      if (key != "jsonrpc" && key != "method" && key != "params" && key != "id") {
+        return invalid("unknown member \"" + key + "\" (members: jsonrpc, method, params, id)");
+      }
+    }
+    if (!message.contains("jsonrpc") || message["jsonrpc"] != "2.0") {
+      return invalid("\"jsonrpc\" must be \"2.0\"");
+    }
+    if (!message.contains("method")) return invalid("missing member \"method\"");
+    if (!message["method"].is_string()) return invalid("\"method\" must be a string");
+    json* params = nullptr;
+    if (message.contains("params")) {
+      params = &message["params"];
+      if (!params->is_object() && !params->is_array()) {
+        return invalid("\"params\" must be an object or an array");
+      }
+    }
+    r->method = message["method"].get<std::string>();
+    r->notification = notification;
+    r->id_key = r->id.dump();
+
+    const std::string& method = r->method;
+    if (method == "ping" || method == "server.info") {
+      if (params && !params->empty()) {
+        return Finish(r, Reply::Error(error::kInvalidParams, "invalid params: " + method + " takes none",
+                                      {{"problems", json::array({{{"pointer", ""},
+                                                                  {"message", method + " takes no params"}}})}}));
+      }
+      if (method == "ping") return Finish(r, Reply::Result({{"pong", true}}));
+      return Finish(r, Reply::Result(server_.methods().Info(server_.pool().running(),
+                                                             server_.pool().queued())));
+    }
+    if (method == "cancel") return Cancel(r, params);
+    if (!IsPoolMethod(method)) {
+      std::string names;
+      for (const std::string& m : MethodNames()) names += (names.empty() ? "" : ", ") + m;
+      const bool simulation = method == "simulate" || method == "plan_and_simulate";
+      return Finish(r, Reply::Error(error::kMethodNotFound,
+                                    simulation ? "method \"" + method +
+                                                     "\" is not available: this build has no simulator (methods: " +
+                                                     names + ")"
+                                               : "method not found: \"" + method + "\" (methods: " + names + ")"));
+    }
+    double timeout_s = 0.0;
+    Reply bad = server_.methods().CheckParams(method, params, &timeout_s);
+    if (bad.is_error) return Finish(r, std::move(bad));
+    if (r->notification) {
+      // Nobody would receive the outcome of this work, and it cannot be cancelled by id.
+      return Finish(r, Reply::Error(error::kInvalidRequest, "not run: a notification gets no answer"));
+    }
+    if (server_.stopping()) {
+      return Finish(r, Reply::Error(error::kCancelled, "cancelled: the server is shutting down"));
+    }
+    if (inflight_.count(r->id_key)) {
+      return Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: a request with id " + r->id_key +
+                                                                " is already in flight on this connection"));
+    }
+    auto job = std::make_shared<Job>();
+    r->job = job;
+    std::weak_ptr<Request> weak_request = r;
+    std::weak_ptr<Connection> weak_connection = shared_from_this();
+    Server::Impl* server = &server_;
+    job->run = [server, weak_request, weak_connection, method, params = std::move(*params)](
+                   const std::atomic<bool>& cancel) {
+      Reply reply = server->methods().Run(method, params, cancel);
+      asio::post(server->io(), [weak_request, weak_connection, reply = std::move(reply)]() mutable {
+        auto connection = weak_connection.lock();
+        auto request = weak_request.lock();
+        if (connection && request) connection->Finish(request, std::move(reply));
+      });
+    };
+    if (!server_.pool().TrySubmit(job)) {
+      r->job.reset();
+      return Finish(r, Reply::Error(error::kBusy,
+                                    "server busy: " + std::to_string(server_.pool().queued()) +
+                                        " requests are waiting for " +
+                                        std::to_string(server_.pool().workers()) + " workers; retry later",
+                                    {{"queue", server_.options().queue}, {"workers", server_.options().workers}}));
+    }
+    inflight_[r->id_key] = r;
+    r->timer = std::make_unique<asio::steady_timer>(server_.io());
+    r->timer->expires_at(r->received + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(timeout_s)));
+    r->timer->async_wait([weak_request, weak_connection, timeout_s](const asio::error_code& ec) {
+      if (ec) return;
+      auto connection = weak_connection.lock();
+      auto request = weak_request.lock();
+      if (connection && request) connection->Interrupt(request, error::kTimeout, timeout_s);
+    });
+  }
+
+  void Cancel(const std::shared_ptr<Request>& r, const json* params) {
+    if (!params || !params->is_object() || !params->contains("id") || params->size() != 1) {
+      return Finish(r, Reply::Error(error::kInvalidParams, "invalid params: cancel takes {\"id\": <id of a request in flight>}",
+                                    {{"problems", json::array({{{"pointer", params && params->is_object() ? "/id" : ""},
+                                                                {"message", "expected {\"id\": <id of a request in flight>}"}}})}}));
+    }
+    const auto it = inflight_.find((*params)["id"].dump());
+    bool cancelled = false;
+    if (it != inflight_.end() && !it->second->done && it->second->forced_error == 0) {
+      cancelled = true;
+      Interrupt(it->second, error::kCancelled, 0.0);
+    }
+    Finish(r, Reply::Result({{"cancelled", cancelled}}));
+  }
+
+ public:
+  // Cancels the work of `r` because of `code` (kCancelled or kTimeout). A queued job is answered at
+  // once; a running one when its worker returns (the planner checks the flag).
+  void Interrupt(const std::shared_ptr<Request>& r, int code, double timeout_s) {
+    if (r->done || r->forced_error != 0) return;
+    r->forced_error = code;
+    if (!r->job) return;
+    r->job->cancel = true;
+    if (server_.pool().RemoveQueued(r->job.get())) Finish(r, Reply());
+    (void)timeout_s;
+  }
+
+  void Finish(const std::shared_ptr<Request>& r, Reply reply) {
+    if (r->done) return;
+    r->done = true;
+    if (r->timer) r->timer->cancel();
+    if (r->forced_error == error::kCancelled) {
+      reply = Reply::Error(error::kCancelled, "cancelled");
+    } else if (r->forced_error == error::kTimeout) {
+      reply = Reply::Error(error::kTimeout, "timeout: the request ran out of its time");
+    }
+    if (r->job) {
+      const auto it = inflight_.find(r->id_key);
+      if (it != inflight_.end() && it->second == r) inflight_.erase(it);
+      r->job.reset();
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - r->received).count();
+    char timing[32];
+    std::snprintf(timing, sizeof(timing), "%.3fs", seconds);
+    server_.Log(UtcNow() + " " + peer_ + " " + r->method + " id=" +
+                (r->notification ? std::string("-") : r->id.dump()) + " " + timing + " " +
+                (reply.is_error ? "error " + std::to_string(reply.code) + " " + reply.message : "ok"));
+    std::string line = r->notification ? std::string() : ResponseLine(r->id, reply);
+    if (r->batch) {
+      Batch& b = *r->batch;
+      b.lines[r->slot] = std::move(line);
+      if (--b.pending > 0) return;
+      std::string joined;
+      for (const std::string& l : b.lines) {
+        if (l.empty()) continue;
+        joined += joined.empty() ? "[" : ",";
+        joined += l;
+      }
+      if (!joined.empty()) Write(joined + "]");
+    } else if (!line.empty()) {
+      Write(std::move(line));
+    }
+    MaybeClose();
+  }
+
+ private:
+  void Write(std::string line) {
+    if (closed_) return;
+    line += '\n';
+    pending_write_bytes_ += line.size();
+    writes_.push_back(std::move(line));
+    WriteNext();
+  }
+
+  void WriteNext() {
+    if (writing_ || writes_.empty() || closed_) return;
+    writing_ = true;
+    asio::async_write(socket_, asio::buffer(writes_.front()),
+                      [self = shared_from_this()](const asio::error_code& ec, std::size_t) {
+                        self->writing_ = false;
+                        if (self->closed_) return;
+                        if (ec) return self->Close();
+                        self->pending_write_bytes_ -= self->writes_.front().size();
+                        self->writes_.pop_front();
+                        self->WriteNext();
+                        self->Read();
+                        self->MaybeClose();
+                      });
+  }
+
+  // After the peer's EOF (or during shutdown), closes once every answer is written.
+  void MaybeClose() {
+    if ((eof_ || server_.stopping()) && Idle()) Close();
+  }
+
+  Server::Impl& server_;
+  tcp::socket socket_;
+  std::string peer_;
+  std::vector<char> chunk_;
+  std::string line_;
+  bool discarding_ = false;
+  bool reading_ = false;
+  bool reading_stopped_ = false;
+  bool eof_ = false;
+  bool closed_ = false;
+  bool writing_ = false;
+  std::deque<std::string> writes_;
+  std::size_t pending_write_bytes_ = 0;
+  std::map<std::string, std::shared_ptr<Request>> inflight_;
+};
+
+void Server::Impl::Accept() {
+  acceptor_.async_accept([this](const asio::error_code& ec, tcp::socket socket) {
+    if (stopping_) return;
+    if (!ec) {
+      auto connection = std::make_shared<Connection>(*this, std::move(socket));
+      connections_.insert(connection);
+      connection->Start();
+    }
+    Accept();
+  });
+}
+
+void Server::Impl::BeginShutdown() {
+  if (stopping_) return;
+  stopping_ = true;
+  shutdown_deadline_ = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                          std::chrono::duration<double>(options_.shutdown_grace_s));
+  asio::error_code ec;
+  acceptor_.close(ec);
+  signals_.cancel(ec);
+  const std::vector<std::shared_ptr<Job>> dropped = pool_.Shutdown();
+  const std::vector<std::shared_ptr<Connection>> connections(connections_.begin(), connections_.end());
+  for (const auto& c : connections) c->CancelAll(dropped);
+  CheckShutdown();
+}
+
+void Server::Impl::CheckShutdown() {
+  bool idle = pool_.running() == 0;
+  for (const auto& c : connections_) idle = idle && c->Idle();
+  if (idle || Clock::now() >= shutdown_deadline_) {
+    const std::vector<std::shared_ptr<Connection>> connections(connections_.begin(), connections_.end());
+    for (const auto& c : connections) c->Close();
+    io_.stop();
+    return;
+  }
+  shutdown_timer_.expires_after(std::chrono::milliseconds(20));
+  shutdown_timer_.async_wait([this](const asio::error_code& ec) {
+    if (!ec) CheckShutdown();
+  });
+}
+
+Server::Server(ServerOptions options) {
+  const std::string problem = CheckOptions(options);
+  if (!problem.empty()) throw std::runtime_error(problem);
+  impl_ = std::make_unique<Impl>(std::move(options));
+}
+
+Server::~Server() {
+  if (!impl_) return;
+  if (!impl_->stopping()) {
+    // Never run (or Run already returned): nothing else to do; the pool joins its workers.
+  }
+}
+
+std::uint16_t Server::port() const { return impl_->port(); }
+
+bool Server::Run(bool handle_signals) { return impl_->Run(handle_signals); }
+
+void Server::Stop() { impl_->Stop(); }
+
+}  // namespace uamp::server

@@ -1,0 +1,258 @@
+// The real `uamp serve` executable as a subprocess: it prints where it listens, answers over TCP,
+// and on SIGTERM / SIGINT stops accepting, cancels the plan in flight (answered -32800) and exits 0.
+// Also its option checks (exit 2) and the plan it returns against `uamp plan` of the same task.
+
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "rpc_client.h"
+#include "test_util.h"
+
+namespace uamp::server {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using test::RpcClient;
+
+// A `uamp serve` child process with its stdout on a pipe and its stderr in a file.
+class ServeProcess {
+ public:
+  explicit ServeProcess(const std::vector<std::string>& arguments) {
+    stderr_path_ = fs::temp_directory_path() / ("uamp_serve_" + std::to_string(::getpid()) + "_" +
+                                                std::to_string(counter_++) + ".log");
+    int out[2];
+    if (::pipe(out) != 0) throw std::runtime_error("pipe");
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(out[1], STDOUT_FILENO);
+      const int err = ::open(stderr_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(err, STDERR_FILENO);
+      ::close(out[0]);
+      ::setenv("UAMP_DATA_DIR", test::SourceDir().c_str(), 1);
+      std::vector<std::string> args = {UAMP_EXECUTABLE, "serve"};
+      args.insert(args.end(), arguments.begin(), arguments.end());
+      std::vector<char*> argv;
+      for (std::string& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(UAMP_EXECUTABLE, argv.data());
+      ::_exit(127);
+    }
+    ::close(out[1]);
+    stdout_ = ::fdopen(out[0], "r");
+  }
+  ~ServeProcess() {
+    if (pid_ > 0 && !exited_) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+    if (stdout_) std::fclose(stdout_);
+    std::error_code ec;
+    fs::remove(stderr_path_, ec);
+  }
+
+  /// The first line on stdout ("listening on HOST:PORT"), or "" at EOF.
+  std::string FirstLine() {
+    char buffer[256] = {};
+    if (!std::fgets(buffer, sizeof(buffer), stdout_)) return "";
+    return buffer;
+  }
+  std::uint16_t Port() {
+    const std::string line = FirstLine();
+    const std::size_t colon = line.rfind(':');
+    if (line.rfind("listening on ", 0) != 0 || colon == std::string::npos) {
+      throw std::runtime_error("unexpected first line \"" + line + "\"; stderr: " + Stderr());
+    }
+    return static_cast<std::uint16_t>(std::stoi(line.substr(colon + 1)));
+  }
+  void Signal(int signal) { ::kill(pid_, signal); }
+  /// The exit status, waiting at most `limit_s` (-1: still running, -2: killed by a signal).
+  int Wait(double limit_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        exited_ = true;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -2;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return -1;
+  }
+  std::string Stderr() const {
+    std::ifstream file(stderr_path_);
+    std::ostringstream text;
+    text << file.rdbuf();
+    return text.str();
+  }
+
+ private:
+  static inline int counter_ = 0;
+  pid_t pid_ = -1;
+  bool exited_ = false;
+  std::FILE* stdout_ = nullptr;
+  fs::path stderr_path_;
+};
+
+void WaitUntilRunning(std::uint16_t port) {
+  RpcClient probe(port);
+  for (int i = 0; i < 3000; ++i) {
+    if (probe.Call("server.info", nullptr, i)["result"]["load"]["running"].get<int>() >= 1) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  FAIL() << "the plan never started";
+}
+
+TEST(ServeProcess, SigtermCancelsThePlanInFlightAndExitsZero) {
+  ServeProcess serve({"--port", "0", "--workers", "1"});
+  const std::uint16_t port = serve.Port();
+  RpcClient client(port);
+  EXPECT_EQ(client.Call("ping", nullptr, 1)["result"]["pong"], true);
+  client.Send(test::Request("plan", {{"task", test::CageTask()}}, 2));
+  WaitUntilRunning(port);
+  serve.Signal(SIGTERM);
+  const json answer = client.Receive(30.0);
+  EXPECT_EQ(answer["id"], 2);
+  EXPECT_EQ(answer["error"]["code"], -32800) << answer;
+  EXPECT_FALSE(client.ReadLine(30.0).has_value());
+  EXPECT_TRUE(client.closed());
+  // 30 s only keeps a broken server from hanging the suite; the log shows the real time.
+  EXPECT_EQ(serve.Wait(30.0), 0) << serve.Stderr();
+  const std::string log = serve.Stderr();
+  EXPECT_NE(log.find("signal 15: shutting down"), std::string::npos) << log;
+  EXPECT_NE(log.find("plan id=2"), std::string::npos) << log;
+  EXPECT_NE(log.find("error -32800"), std::string::npos) << log;
+  EXPECT_NE(log.find(" stopped"), std::string::npos) << log;
+  EXPECT_THROW(RpcClient{port}, std::runtime_error);
+}
+
+TEST(ServeProcess, SigintWhenIdleExitsZero) {
+  ServeProcess serve({"--port", "0"});
+  const std::uint16_t port = serve.Port();
+  {
+    RpcClient client(port);
+    EXPECT_EQ(client.Call("ping", nullptr, 1)["result"]["pong"], true);
+  }
+  RpcClient idle(port);  // an open, idle connection does not hold the shutdown up
+  serve.Signal(SIGINT);
+  EXPECT_EQ(serve.Wait(30.0), 0) << serve.Stderr();
+  EXPECT_FALSE(idle.ReadLine(10.0).has_value());
+  EXPECT_TRUE(idle.closed());
+}
+
+TEST(ServeProcess, LimitsFromTheCommandLineReachServerInfo) {
+  ServeProcess serve({"--port", "0", "--workers", "3", "--queue", "7", "--timeout-s", "12.5",
+                      "--max-line-bytes", "4096", "--models", test::SourceDir() + "/models"});
+  const std::uint16_t port = serve.Port();
+  RpcClient client(port);
+  const json info = client.Call("server.info", nullptr, 1)["result"];
+  EXPECT_EQ(info["limits"], json({{"workers", 3}, {"queue", 7}, {"timeout_s", 12.5}, {"max_line_bytes", 4096}}));
+  EXPECT_EQ(info["models_root"], true);
+  // A relative path resolves under --models.
+  json task = test::SmallTask();
+  task["scene"].push_back({{"name", "toy"}, {"urdf", "objects/toy.urdf"}, {"pose", {{"xyz", {0.3, 0.8, 0.1}}}}});
+  EXPECT_EQ(client.Call("task.validate", {{"task", task}}, 2)["result"]["valid"], true);
+  client.SendRaw(std::string(5000, ' ') + "x\n");
+  EXPECT_EQ(client.Receive()["error"]["code"], -32003);
+  serve.Signal(SIGTERM);
+  EXPECT_EQ(serve.Wait(30.0), 0);
+}
+
+std::string Shell(const std::string& command, int* exit_code) {
+  const fs::path out = fs::temp_directory_path() / ("uamp_serve_cmd_" + std::to_string(::getpid()) + ".txt");
+  const int status = std::system((command + " >" + out.string() + " 2>&1 </dev/null").c_str());
+  *exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream file(out);
+  std::ostringstream text;
+  text << file.rdbuf();
+  fs::remove(out);
+  return text.str();
+}
+
+TEST(ServeProcess, BadOptionsExitTwo) {
+  const std::string uamp = std::string(UAMP_EXECUTABLE) + " serve";
+  int code = 0;
+  std::string output = Shell(uamp + " --workers 0", &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("worker"), std::string::npos) << output;
+  output = Shell(uamp + " --port 0 --models /nonexistent/folder", &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("not a folder"), std::string::npos) << output;
+  output = Shell(uamp + " --port banana", &code);
+  EXPECT_EQ(code, 2) << output;
+  output = Shell(uamp + " --help", &code);
+  EXPECT_EQ(code, 0) << output;
+  for (const char* option : {"--host", "--port", "--models", "--workers", "--queue", "--timeout-s", "--max-line-bytes"}) {
+    EXPECT_NE(output.find(option), std::string::npos) << option;
+  }
+  // A port already taken.
+  ServeProcess first({"--port", "0"});
+  const std::uint16_t port = first.Port();
+  output = Shell(uamp + " --port " + std::to_string(port), &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("cannot listen"), std::string::npos) << output;
+  first.Signal(SIGTERM);
+  EXPECT_EQ(first.Wait(30.0), 0);
+}
+
+// Strips the wall-clock "timing" members (the only ones that differ between two runs).
+json WithoutTiming(json plan) {
+  plan.erase("timing");
+  for (json& step : plan["steps"]) step.erase("timing");
+  return plan;
+}
+
+// The server's plan of a task is the plan `uamp plan` writes in a fresh process, also when other
+// plans ran before it in the same server and while another plan waits for the planner.
+TEST(ServeProcess, PlanEqualsTheCommandLinePlan) {
+  const fs::path dir = fs::temp_directory_path() / ("uamp_serve_same_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream file(test::SourceDir() + "/examples/bulb.json");
+  const json bulb = json::parse(file);
+  const std::vector<json> tasks = {test::SmallTask(3), test::SmallTask(4), bulb};
+  std::vector<json> expected;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const fs::path task_path = dir / ("task" + std::to_string(i) + ".json");
+    std::ofstream(task_path) << tasks[i].dump(2);
+    int code = 0;
+    const std::string output = Shell("UAMP_DATA_DIR=" + test::SourceDir() + " " + UAMP_EXECUTABLE + " plan --no-timing -o " +
+                                       (dir / "plan.json").string() + " " + task_path.string(),
+                                   &code);
+    ASSERT_LE(code, 1) << output;
+    std::ifstream plan_file(dir / "plan.json");
+    expected.push_back(json::parse(plan_file));
+  }
+  ServeProcess serve({"--port", "0", "--workers", "2"});
+  const std::uint16_t port = serve.Port();
+  RpcClient a(port);
+  RpcClient b(port);
+  // Each task twice, in different orders, two at a time.
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      const std::size_t j = (i + 1 + round) % tasks.size();
+      a.Send(test::Request("plan", {{"task", tasks[i]}}, static_cast<int>(i)));
+      b.Send(test::Request("plan", {{"task", tasks[j]}}, static_cast<int>(j)));
+      const json ra = a.Receive(300.0);
+      const json rb = b.Receive(300.0);
+      ASSERT_TRUE(ra.contains("result")) << ra;
+      ASSERT_TRUE(rb.contains("result")) << rb;
+      EXPECT_EQ(WithoutTiming(ra["result"]).dump(), expected[i].dump()) << "task " << i << " round " << round;
+      EXPECT_EQ(WithoutTiming(rb["result"]).dump(), expected[j].dump()) << "task " << j << " round " << round;
+    }
+  }
+  serve.Signal(SIGTERM);
+  EXPECT_EQ(serve.Wait(30.0), 0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uamp::server
