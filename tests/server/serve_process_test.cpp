@@ -216,9 +216,12 @@ json WithoutTiming(json plan) {
 TEST(ServeProcess, PlanEqualsTheCommandLinePlan) {
   const fs::path dir = fs::temp_directory_path() / ("uamp_serve_same_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::ifstream file(test::SourceDir() + "/examples/bulb.json");
-  const json bulb = json::parse(file);
-  const std::vector<json> tasks = {test::SmallTask(3), test::SmallTask(4), bulb};
+  // Small tasks only: the planner's optimisation stage has a wall-clock budget per segment (1 s,
+  // OptimizationOptions::time_limit_s), so a task whose optimisation runs into it (the bulb task on
+  // a loaded machine) gives different plans from one run to the next, in the CLI as well.
+  json around = test::SmallTask(5);
+  around["steps"][0]["base"] = {{"xyz", {1.5, -0.4, 1.2}}, {"rpy", {0, 0, 0.5}}};
+  const std::vector<json> tasks = {test::SmallTask(3), test::SmallTask(4), around};
   std::vector<json> expected;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     const fs::path task_path = dir / ("task" + std::to_string(i) + ".json");
