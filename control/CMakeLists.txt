@@ -7,4 +7,8 @@ uamp_add_module(control
     src/gains.cpp
     src/allocation.cpp
     src/arm.cpp
+    src/dynamics.cpp
+    src/vehicle_controller.cpp
+    src/gimbal.cpp
+    src/reference.cpp
   PUBLIC_DEPS uamp::planner Eigen3::Eigen)
