@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "planning_lock.h"
+#include "ompl_seeds.h"
 #include "uamp/planner/task.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/plan.h"
@@ -114,8 +114,8 @@ Reply Methods::Plan(const json& params, const std::atomic<bool>& cancel) const {
                          {"warnings", ProblemsJson(parsed.warnings, "/task")}});
   }
   const planner::Task& task = *parsed.task;
-  PlanningSlot slot(cancel, task.planner.seed);
-  if (!slot.acquired()) return Reply::Error(error::kCancelled, "cancelled");
+  // OMPL's random numbers for this plan: the ones a fresh `uamp plan` process draws (ompl_seeds.h).
+  const ThreadOmplSeeds seeds(task.planner.seed);
   planner::PlanningContext context;
   context.cancel = &cancel;
   const planner::PlanResult plan = planner::PlanTask(task, context);
@@ -155,7 +155,6 @@ json Methods::Info(int running, int queued) const {
             {"timeout_s", options_.timeout_s},
             {"max_line_bytes", options_.max_line_bytes}}},
           {"models_root", !options_.models_dir.empty()},
-          {"planning", "serialised"},
           {"load", {{"running", running}, {"queued", queued}}}};
 }
 

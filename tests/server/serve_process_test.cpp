@@ -212,7 +212,7 @@ json WithoutTiming(json plan) {
 }
 
 // The server's plan of a task is the plan `uamp plan` writes in a fresh process, also when other
-// plans ran before it in the same server and while another plan waits for the planner.
+// plans ran before it in the same server and while other plans run in parallel.
 TEST(ServeProcess, PlanEqualsTheCommandLinePlan) {
   const fs::path dir = fs::temp_directory_path() / ("uamp_serve_same_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -235,8 +235,12 @@ TEST(ServeProcess, PlanEqualsTheCommandLinePlan) {
     std::ifstream plan_file(dir / "plan.json");
     expected.push_back(json::parse(plan_file));
   }
-  ServeProcess serve({"--port", "0", "--workers", "2"});
+  ServeProcess serve({"--port", "0", "--workers", "3"});
   const std::uint16_t port = serve.Port();
+  // Meanwhile a third worker samples without end, drawing OMPL random numbers all along.
+  RpcClient busy(port);
+  busy.Send(test::Request("plan", {{"task", test::CageTask()}}, "cage"));
+  WaitUntilRunning(port);
   RpcClient a(port);
   RpcClient b(port);
   // Each task twice, in different orders, two at a time.
@@ -253,6 +257,7 @@ TEST(ServeProcess, PlanEqualsTheCommandLinePlan) {
       EXPECT_EQ(WithoutTiming(rb["result"]).dump(), expected[j].dump()) << "task " << j << " round " << round;
     }
   }
+  busy.Send(test::Request("cancel", {{"id", "cage"}}, "c"));
   serve.Signal(SIGTERM);
   EXPECT_EQ(serve.Wait(30.0), 0);
   fs::remove_all(dir);

@@ -8,12 +8,11 @@
 /// `plan_and_simulate` run on a pool of worker threads behind a bounded queue. Responses carry the
 /// request's id and come back in completion order.
 ///
-/// Planning is serialised (one plan at a time in the process, whatever the worker count): OMPL's
-/// random numbers come from one process-global seed generator (planner/sampling.h), so a plan is
-/// reproducible only when it starts from a freshly seeded generator and no other plan draws from
-/// it meanwhile. Each plan reseeds the generator with the task's seed, which makes the server's
-/// plan of a task identical to `uamp plan` of the same task in a fresh process. The other jobs
-/// (validation, simulation) run in parallel with it.
+/// Plans run in parallel on the workers and are reproducible: OMPL's random numbers normally come
+/// from one process-global seed generator (planner/sampling.h), so each plan's worker draws them from
+/// a seed stream of its own instead, started from the task's seed exactly as a fresh `uamp plan`
+/// process starts OMPL's (server/src/ompl_seeds.h). The plan of a task over the protocol is then the
+/// plan `uamp plan` writes, whatever else the server runs before or meanwhile.
 
 #include <cstddef>
 #include <cstdint>
