@@ -1063,8 +1063,8 @@ TaskParseResult ParseTask(const std::string& json_text, const TaskContext& conte
   if (!document) return result;
   TaskParser parser(context, &result.problems, &result.warnings);
   std::optional<Task> task = parser.Parse(*document);
-  if (result.problems.empty()) {
-    for (const Problem& warning : result.warnings) task.warnings.push_back(FormatProblem(warning));
+  if (result.problems.empty() && task) {
+    for (const Problem& warning : result.warnings) task->warnings.push_back(FormatProblem(warning));
     result.task = std::move(task);
   }
   return result;
