@@ -270,10 +270,6 @@ TEST(Allocation, RandomFeasibleWrenchesAreReproducedWithinLimits) {
       const Vector6d u = FeasibleWrench(rng, allocator, R);
       allocator.Reset(&ws);
       allocator.Allocate(u, 0.01, &ws, &r);
-      if (getenv("DUMP_CASE") && k == atoi(getenv("DUMP_CASE")) && method == AllocationMethod::kDownwashAware) {
-        std::cout.precision(17);
-        std::cout << "R\n" << R << "\nu " << u.transpose() << "\n";
-      }
       const std::string context = std::string(AllocationMethodName(method)) + " case " +
                                   std::to_string(k) + " (" + kTiltNames[a] + ")";
       ExpectLimitsHold(platform, r, context);

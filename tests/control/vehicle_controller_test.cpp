@@ -7,6 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <iostream>
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -209,6 +211,77 @@ TEST(VehicleController, AttitudeStepFollowsThePlacedPoles) {
             << " % of the step\n";
   // Sampling at 1 kHz (k1·dt ≈ 1.7 %) and the O(e²) terms of the SO(3) error.
   EXPECT_LT(worst, 0.03);
+}
+
+// The closed loop linearised about a pitched hover with a bent arm (controller at 1 kHz, plant =
+// the simplified model, wrench held over each period): the 18 eigenvalues of the one-step map's
+// Jacobian (central differences) are the placed poles sampled, z = exp(s dt) + O((ρ dt)²), three
+// per loop and axis. Printed back as continuous poles log(z)/dt.
+TEST(VehicleController, LinearisedClosedLoopHasThePlacedPoles) {
+  const PlatformModel platform = PlatformModel::FromModel(test::MakeTestUamModel());
+  const VehicleController controller(platform);
+  VehicleControllerWorkspace ws = controller.MakeWorkspace();
+  Eigen::Vector3d p_BC;
+  Eigen::Matrix3d I_BO;
+  platform.CalcMassProperties(kArm, &p_BC, &I_BO);
+  VehicleReference ref;
+  ref.p_WB = Eigen::Vector3d(0.2, -0.1, 1.0);
+  ref.R_WB = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 0).normalized()).toRotationMatrix();
+  const double dt = 0.001;
+  using Vector18d = Eigen::Matrix<double, 18, 1>;
+  // State: position and velocity errors, attitude R = R_r Exp(δθ), ω, the two integrators.
+  const auto step = [&](const Vector18d& s) {
+    PlantState x;
+    x.p = ref.p_WB + s.segment<3>(0);
+    x.v = s.segment<3>(3);
+    x.R = ref.R_WB * planner::ExpSO3(s.segment<3>(6));
+    x.w = s.segment<3>(9);
+    ws.position_integral = s.segment<3>(12);
+    ws.attitude_integral = s.segment<3>(15);
+    const VehicleCommand out = controller.Update(Measure(x), ref, kArm, dt, &ws);
+    x = Step(platform, PlatformDynamicsModel::kSimplified, p_BC, I_BO, x, out.wrench_B, dt);
+    Vector18d next;
+    next << x.p - ref.p_WB, x.v, planner::LogSO3(ref.R_WB.transpose() * x.R), x.w,
+        ws.position_integral, ws.attitude_integral;
+    return next;
+  };
+  ASSERT_TRUE(test::MatricesNear(step(Vector18d::Zero()), Vector18d::Zero(), 1e-12))
+      << "the hover is not an equilibrium";
+  Eigen::Matrix<double, 18, 18> jacobian;
+  const double h = 1e-6;
+  for (int j = 0; j < 18; ++j) {
+    const Vector18d e = h * Vector18d::Unit(j);
+    jacobian.col(j) = (step(e) - step(-e)) / (2 * h);
+  }
+  const Eigen::EigenSolver<Eigen::Matrix<double, 18, 18>> solver(jacobian, false);
+  std::vector<std::complex<double>> z(solver.eigenvalues().data(),
+                                      solver.eigenvalues().data() + 18);
+  std::vector<bool> used(18, false);
+  for (const AxisGains* loop : {&controller.options().position, &controller.options().attitude}) {
+    const char* name = loop == &controller.options().position ? "position" : "attitude";
+    for (int axis = 0; axis < 3; ++axis) {
+      const auto poles = PolesFromGains({loop->k1[axis], loop->k2[axis], loop->k3[axis]});
+      double rho = 0.0;
+      for (const std::complex<double>& s : poles) rho = std::max(rho, std::abs(s));
+      for (const std::complex<double>& s : poles) {
+        const std::complex<double> expected = std::exp(s * dt);
+        int best = -1;
+        for (int i = 0; i < 18; ++i) {
+          if (!used[i] && (best < 0 || std::abs(z[i] - expected) < std::abs(z[best] - expected))) {
+            best = i;
+          }
+        }
+        used[best] = true;
+        EXPECT_LT(std::abs(z[best] - expected), 2.0 * (rho * dt) * (rho * dt))
+            << name << " axis " << axis << ": eigenvalue " << z[best] << " vs exp(" << s
+            << " dt) = " << expected;
+        if (axis == 0) {
+          std::cout << name << " pole " << s << " rad/s: from the linearised loop "
+                    << std::log(z[best]) / dt << " rad/s\n";
+        }
+      }
+    }
+  }
 }
 
 // Reference: a horizontal circle flown with the yaw turning along and a constant 30° pitch, from
