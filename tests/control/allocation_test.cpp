@@ -262,6 +262,14 @@ TEST(Allocation, RandomFeasibleWrenchesAreReproducedWithinLimits) {
     const ControlAllocator allocator(platform, options);
     AllocationWorkspace ws = allocator.MakeWorkspace();
     AllocationResult r;
+    // The baseline on the same wrenches: where its flows hit a generator, the downwash-aware
+    // result (asserted clear on every case) is the one that keeps them off.
+    AllocationOptions pinv_options;
+    pinv_options.method = AllocationMethod::kPseudoInverse;
+    const ControlAllocator pinv(platform, pinv_options);
+    AllocationWorkspace pinv_ws = pinv.MakeWorkspace();
+    AllocationResult pinv_result;
+    std::array<int, 4> pinv_hits{};
     int exact_expected = 0;
     double worst_error = 0.0, worst_clearance = M_PI;
     for (int k = 0; k < 10000; ++k) {
@@ -295,13 +303,24 @@ TEST(Allocation, RandomFeasibleWrenchesAreReproducedWithinLimits) {
         worst_clearance = std::min(worst_clearance, r.downwash_clearance);
         ASSERT_GE(r.downwash_clearance, 0.0) << context;
         ASSERT_EQ(r.status, AllocationStatus::kExact) << context;
+        pinv.Reset(&pinv_ws);
+        pinv.Allocate(u, 0.01, &pinv_ws, &pinv_result);
+        pinv_hits[a] += pinv_result.downwash_clearance < 0.0;
       }
     }
     std::cout << AllocationMethodName(method) << ": " << exact_expected
-              << " exact-expected cases, worst relative wrench error " << worst_error
-              << ", worst downwash clearance " << worst_clearance * 180 / M_PI << "°\n";
+              << " exact-expected cases, worst relative wrench error " << worst_error;
+    if (method == AllocationMethod::kDownwashAware) {
+      std::cout << ", worst downwash clearance " << worst_clearance * 180 / M_PI << "°";
+    }
+    std::cout << "\n";
     if (method == AllocationMethod::kDownwashAware) {
       EXPECT_EQ(exact_expected, 10000);
+      std::cout << "cases where the pseudo-inverse blows a flow onto another generator (all cleared "
+                   "by the downwash-aware allocation):";
+      for (int t = 0; t < 4; ++t) std::cout << " " << kTiltNames[t] << " " << pinv_hits[t] << "/2500";
+      std::cout << "\n";
+      EXPECT_GT(pinv_hits[2], 0) << "the 80° set should contain cases where the baseline fails";
     }
   }
 }
