@@ -83,27 +83,31 @@ Reply Methods::CheckParams(const std::string& method, const json* params, double
 }
 
 Reply Methods::Run(const std::string& method, const json& params,
+                   const std::vector<proto::Problem>& task_problems,
                    const std::atomic<bool>& cancel) const {
   try {
-    if (method == "task.validate") return Validate(params);
-    if (method == "plan") return Plan(params, cancel);
+    if (method == "task.validate") return Validate(params, task_problems);
+    if (method == "plan") return Plan(params, task_problems, cancel);
     return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
   } catch (const std::exception& e) {
     return Reply::Error(error::kInternalError, std::string("internal error: ") + e.what());
   }
 }
 
-Reply Methods::Validate(const json& params) const {
-  const proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
-  json result = {{"valid", parsed.ok()},
+Reply Methods::Validate(const json& params, const std::vector<proto::Problem>& task_problems) const {
+  proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
+  parsed.problems.insert(parsed.problems.begin(), task_problems.begin(), task_problems.end());
+  json result = {{"valid", parsed.problems.empty()},
                  {"problems", ProblemsJson(parsed.problems, "")},
                  {"warnings", ProblemsJson(parsed.warnings, "")}};
   return Reply::Result(result);
 }
 
-Reply Methods::Plan(const json& params, const std::atomic<bool>& cancel) const {
-  const proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
-  if (!parsed.ok()) {
+Reply Methods::Plan(const json& params, const std::vector<proto::Problem>& task_problems,
+                    const std::atomic<bool>& cancel) const {
+  proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
+  parsed.problems.insert(parsed.problems.begin(), task_problems.begin(), task_problems.end());
+  if (!parsed.problems.empty()) {
     const std::size_t n = parsed.problems.size();
     return Reply::Error(error::kInvalidParams,
                         "the task document has " + std::to_string(n) + " problem" +

@@ -29,16 +29,19 @@ class Methods {
   Reply CheckParams(const std::string& method, const nlohmann::json* params,
                     double* timeout_s) const;
 
-  /// Runs a pool method (after CheckParams accepted its params). Never throws.
+  /// Runs a pool method (after CheckParams accepted its params). `task_problems`: problems of the
+  /// task document the parser cannot see once the JSON is parsed (repeated keys), pointers relative
+  /// to the task. Never throws.
   Reply Run(const std::string& method, const nlohmann::json& params,
-            const std::atomic<bool>& cancel) const;
+            const std::vector<proto::Problem>& task_problems, const std::atomic<bool>& cancel) const;
 
   /// The result of server.info.
   nlohmann::json Info(int running, int queued) const;
 
  private:
-  Reply Validate(const nlohmann::json& params) const;
-  Reply Plan(const nlohmann::json& params, const std::atomic<bool>& cancel) const;
+  Reply Validate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems) const;
+  Reply Plan(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
+             const std::atomic<bool>& cancel) const;
 
   ServerOptions options_;
   proto::TaskContext context_;

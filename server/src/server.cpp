@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "methods.h"
+#include "uamp/proto/problem.h"
 #include "reply.h"
 #include "worker_pool.h"
 
@@ -80,6 +81,60 @@ std::string CleanParseMessage(const std::string& what) {
   const std::size_t end = what.find("] ");
   return what.rfind("[json.exception", 0) == 0 && end != std::string::npos ? what.substr(end + 2)
                                                                            : what;
+}
+
+// A key repeated within one object: JSON parsers keep only the last one, so it is reported
+// (as the task parser does for task files). `pointer` is relative to the line's value.
+struct RepeatedKey {
+  std::string pointer;
+  std::string key;
+};
+
+// json::parse with the repeated keys of every object collected.
+json ParseLine(const std::string& line, std::vector<RepeatedKey>* repeated) {
+  struct Frame {
+    bool is_object = false;
+    long index = -1;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  std::vector<Frame> frames;
+  auto pointer = [&frames] {
+    std::string p;
+    for (const Frame& f : frames) {
+      p = f.is_object ? proto::PointerAppend(p, f.key)
+                      : proto::PointerAppend(p, static_cast<std::size_t>(f.index));
+    }
+    return p;
+  };
+  auto element = [&frames] {
+    if (!frames.empty() && !frames.back().is_object) ++frames.back().index;
+  };
+  const json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
+    using Event = json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        element();
+        frames.push_back(Frame{event == Event::object_start, -1, {}, {}});
+        break;
+      case Event::object_end:
+      case Event::array_end:
+        if (!frames.empty()) frames.pop_back();
+        break;
+      case Event::key:
+        frames.back().key = parsed.get<std::string>();
+        if (!frames.back().keys.insert(frames.back().key).second) {
+          repeated->push_back({pointer(), frames.back().key});
+        }
+        break;
+      case Event::value:
+        element();
+        break;
+    }
+    return true;
+  };
+  return json::parse(line, callback);
 }
 
 bool IsBlank(const std::string& line) {
@@ -328,8 +383,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
                                                          std::to_string(kMaxEnvelopeDepth) + " levels"));
       return;
     }
+    std::vector<RepeatedKey> repeated;
     try {
-      message = json::parse(line);
+      message = ParseLine(line, &repeated);
     } catch (const json::parse_error& e) {
       auto r = NewRequest(nullptr, 0);
       r->method = "(parse error)";
@@ -347,9 +403,17 @@ class Connection : public std::enable_shared_from_this<Connection> {
       auto batch = std::make_shared<Batch>();
       batch->lines.resize(message.size());
       batch->pending = message.size();
-      for (std::size_t i = 0; i < message.size(); ++i) Dispatch(std::move(message[i]), batch, i);
+      for (std::size_t i = 0; i < message.size(); ++i) {
+        // The repeated keys of member i, with pointers relative to it.
+        const std::string prefix = "/" + std::to_string(i);
+        std::vector<RepeatedKey> own;
+        for (const RepeatedKey& k : repeated) {
+          if (k.pointer.rfind(prefix + "/", 0) == 0) own.push_back({k.pointer.substr(prefix.size()), k.key});
+        }
+        Dispatch(std::move(message[i]), own, batch, i);
+      }
     } else {
-      Dispatch(std::move(message), nullptr, 0);
+      Dispatch(std::move(message), repeated, nullptr, 0);
     }
   }
 
@@ -361,7 +425,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
     return r;
   }
 
-  void Dispatch(json message, std::shared_ptr<Batch> batch, std::size_t slot) {
+  void Dispatch(json message, const std::vector<RepeatedKey>& repeated, std::shared_ptr<Batch> batch,
+                std::size_t slot) {
     auto r = NewRequest(std::move(batch), slot);
     auto invalid = [&](const std::string& why) {
       Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: " + why));
@@ -391,6 +456,19 @@ class Connection : public std::enable_shared_from_this<Connection> {
       params = &message["params"];
       if (!params->is_object() && !params->is_array()) {
         return invalid("\"params\" must be an object or an array");
+      }
+    }
+    // Repeated keys inside params.task are problems of the task document (as in a task file);
+    // anywhere else the request is ambiguous.
+    std::vector<proto::Problem> task_problems;
+    for (const RepeatedKey& k : repeated) {
+      if (k.pointer.rfind("/params/task/", 0) == 0) {
+        task_problems.push_back({k.pointer.substr(std::string("/params/task").size()),
+                                 "key \"" + k.key +
+                                     "\" appears more than once in this object (JSON keeps only the last; "
+                                     "remove the others)"});
+      } else {
+        return invalid("key \"" + k.key + "\" appears more than once at " + k.pointer);
       }
     }
     r->method = message["method"].get<std::string>();
@@ -438,9 +516,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::weak_ptr<Request> weak_request = r;
     std::weak_ptr<Connection> weak_connection = shared_from_this();
     Server::Impl* server = &server_;
-    job->run = [server, weak_request, weak_connection, method, params = std::move(*params)](
-                   const std::atomic<bool>& cancel) {
-      Reply reply = server->methods().Run(method, params, cancel);
+    job->run = [server, weak_request, weak_connection, method, params = std::move(*params),
+                task_problems = std::move(task_problems)](const std::atomic<bool>& cancel) {
+      Reply reply = server->methods().Run(method, params, task_problems, cancel);
       asio::post(server->io(), [weak_request, weak_connection, reply = std::move(reply)]() mutable {
         auto connection = weak_connection.lock();
         auto request = weak_request.lock();

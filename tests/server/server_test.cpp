@@ -297,6 +297,38 @@ TEST(Server, InvalidParamsCarryPointers) {
   }
 }
 
+TEST(Server, RepeatedKeysAreReported) {
+  TestServer server(Options());
+  RpcClient client(server.port());
+  // JSON parsers keep the last of two equal keys; the server reports them as the task parser does.
+  const std::string task = R"({"format": "uamp.task/1", "name": "a", "steps": [{"action": "release", "retreat": 0.1, "retreat": 0.2}], "name": "b"})";
+  client.SendRaw(R"({"jsonrpc": "2.0", "id": 1, "method": "task.validate", "params": {"task": )" + task + "}}\n");
+  const json validate = client.Receive();
+  ASSERT_TRUE(IsResult(validate, 1));
+  EXPECT_EQ(validate["result"]["valid"], false);
+  std::set<std::string> pointers;
+  for (const json& p : validate["result"]["problems"]) pointers.insert(p["pointer"]);
+  EXPECT_TRUE(pointers.count("/name")) << validate;
+  EXPECT_TRUE(pointers.count("/steps/0/retreat")) << validate;
+
+  client.SendRaw(R"([{"jsonrpc": "2.0", "id": 2, "method": "ping"}, {"jsonrpc": "2.0", "id": 3, "method": "plan", "params": {"task": )" +
+                 task + "}}]\n");
+  const json batch = client.Receive();
+  ASSERT_TRUE(batch.is_array() && batch.size() == 2) << batch;
+  const json& plan = batch[0]["id"] == 3 ? batch[0] : batch[1];
+  ASSERT_TRUE(IsError(plan, error::kInvalidParams, 3));
+  pointers.clear();
+  for (const json& p : plan["error"]["data"]["problems"]) pointers.insert(p["pointer"]);
+  EXPECT_TRUE(pointers.count("/task/name")) << plan;
+  EXPECT_TRUE(pointers.count("/task/steps/0/retreat")) << plan;
+
+  client.SendRaw(R"({"jsonrpc": "2.0", "id": 4, "method": "ping", "method": "plan"})" "\n");
+  const json envelope = client.Receive();
+  EXPECT_TRUE(IsError(envelope, error::kInvalidRequest, 4));
+  EXPECT_NE(envelope["error"]["message"].get<std::string>().find("\"method\" appears more than once"),
+            std::string::npos) << envelope;
+}
+
 TEST(Server, ModelPathsStayInsideTheModelRoot) {
   const fs::path root = fs::temp_directory_path() / ("uamp_server_models_" + std::to_string(::getpid()));
   const fs::path outside = fs::temp_directory_path() / ("uamp_server_outside_" + std::to_string(::getpid()));
