@@ -131,7 +131,7 @@ TEST(Server, PingAndServerInfo) {
   EXPECT_EQ(r["robots"], json::array({"uam"}));
   EXPECT_EQ(r["samplers"].size(), 9u);
   EXPECT_EQ(r["samplers"][0], "RRTConnect");
-  EXPECT_EQ(r["optimizers"], json::array({"SLSQP", "AUGLAG", "CCSAQ", "none"}));
+  EXPECT_EQ(r["optimizers"], json::array({"AUGLAG", "SLSQP", "CCSAQ", "none"}));
   EXPECT_EQ(r["workers"], 3);
   EXPECT_EQ(r["limits"]["workers"], 3);
   EXPECT_EQ(r["limits"]["queue"], 5);
