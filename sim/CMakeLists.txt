@@ -1,0 +1,8 @@
+# sim: the closed-loop simulation of a plan. A multibody world in ODE (double precision) built from
+# the same Model as the planner, actuated through the control library's loops. ODE stays private.
+uamp_add_module(sim
+  SOURCES
+    src/ode_runtime.cpp
+    src/physics.cpp
+  PUBLIC_DEPS uamp::control uamp::planner Eigen3::Eigen
+  PRIVATE_DEPS uamp::dep::ode)

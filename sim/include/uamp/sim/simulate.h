@@ -1,0 +1,158 @@
+#pragma once
+
+/// @file
+/// Closed-loop simulation of a plan (the simulator is how a user checks a plan before flying it).
+///
+/// The physics is the multibody world of physics.h (ODE, 1 kHz by default). The flight stack is the
+/// control library's, at the seed paper's rates: the high-level vehicle controller (feedback linearisation
+/// + downwash-aware allocation, control/vehicle_controller.h) at 100 Hz from motion capture (100 Hz, with
+/// noise), its generator commands (T_i, α_i, β_i) reaching the vehicle after the task's delay (20 ms by
+/// default); each generator's gimbal loop (control/gimbal.h) at 500 Hz from its own gimbal encoders, mixing
+/// to the four motors (first-order lag, saturation at 2.6 N); the arm's computed-torque controller
+/// (control/arm.h) at 500 Hz from its servos. The reference is each step's timed trajectory, steps back to
+/// back, then the last pose held for the task's duration margin.
+///
+/// Plan events act on the physics at their time: `attach` grasps (a fixed joint) when the end effector is
+/// within SimulatorOptions' grasp tolerances of the grasp frame, else the step fails; `detach` releases,
+/// and a release into a container link L that declares a seat frame `L_seat` (the ceiling socket) fixes the
+/// object there when its root is within the step's tolerance of the seat — anything else rests by contact
+/// (a toy on a shelf or in a drawer).
+///
+/// Physical success of a step, checked at the step's end on the simulated world: pick — the object is held;
+/// move_joint — the object joint is within the step's tolerance of its target (door angle, drawer
+/// extension); place — the object's root is within the step's position tolerance (and the task's
+/// orientation tolerance) of its target pose, resting or seated in its container; release — nothing is
+/// held; goto — the base is within the goto tolerance of the trajectory's final pose.
+///
+/// Determinism: the same task, plan and options give the same result (the sensor noise comes from a
+/// std::mt19937 seeded with the task's simulation seed; ODE is deterministic in one thread).
+/// Thread safety: Simulate may run in several threads at once, each simulation in its own ODE world.
+/// Never throws for a bad plan or a diverging simulation: both are statuses of the result.
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "uamp/planner/plan.h"
+#include "uamp/planner/task.h"
+#include "uamp/sim/physics.h"
+
+namespace uamp::sim {
+
+inline constexpr const char* kSimulationFormat = "uamp.sim/1";
+
+/// The simulator's settings beyond the task's `simulation` options (seed, noise on/off, delay, wind,
+/// physics step and duration margin come from the task).
+struct SimulatorOptions {
+  double high_level_rate_hz = 100.0;  ///< Vehicle controller.
+  double low_level_rate_hz = 500.0;   ///< Gimbal loops.
+  double arm_rate_hz = 500.0;         ///< Arm controller.
+  double mocap_rate_hz = 100.0;       ///< Motion capture (pose measurement).
+  double record_rate_hz = 100.0;      ///< Time series and tracking errors.
+  // Sensor noise (standard deviations; applied when the task's noise is on).
+  double position_noise_m = 0.0005;          ///< Motion-capture position.
+  double attitude_noise_rad = 0.002;         ///< Motion-capture attitude (per axis).
+  double velocity_noise_m_s = 0.01;          ///< State-estimate velocity.
+  double angular_velocity_noise_rad_s = 0.01;  ///< Gyro.
+  double encoder_noise_rad = 0.0005;         ///< Gimbal and arm encoders.
+  /// Grasp tolerances: the end effector must be this close to the grasp frame when the gripper closes.
+  double grasp_position_tolerance_m = 0.01;
+  double grasp_orientation_tolerance_rad = 0.15;
+  /// Tracking runaway: a position error beyond this counts as divergence [m].
+  double max_position_error_m = 1.0;
+  /// Physics settings (step_s and wind_W are overwritten from the task).
+  PhysicsOptions physics;
+};
+
+enum class SimulationStatus {
+  kSuccess,         ///< Every step physically succeeded.
+  kStepFailed,      ///< Some step did not physically succeed (failed_step); the simulation ran to the end.
+  kIncompletePlan,  ///< The plan failed at some step: the steps before it were simulated (and succeeded).
+  kDiverged,        ///< Non-finite or runaway state: stopped at that moment.
+  kCancelled,
+  kInvalidPlan,     ///< The plan does not fit the task (step count, variables, non-finite values).
+  kInvalidTask,     ///< The world cannot be built from the task (e.g. a model that fails to load).
+};
+
+/// "success", "step_failed", "incomplete_plan", "diverged", "cancelled", "invalid_plan", "invalid_task".
+const char* SimulationStatusName(SimulationStatus status);
+
+/// Tracking errors over a time span, sampled at the record rate; true (noise-free) state vs reference.
+struct TrackingErrors {
+  double position_rmse_m = 0.0;    ///< √mean ‖p_r − p‖².
+  double position_max_m = 0.0;
+  double attitude_rmse_rad = 0.0;  ///< √mean θ², θ = angle of R_rᵀ R.
+  double attitude_max_rad = 0.0;
+  double arm_rmse_rad = 0.0;       ///< √mean over samples and arm joints of (q_r − q)².
+  double arm_max_rad = 0.0;        ///< max |q_r − q|.
+  int samples = 0;
+};
+
+struct StepSimulation {
+  int index = 0;
+  std::string action;   ///< As in the plan.
+  bool success = false;
+  std::string message;  ///< What was checked and measured, or why the step failed.
+  double start_time_s = 0.0;  ///< Simulated time the step's trajectory starts.
+  double end_time_s = 0.0;
+  TrackingErrors tracking;
+  double max_contact_force_n = 0.0;  ///< Largest robot contact force during the step.
+  double max_grasp_force_n = 0.0;    ///< Largest force in the grasp joint during the step.
+  /// The checked quantity ("door_hinge", "object_position", ...; empty when none): measured value, target,
+  /// |error| and tolerance [m or rad].
+  std::string checked;
+  double measured = 0.0;
+  double target = 0.0;
+  double error = 0.0;
+  double tolerance = 0.0;
+};
+
+/// Samples at `rate_hz`, row-major: data[row * columns.size() + column].
+/// Columns: t, step, ref_x, ref_y, ref_z, ref_roll, ref_pitch, ref_yaw, x, y, z, roll, pitch, yaw,
+/// ref_arm_1.., arm_1.., T_1..T_4, alpha_1..alpha_4, beta_1..beta_4, then one per object joint
+/// ("<object>/<joint>"). Angles roll, pitch, yaw: the plan's intrinsic x-y-z base angles (vkc.h), measured
+/// ones unwrapped next to the reference. T_i: the generator's actual thrust (after the motor lag) [N].
+struct TimeSeries {
+  double rate_hz = 100.0;
+  std::vector<std::string> columns;
+  std::vector<double> data;
+  int num_rows() const {
+    return columns.empty() ? 0 : static_cast<int>(data.size() / columns.size());
+  }
+  double at(int row, int column) const { return data[row * columns.size() + column]; }
+};
+
+struct SimulationResult {
+  SimulationStatus status = SimulationStatus::kSuccess;
+  std::string message;
+  int failed_step = -1;  ///< First step that did not succeed physically (or the plan's failed step).
+  std::vector<StepSimulation> steps;
+  TrackingErrors tracking;  ///< Over the whole simulation.
+  TimeSeries timeseries;
+  double simulated_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double real_time_factor = 0.0;  ///< Simulated seconds per wall second.
+  // The settings used.
+  std::uint32_t seed = 0;
+  bool noise = true;
+  double delay_s = 0.0;
+  double physics_step_s = 0.0;
+  std::vector<std::string> warnings;
+};
+
+struct SimulationContext {
+  /// Set to true from another thread to stop; the result is then kCancelled.
+  const std::atomic<bool>* cancel = nullptr;
+  /// Called about once per simulated second: (simulated time, total time to simulate) [s]. May be empty.
+  std::function<void(double simulated_s, double total_s)> on_progress;
+  SimulatorOptions options;
+};
+
+/// Simulates `plan` (made for `task`) in closed loop. Never throws for plan or simulation outcomes.
+SimulationResult Simulate(const planner::Task& task, const planner::PlanResult& plan,
+                          const SimulationContext& context = {});
+
+}  // namespace uamp::sim

@@ -1,0 +1,1027 @@
+#include "uamp/sim/physics.h"
+
+#include <ode/ode.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+#include "ode_runtime.h"
+#include "uamp/planner/kinematics.h"
+#include "uamp/planner/math.h"
+#include "uamp/planner/urdf.h"
+
+namespace uamp::sim {
+namespace {
+
+using planner::Joint;
+using planner::JointType;
+using planner::Model;
+
+constexpr double kMinBodyMass = 1e-3;     // [kg] for groups without inertia (pure frames).
+constexpr double kMinBodyInertia = 1e-7;  // [kg·m²]
+constexpr int kMaxContactFeedback = 512;
+
+// Motor j at 45° + 90° j in the quadcopter's xy plane, drag-torque sign (+1, −1, +1, −1): the geometry of
+// control/gimbal.h and platform.h's QuadcopterParameters.
+Eigen::Vector3d MotorOffset(const control::QuadcopterParameters& quad, int motor) {
+  const double angle = M_PI / 4.0 + M_PI / 2.0 * motor;
+  return {quad.motor_arm_length * std::cos(angle), quad.motor_arm_length * std::sin(angle), 0.0};
+}
+double MotorSpinSign(int motor) { return motor % 2 == 0 ? 1.0 : -1.0; }
+
+void ToOde(const Eigen::Matrix3d& R, dMatrix3 out) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out[4 * i + j] = R(i, j);
+    out[4 * i + 3] = 0.0;
+  }
+}
+
+Eigen::Isometry3d BodyPose(dBodyID body) {
+  const dReal* p = dBodyGetPosition(body);
+  const dReal* R = dBodyGetRotation(body);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) X.linear()(i, j) = R[4 * i + j];
+  }
+  X.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+  return X;
+}
+
+void SetBodyPose(dBodyID body, const Eigen::Isometry3d& X) {
+  dMatrix3 R;
+  ToOde(X.linear(), R);
+  dBodySetRotation(body, R);
+  dBodySetPosition(body, X.translation().x(), X.translation().y(), X.translation().z());
+}
+
+Eigen::Vector3d ToEigen(const dReal* v) { return {v[0], v[1], v[2]}; }
+
+// One object of the scene as a single-link model (primitives and meshes), as the planner builds it.
+std::shared_ptr<const Model> PrimitiveModel(const planner::SceneObject& object) {
+  planner::Link link;
+  link.name = object.name;
+  planner::Shape shape;
+  shape.name = object.name;
+  switch (object.kind) {
+    case planner::ObjectKind::kBox:
+      shape.geometry.type = planner::GeometryType::kBox;
+      shape.geometry.box_size = object.box_size;
+      break;
+    case planner::ObjectKind::kCylinder:
+      shape.geometry.type = planner::GeometryType::kCylinder;
+      shape.geometry.radius = object.radius;
+      shape.geometry.length = object.length;
+      break;
+    case planner::ObjectKind::kSphere:
+      shape.geometry.type = planner::GeometryType::kSphere;
+      shape.geometry.radius = object.radius;
+      break;
+    case planner::ObjectKind::kMesh:
+      shape.geometry.type = planner::GeometryType::kMesh;
+      shape.geometry.mesh_file = object.mesh_path;
+      if (object.mesh) shape.geometry.mesh = object.mesh->mesh;
+      break;
+    case planner::ObjectKind::kUrdf:
+      break;
+  }
+  link.collisions.push_back(shape);
+  // The planner's nominal mass of a movable primitive: 0.1 kg.
+  link.inertial.mass = 0.1;
+  link.inertial.I_Cm_L = Eigen::Matrix3d::Identity() * 1e-4;
+  auto model = std::make_shared<Model>(object.name);
+  model->AddLink(std::move(link));
+  model->Finalize();
+  return model;
+}
+
+}  // namespace
+
+// Who a geom belongs to, for contact filtering.
+struct GeomOwner {
+  int instance = 0;  // 0: the robot; 1 + k: scene object k.
+  int link = -1;     // Link index in the instance's model.
+  bool hand = false;
+  bool is_static = false;
+};
+
+// A group of links joined by fixed joints: one ODE body (or static geoms).
+struct Group {
+  int root_link = -1;
+  dBodyID body = nullptr;  // null: static (or a gimbal ring, which has no body).
+  bool ring = false;
+  // Body frame (at the centre of mass, the root link's axes) in the root link frame.
+  Eigen::Isometry3d X_RootBody = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_W_root_static = Eigen::Isometry3d::Identity();
+};
+
+struct ModelInstance {
+  std::string name;
+  std::shared_ptr<const Model> model;
+  std::vector<int> group_of_link;
+  std::vector<Eigen::Isometry3d> X_Root_L;  // link in its group root's frame
+  std::vector<Group> groups;
+  bool movable = false;
+  // ODE joints by model joint index (null for fixed joints or joints inside static parts).
+  std::vector<dJointID> joints;
+  std::vector<bool> joint_is_slider;
+};
+
+struct DampedJoint {
+  dJointID joint = nullptr;
+  bool slider = false;
+  double damping = 0.0;
+};
+
+struct GeneratorBody {
+  dBodyID rotor = nullptr;
+  int rotor_instance_group = -1;
+  int rotor_link = -1;
+  dJointID gimbal = nullptr;
+  double tilt_damping = 0.0, twist_damping = 0.0;
+  std::array<double, 4> command{};
+  std::array<double, 4> thrust{};
+};
+
+struct PhysicsWorld::Impl {
+  PhysicsOptions options;
+  std::optional<control::PlatformModel> platform;
+  dWorldID world = nullptr;
+  dSpaceID space = nullptr;
+  dJointGroupID contacts = nullptr;
+  std::vector<std::unique_ptr<GeomOwner>> owners;
+  std::vector<dTriMeshDataID> trimesh_data;
+  std::vector<std::vector<dReal>> trimesh_vertices;
+  std::vector<std::vector<dTriIndex>> trimesh_indices;
+  std::vector<ModelInstance> instances;  // [0] robot, then the scene objects
+  std::vector<DampedJoint> damped;
+  std::array<GeneratorBody, control::kNumGenerators> generators;
+  std::vector<dJointID> arm_joints;
+  std::vector<bool> arm_slider;
+  Eigen::VectorXd arm_torque;
+  std::vector<dJointID> finger_joints;
+  std::vector<double> finger_multiplier, finger_offset;
+  double gripper_lower = 0.0, gripper_upper = 0.0, gripper_velocity = 0.05, gripper_effort = 10.0;
+  double gripper_target = 0.0;
+  dJointID gripper_joint = nullptr;
+  int ee_link = -1;
+  dBodyID frame_body = nullptr;
+  Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();
+  std::vector<dBodyID> bodies;
+  std::vector<std::string> body_names;
+  std::vector<std::string> object_joint_names;
+  std::vector<std::pair<int, int>> object_joints;  // (instance, joint index)
+  std::map<std::string, int> instance_by_name;
+  // Grasp.
+  dJointID grasp_joint = nullptr;
+  dJointFeedback grasp_feedback{};
+  std::string held_object;
+  int exclusion_instance = -1;
+  int exclusion_link = -1;
+  std::vector<dJointID> seats;  // per instance: its seat joint, or null
+  std::vector<int> seated_in;   // per instance: the container instance, or -1
+  // Contacts.
+  std::vector<dJointFeedback> feedback;
+  int feedback_used = 0;
+  std::vector<dContact> contact_buffer;
+  double last_contact_force = 0.0;
+  double last_grasp_force = 0.0;
+  double time = 0.0;
+  bool diverged = false;
+  std::string divergence;
+
+  ~Impl() {
+    if (contacts) dJointGroupDestroy(contacts);
+    if (space) dSpaceDestroy(space);
+    if (world) dWorldDestroy(world);
+    for (dTriMeshDataID d : trimesh_data) dGeomTriMeshDataDestroy(d);
+  }
+
+  // --- Building.
+
+  dGeomID MakeGeom(const planner::Geometry& g) {
+    switch (g.type) {
+      case planner::GeometryType::kBox:
+        return dCreateBox(nullptr, g.box_size.x(), g.box_size.y(), g.box_size.z());
+      case planner::GeometryType::kCylinder:
+        return dCreateCylinder(nullptr, g.radius, g.length);
+      case planner::GeometryType::kSphere:
+        return dCreateSphere(nullptr, g.radius);
+      case planner::GeometryType::kCapsule:
+        return dCreateCapsule(nullptr, g.radius, g.length);
+      case planner::GeometryType::kMesh: {
+        if (!g.mesh || g.mesh->triangles.empty()) return nullptr;
+        std::vector<dReal> vertices;
+        for (const Eigen::Vector3d& v : g.mesh->vertices) {
+          vertices.insert(vertices.end(), {v.x(), v.y(), v.z()});
+        }
+        std::vector<dTriIndex> indices;
+        for (const Eigen::Vector3i& t : g.mesh->triangles) {
+          indices.insert(indices.end(), {static_cast<dTriIndex>(t[0]), static_cast<dTriIndex>(t[1]),
+                                         static_cast<dTriIndex>(t[2])});
+        }
+        trimesh_vertices.push_back(std::move(vertices));
+        trimesh_indices.push_back(std::move(indices));
+        dTriMeshDataID data = dGeomTriMeshDataCreate();
+        dGeomTriMeshDataBuildDouble(data, trimesh_vertices.back().data(), 3 * sizeof(dReal),
+                                    static_cast<int>(g.mesh->vertices.size()),
+                                    trimesh_indices.back().data(),
+                                    static_cast<int>(trimesh_indices.back().size()),
+                                    3 * sizeof(dTriIndex));
+        trimesh_data.push_back(data);
+        return dCreateTriMesh(nullptr, data, nullptr, nullptr, nullptr);
+      }
+    }
+    return nullptr;
+  }
+
+  // Builds the bodies and geoms of one model placed at configuration q (link poses `data`), and its
+  // joints. Static links (static_root: the root's group; all_static: every link) become body-less geoms.
+  void BuildInstance(ModelInstance* instance, int instance_index, const Eigen::Isometry3d& X_WR,
+                     const Eigen::VectorXd& q_build, bool static_root, bool all_static,
+                     const std::vector<int>& ring_links, const std::vector<int>& hand_links) {
+    const Model& model = *instance->model;
+    planner::KinematicsData data = planner::MakeKinematicsData(model);
+    // Built at q_build: zero for anything with joints (ODE's joint zero is the configuration at
+    // creation), the current configuration for an all-static object.
+    planner::CalcForwardKinematics(model, X_WR, q_build, &data);
+    const int n = model.num_links();
+    instance->group_of_link.assign(n, -1);
+    instance->X_Root_L.assign(n, Eigen::Isometry3d::Identity());
+    // Group roots: the root link and every child of a non-fixed joint (unless all static).
+    std::vector<int> order;  // links parents first
+    order.push_back(model.root_link());
+    for (int j : model.joint_order()) order.push_back(model.joint(j).child_link);
+    for (int l : order) {
+      const int pj = model.link(l).parent_joint;
+      const bool starts_group =
+          pj < 0 || (!all_static && model.joint(pj).type != JointType::kFixed);
+      if (starts_group) {
+        instance->group_of_link[l] = static_cast<int>(instance->groups.size());
+        Group g;
+        g.root_link = l;
+        g.ring = std::find(ring_links.begin(), ring_links.end(), l) != ring_links.end();
+        instance->groups.push_back(g);
+      } else {
+        instance->group_of_link[l] = instance->group_of_link[model.joint(pj).parent_link];
+      }
+      const Group& g = instance->groups[instance->group_of_link[l]];
+      instance->X_Root_L[l] = data.X_WL[g.root_link].inverse() * data.X_WL[l];
+    }
+    // Bodies.
+    for (int gi = 0; gi < static_cast<int>(instance->groups.size()); ++gi) {
+      Group& g = instance->groups[gi];
+      const bool is_static = all_static || (static_root && g.root_link == model.root_link());
+      g.X_W_root_static = data.X_WL[g.root_link];
+      if (g.ring) continue;
+      if (!is_static) {
+        dMass total;
+        dMassSetZero(&total);
+        for (int l = 0; l < n; ++l) {
+          if (instance->group_of_link[l] != gi) continue;
+          const planner::Inertial& in = model.link(l).inertial;
+          if (in.mass <= 0.0) continue;
+          const Eigen::Isometry3d& X = instance->X_Root_L[l];
+          // Inertia about the link's centre of mass, in the root's axes, then shifted.
+          const Eigen::Matrix3d I = X.linear() * in.I_Cm_L * X.linear().transpose();
+          const Eigen::Vector3d c = X * in.p_LCm;
+          dMass m;
+          dMassSetParameters(&m, in.mass, 0, 0, 0, std::max(I(0, 0), kMinBodyInertia),
+                             std::max(I(1, 1), kMinBodyInertia), std::max(I(2, 2), kMinBodyInertia),
+                             I(0, 1), I(0, 2), I(1, 2));
+          dMassTranslate(&m, c.x(), c.y(), c.z());
+          dMassAdd(&total, &m);
+        }
+        if (total.mass < kMinBodyMass) {
+          dMassSetSphereTotal(&total, kMinBodyMass, 0.01);
+        }
+        const Eigen::Vector3d c(total.c[0], total.c[1], total.c[2]);
+        dMassTranslate(&total, -c.x(), -c.y(), -c.z());
+        g.X_RootBody = Eigen::Isometry3d::Identity();
+        g.X_RootBody.translation() = c;
+        g.body = dBodyCreate(world);
+        dBodySetMass(g.body, &total);
+        SetBodyPose(g.body, data.X_WL[g.root_link] * g.X_RootBody);
+        bodies.push_back(g.body);
+        body_names.push_back(instance->name + "/" + model.link(g.root_link).name);
+      }
+      // Geoms of every link of the group.
+      for (int l = 0; l < n; ++l) {
+        if (instance->group_of_link[l] != gi) continue;
+        for (const planner::Shape& shape : model.link(l).collisions) {
+          dGeomID geom = MakeGeom(shape.geometry);
+          if (!geom) continue;
+          auto owner = std::make_unique<GeomOwner>();
+          owner->instance = instance_index;
+          owner->link = l;
+          owner->hand = std::find(hand_links.begin(), hand_links.end(), l) != hand_links.end();
+          owner->is_static = is_static;
+          dGeomSetData(geom, owner.get());
+          if (instance_index == 0) {
+            // The robot never collides with itself.
+            dGeomSetCategoryBits(geom, 2u);
+            dGeomSetCollideBits(geom, ~2u);
+          }
+          owners.push_back(std::move(owner));
+          dSpaceAdd(space, geom);
+          const Eigen::Isometry3d X_RootG = instance->X_Root_L[l] * shape.X_LG;
+          if (g.body) {
+            dGeomSetBody(geom, g.body);
+            const Eigen::Isometry3d X_BodyG = g.X_RootBody.inverse() * X_RootG;
+            dMatrix3 R;
+            ToOde(X_BodyG.linear(), R);
+            dGeomSetOffsetRotation(geom, R);
+            dGeomSetOffsetPosition(geom, X_BodyG.translation().x(), X_BodyG.translation().y(),
+                                   X_BodyG.translation().z());
+          } else {
+            const Eigen::Isometry3d X_WG = data.X_WL[g.root_link] * X_RootG;
+            dMatrix3 R;
+            ToOde(X_WG.linear(), R);
+            dGeomSetRotation(geom, R);
+            dGeomSetPosition(geom, X_WG.translation().x(), X_WG.translation().y(),
+                             X_WG.translation().z());
+            // Static geoms collide with bodies only.
+            dGeomSetCategoryBits(geom, 1u);
+            dGeomSetCollideBits(geom, ~1u);
+          }
+        }
+      }
+    }
+    // Joints (not for rings: the generators' universal joints are made by the caller).
+    instance->joints.assign(model.num_joints(), nullptr);
+    instance->joint_is_slider.assign(model.num_joints(), false);
+    if (all_static) return;
+    for (int j = 0; j < model.num_joints(); ++j) {
+      const Joint& joint = model.joint(j);
+      if (joint.type == JointType::kFixed) continue;
+      const Group& child = instance->groups[instance->group_of_link[joint.child_link]];
+      const Group& parent = instance->groups[instance->group_of_link[joint.parent_link]];
+      if (child.ring || parent.ring) continue;
+      const Eigen::Isometry3d X_WJ = data.X_WL[joint.parent_link] * joint.X_PJ;
+      const Eigen::Vector3d axis_W = X_WJ.linear() * joint.axis_J;
+      dJointID id = nullptr;
+      if (joint.type == JointType::kPrismatic) {
+        id = dJointCreateSlider(world, nullptr);
+        dJointAttach(id, child.body, parent.body);
+        dJointSetSliderAxis(id, axis_W.x(), axis_W.y(), axis_W.z());
+        instance->joint_is_slider[j] = true;
+      } else {
+        id = dJointCreateHinge(world, nullptr);
+        dJointAttach(id, child.body, parent.body);
+        dJointSetHingeAnchor(id, X_WJ.translation().x(), X_WJ.translation().y(),
+                             X_WJ.translation().z());
+        dJointSetHingeAxis(id, axis_W.x(), axis_W.y(), axis_W.z());
+      }
+      instance->joints[j] = id;
+    }
+  }
+
+  void SetLimits(dJointID id, bool slider, const planner::JointLimits& limits) {
+    const double span = limits.upper - limits.lower;
+    if (!std::isfinite(limits.lower) || !std::isfinite(limits.upper)) return;
+    if (!slider && (span >= 2.0 * M_PI - 1e-9 || limits.lower < -M_PI || limits.upper > M_PI)) return;
+    if (slider) {
+      dJointSetSliderParam(id, dParamLoStop, limits.lower);
+      dJointSetSliderParam(id, dParamHiStop, limits.upper);
+    } else {
+      dJointSetHingeParam(id, dParamLoStop, limits.lower);
+      dJointSetHingeParam(id, dParamHiStop, limits.upper);
+    }
+  }
+
+  void SetFriction(dJointID id, bool slider, double friction) {
+    if (friction <= 0.0) return;
+    if (slider) {
+      dJointSetSliderParam(id, dParamVel, 0.0);
+      dJointSetSliderParam(id, dParamFMax, friction);
+    } else {
+      dJointSetHingeParam(id, dParamVel, 0.0);
+      dJointSetHingeParam(id, dParamFMax, friction);
+    }
+  }
+
+  // Places the bodies of an instance at configuration q (velocities zero).
+  void PlaceInstance(const ModelInstance& instance, const Eigen::Isometry3d& X_WR,
+                     const Eigen::VectorXd& q) {
+    planner::KinematicsData data = planner::MakeKinematicsData(*instance.model);
+    planner::CalcForwardKinematics(*instance.model, X_WR, q, &data);
+    for (const Group& g : instance.groups) {
+      if (!g.body) continue;
+      SetBodyPose(g.body, data.X_WL[g.root_link] * g.X_RootBody);
+      dBodySetLinearVel(g.body, 0, 0, 0);
+      dBodySetAngularVel(g.body, 0, 0, 0);
+    }
+  }
+
+  Eigen::Isometry3d LinkPose(const ModelInstance& instance, int link) const {
+    const Group& g = instance.groups[instance.group_of_link[link]];
+    if (!g.body) return g.X_W_root_static * instance.X_Root_L[link];
+    return BodyPose(g.body) * g.X_RootBody.inverse() * instance.X_Root_L[link];
+  }
+
+  dBodyID LinkBody(const ModelInstance& instance, int link) const {
+    return instance.groups[instance.group_of_link[link]].body;
+  }
+
+  double JointValue(const ModelInstance& instance, int j) const {
+    dJointID id = instance.joints[j];
+    if (!id) return 0.0;
+    return instance.joint_is_slider[j] ? dJointGetSliderPosition(id) : dJointGetHingeAngle(id);
+  }
+
+  // --- Stepping.
+
+  static void NearCallback(void* data, dGeomID a, dGeomID b) {
+    static_cast<Impl*>(data)->Collide(a, b);
+  }
+
+  void Collide(dGeomID a, dGeomID b) {
+    const auto* oa = static_cast<const GeomOwner*>(dGeomGetData(a));
+    const auto* ob = static_cast<const GeomOwner*>(dGeomGetData(b));
+    if (oa->instance == ob->instance) return;  // never within the robot or within one object
+    if (oa->is_static && ob->is_static) return;
+    dBodyID ba = dGeomGetBody(a);
+    dBodyID bb = dGeomGetBody(b);
+    if (ba && bb && dAreConnectedExcluding(ba, bb, dJointTypeContact)) return;
+    if (exclusion_instance >= 0) {
+      if ((oa->hand && ob->instance == exclusion_instance && ob->link == exclusion_link) ||
+          (ob->hand && oa->instance == exclusion_instance && oa->link == exclusion_link)) {
+        return;
+      }
+    }
+    if (seated_in[oa->instance] == ob->instance || seated_in[ob->instance] == oa->instance) return;
+    const int max = options.max_contacts_per_pair;
+    const int count = dCollide(a, b, max, &contact_buffer[0].geom, sizeof(dContact));
+    const bool robot = oa->instance == 0 || ob->instance == 0;
+    for (int k = 0; k < count; ++k) {
+      dContact& c = contact_buffer[k];
+      c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM;
+      c.surface.mu = options.friction;
+      c.surface.soft_erp = options.contact_erp;
+      c.surface.soft_cfm = options.contact_cfm;
+      dJointID joint = dJointCreateContact(world, contacts, &c);
+      dJointAttach(joint, ba, bb);
+      if (robot && feedback_used < kMaxContactFeedback) {
+        dJointSetFeedback(joint, &feedback[feedback_used++]);
+      }
+    }
+  }
+
+  // Non-finite or runaway state: the reason, or empty.
+  std::string CheckState() const {
+    for (std::size_t b = 0; b < bodies.size(); ++b) {
+      dBodyID body = bodies[b];
+      const std::string& name = body_names[b];
+      const Eigen::Vector3d p = ToEigen(dBodyGetPosition(body));
+      const Eigen::Vector3d v = ToEigen(dBodyGetLinearVel(body));
+      const Eigen::Vector3d w = ToEigen(dBodyGetAngularVel(body));
+      const dReal* quat = dBodyGetQuaternion(body);
+      const bool finite = p.allFinite() && v.allFinite() && w.allFinite() &&
+                          std::isfinite(quat[0]) && std::isfinite(quat[1]) &&
+                          std::isfinite(quat[2]) && std::isfinite(quat[3]);
+      if (!finite) return "the state of '" + name + "' is not finite";
+      if (p.norm() > options.max_distance) {
+        return "'" + name + "' is " + std::to_string(p.norm()) + " m from the origin";
+      }
+      if (v.norm() > options.max_speed) {
+        return "'" + name + "' moves at " + std::to_string(v.norm()) + " m/s";
+      }
+      if (w.norm() > options.max_angular_speed) {
+        return "'" + name + "' spins at " + std::to_string(w.norm()) + " rad/s";
+      }
+    }
+    return "";
+  }
+
+  void ApplyForces() {
+    const double h = options.step_s;
+    const control::QuadcopterParameters& quad = platform->quadcopter();
+    for (GeneratorBody& g : generators) {
+      const Eigen::Isometry3d X_W_rotor = LinkPose(instances[0], g.rotor_link);
+      const Eigen::Vector3d z_W = X_W_rotor.linear().col(2);
+      for (int m = 0; m < 4; ++m) {
+        const double target = g.command[m];
+        const double tau = target > g.thrust[m] ? options.motor_time_constant_up_s
+                                                : options.motor_time_constant_down_s;
+        g.thrust[m] += (target - g.thrust[m]) * (1.0 - std::exp(-h / tau));
+        const Eigen::Vector3d f = g.thrust[m] * z_W;
+        const Eigen::Vector3d p = X_W_rotor * MotorOffset(quad, m);
+        dBodyAddForceAtPos(g.rotor, f.x(), f.y(), f.z(), p.x(), p.y(), p.z());
+        const Eigen::Vector3d drag = MotorSpinSign(m) * quad.yaw_moment_coefficient * g.thrust[m] * z_W;
+        dBodyAddTorque(g.rotor, drag.x(), drag.y(), drag.z());
+      }
+      if (g.tilt_damping > 0.0 || g.twist_damping > 0.0) {
+        dJointAddUniversalTorques(g.gimbal, -g.twist_damping * dJointGetUniversalAngle1Rate(g.gimbal),
+                                  -g.tilt_damping * dJointGetUniversalAngle2Rate(g.gimbal));
+      }
+    }
+    for (int k = 0; k < static_cast<int>(arm_joints.size()); ++k) {
+      if (arm_slider[k]) {
+        dJointAddSliderForce(arm_joints[k], arm_torque[k]);
+      } else {
+        dJointAddHingeTorque(arm_joints[k], arm_torque[k]);
+      }
+    }
+    for (const DampedJoint& d : damped) {
+      if (d.slider) {
+        dJointAddSliderForce(d.joint, -d.damping * dJointGetSliderPositionRate(d.joint));
+      } else {
+        dJointAddHingeTorque(d.joint, -d.damping * dJointGetHingeAngleRate(d.joint));
+      }
+    }
+    // Finger servos: ODE joint motors (implicit), velocity towards the target, bounded.
+    for (std::size_t k = 0; k < finger_joints.size(); ++k) {
+      const double target = finger_multiplier[k] * gripper_target + finger_offset[k];
+      const double error = target - dJointGetSliderPosition(finger_joints[k]);
+      const double velocity =
+          std::clamp(options.gripper_gain * error, -gripper_velocity, gripper_velocity);
+      dJointSetSliderParam(finger_joints[k], dParamVel, velocity);
+      dJointSetSliderParam(finger_joints[k], dParamFMax, gripper_effort);
+    }
+    if (frame_body && wind_W.squaredNorm() > 0.0) {
+      dBodyAddForce(frame_body, wind_W.x(), wind_W.y(), wind_W.z());
+    }
+  }
+
+  bool Step() {
+    if (diverged) return false;
+    std::string problem = CheckState();
+    if (!problem.empty()) {
+      diverged = true;
+      divergence = problem + " at t = " + std::to_string(time) + " s";
+      return false;
+    }
+    ApplyForces();
+    feedback_used = 0;
+    dJointGroupEmpty(contacts);
+    try {
+      dSpaceCollide(space, this, &Impl::NearCallback);
+      dWorldStep(world, options.step_s);
+    } catch (const OdeError& e) {
+      diverged = true;
+      divergence = std::string(e.what()) + " at t = " + std::to_string(time) + " s";
+      return false;
+    }
+    time += options.step_s;
+    last_contact_force = 0.0;
+    for (int k = 0; k < feedback_used; ++k) {
+      last_contact_force = std::max(last_contact_force, ToEigen(feedback[k].f1).norm());
+    }
+    last_grasp_force = grasp_joint ? ToEigen(grasp_feedback.f1).norm() : 0.0;
+    problem = CheckState();
+    if (!problem.empty()) {
+      diverged = true;
+      divergence = problem + " at t = " + std::to_string(time) + " s";
+      return false;
+    }
+    return true;
+  }
+};
+
+PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  if (!(options.step_s > 0.0) || !(options.motor_time_constant_up_s > 0.0) ||
+      !(options.motor_time_constant_down_s > 0.0) || !(options.friction >= 0.0) ||
+      options.max_contacts_per_pair < 1 || !options.wind_W.allFinite()) {
+    throw std::invalid_argument("physics options out of range (step, motor time constants > 0, "
+                                "friction >= 0, contacts >= 1, finite wind)");
+  }
+  EnsureOdeForThisThread();
+  Impl& s = *impl_;
+  s.options = options;
+  s.wind_W = options.wind_W;
+  std::shared_ptr<const Model> robot_model = task.robot.model;
+  if (!robot_model) robot_model = planner::LoadUrdfFile(task.robot.urdf_path).model;
+  control::PlatformOptions platform_options;
+  if (!task.robot.arm_joints.empty()) platform_options.arm_joints = task.robot.arm_joints;
+  s.platform = control::PlatformModel::FromModel(*robot_model, platform_options);
+  const Model& robot = *robot_model;
+
+  s.world = dWorldCreate();
+  dWorldSetGravity(s.world, 0, 0, -options.gravity);
+  dWorldSetERP(s.world, 0.2);
+  dWorldSetCFM(s.world, 1e-9);
+  s.space = dHashSpaceCreate(nullptr);
+  s.contacts = dJointGroupCreate(0);
+  s.feedback.resize(kMaxContactFeedback);
+  s.contact_buffer.resize(options.max_contacts_per_pair);
+
+  // --- Robot.
+  std::vector<int> rings;
+  for (const control::Generator& g : s.platform->generators()) {
+    rings.push_back(robot.joint(g.tilt_joint).child_link);
+  }
+  std::vector<int> hand;
+  {
+    int top = -1;
+    if (!task.robot.arm_joints.empty()) {
+      top = robot.joint(*robot.FindJoint(task.robot.arm_joints.back())).child_link;
+    } else if (!task.robot.gripper_joint.empty()) {
+      top = robot.joint(*robot.FindJoint(task.robot.gripper_joint)).parent_link;
+    }
+    for (int l = 0; l < robot.num_links() && top >= 0; ++l) {
+      if (robot.IsAncestorOrSelf(top, l)) hand.push_back(l);
+    }
+  }
+  ModelInstance robot_instance;
+  robot_instance.name = "robot";
+  robot_instance.model = robot_model;
+  robot_instance.movable = true;
+  s.instances.push_back(std::move(robot_instance));
+  s.BuildInstance(&s.instances[0], 0, task.start.X_WB, Eigen::VectorXd::Zero(robot.num_positions()),
+                  false, false, rings, hand);
+  ModelInstance& ri = s.instances[0];
+  s.frame_body = ri.groups[ri.group_of_link[robot.root_link()]].body;
+  {
+    planner::KinematicsData data = planner::MakeKinematicsData(robot);
+    planner::CalcForwardKinematics(robot, task.start.X_WB, Eigen::VectorXd::Zero(robot.num_positions()),
+                                   &data);
+    for (int i = 0; i < control::kNumGenerators; ++i) {
+      const control::Generator& g = s.platform->generator(i);
+      const Joint& tilt = robot.joint(g.tilt_joint);
+      const Joint& twist = robot.joint(g.twist_joint);
+      GeneratorBody& gb = s.generators[i];
+      gb.rotor_link = twist.child_link;
+      gb.rotor = s.LinkBody(ri, twist.child_link);
+      dBodyID parent = s.LinkBody(ri, tilt.parent_link);
+      const Eigen::Isometry3d X_W_tilt = data.X_WL[tilt.parent_link] * tilt.X_PJ;
+      const Eigen::Isometry3d X_W_twist = data.X_WL[twist.parent_link] * twist.X_PJ;
+      const Eigen::Vector3d tilt_axis = X_W_tilt.linear() * tilt.axis_J;
+      const Eigen::Vector3d twist_axis = X_W_twist.linear() * twist.axis_J;
+      gb.gimbal = dJointCreateUniversal(s.world, nullptr);
+      // Body 1 = the quadcopter, so angle 1 = β (twist, fixed in the quadcopter) and angle 2 = α.
+      dJointAttach(gb.gimbal, gb.rotor, parent);
+      dJointSetUniversalAnchor(gb.gimbal, X_W_tilt.translation().x(), X_W_tilt.translation().y(),
+                               X_W_tilt.translation().z());
+      dJointSetUniversalAxis1(gb.gimbal, twist_axis.x(), twist_axis.y(), twist_axis.z());
+      dJointSetUniversalAxis2(gb.gimbal, tilt_axis.x(), tilt_axis.y(), tilt_axis.z());
+      gb.tilt_damping = tilt.damping;
+      gb.twist_damping = twist.damping;
+    }
+  }
+  for (int k = 0; k < s.platform->num_arm_joints(); ++k) {
+    const int j = s.platform->arm_joint_indices()[k];
+    if (!ri.joints[j]) throw std::invalid_argument("arm joint '" + robot.joint(j).name + "' is not simulated");
+    s.arm_joints.push_back(ri.joints[j]);
+    s.arm_slider.push_back(ri.joint_is_slider[j]);
+    s.SetLimits(ri.joints[j], ri.joint_is_slider[j], robot.joint(j).limits);
+    if (robot.joint(j).damping > 0.0) {
+      s.damped.push_back({ri.joints[j], ri.joint_is_slider[j], robot.joint(j).damping});
+    }
+  }
+  s.arm_torque = Eigen::VectorXd::Zero(s.platform->num_arm_joints());
+  // Gripper: its joint and every mimic of it are servoed sliders. Other non-arm, non-passive joints are
+  // held at their start value by the same servo.
+  int gripper_index = -1;
+  if (!task.robot.gripper_joint.empty()) {
+    if (auto g = robot.FindJoint(task.robot.gripper_joint)) gripper_index = *g;
+  }
+  for (int j = 0; j < robot.num_joints(); ++j) {
+    const Joint& joint = robot.joint(j);
+    if (!ri.joints[j] || joint.passive) continue;
+    if (std::find(s.platform->arm_joint_indices().begin(), s.platform->arm_joint_indices().end(), j) !=
+        s.platform->arm_joint_indices().end()) {
+      continue;
+    }
+    const bool is_gripper =
+        j == gripper_index || (joint.mimic && joint.mimic->source_joint == gripper_index);
+    if (is_gripper && ri.joint_is_slider[j]) {
+      s.finger_joints.push_back(ri.joints[j]);
+      s.finger_multiplier.push_back(joint.mimic ? joint.mimic->multiplier : 1.0);
+      s.finger_offset.push_back(joint.mimic ? joint.mimic->offset : 0.0);
+      // (finger travel is bounded by the servo target)
+      if (j == gripper_index) {
+        s.gripper_joint = ri.joints[j];
+        s.gripper_lower = joint.limits.lower;
+        s.gripper_upper = joint.limits.upper;
+        if (joint.limits.velocity > 0.0) s.gripper_velocity = joint.limits.velocity;
+        if (joint.limits.effort > 0.0) s.gripper_effort = joint.limits.effort;
+      }
+    }
+  }
+  if (auto ee = robot.FindLink(task.robot.end_effector)) s.ee_link = *ee;
+  // The start configuration.
+  Eigen::VectorXd q_robot = robot.HomePositions();
+  for (const auto& [name, value] : task.start.joints) {
+    const auto j = robot.FindJoint(name);
+    if (j && robot.joint(*j).q_index >= 0) q_robot[robot.joint(*j).q_index] = value;
+  }
+  if (gripper_index >= 0) s.gripper_target = q_robot[robot.joint(gripper_index).q_index];
+  s.PlaceInstance(ri, task.start.X_WB, q_robot);
+
+  // --- Scene objects.
+  for (const planner::SceneObject& object : task.scene) {
+    ModelInstance instance;
+    instance.name = object.name;
+    if (object.kind == planner::ObjectKind::kUrdf) {
+      instance.model = object.model ? object.model : planner::LoadUrdfFile(object.urdf_path).model;
+    } else {
+      instance.model = PrimitiveModel(object);
+    }
+    instance.movable = object.movable;
+    const Model& model = *instance.model;
+    Eigen::VectorXd q = model.HomePositions();
+    for (const auto& [name, value] : object.joints) {
+      const auto j = model.FindJoint(name);
+      if (j && model.joint(*j).q_index >= 0) q[model.joint(*j).q_index] = value;
+    }
+    const int index = static_cast<int>(s.instances.size());
+    s.instance_by_name[object.name] = index;
+    s.instances.push_back(std::move(instance));
+    ModelInstance& inst = s.instances.back();
+    const bool articulated = model.num_positions() > 0;
+    const bool all_static = !object.movable;
+    s.BuildInstance(&inst, index, object.X_WO,
+                    all_static ? q : Eigen::VectorXd::Zero(model.num_positions()), articulated,
+                    all_static, {}, {});
+    if (!all_static) {
+      for (int j = 0; j < model.num_joints(); ++j) {
+        if (!inst.joints[j]) continue;
+        const Joint& joint = model.joint(j);
+        s.SetLimits(inst.joints[j], inst.joint_is_slider[j], joint.limits);
+        s.SetFriction(inst.joints[j], inst.joint_is_slider[j], joint.friction);
+        if (joint.damping > 0.0) s.damped.push_back({inst.joints[j], inst.joint_is_slider[j], joint.damping});
+        if (!joint.mimic) {
+          s.object_joint_names.push_back(object.name + "/" + joint.name);
+          s.object_joints.push_back({index, j});
+        }
+      }
+      s.PlaceInstance(inst, object.X_WO, q);
+    }
+  }
+  s.seated_in.assign(s.instances.size(), -1);
+  s.seats.assign(s.instances.size(), nullptr);
+}
+
+PhysicsWorld::~PhysicsWorld() = default;
+
+const control::PlatformModel& PhysicsWorld::platform() const { return *impl_->platform; }
+const PhysicsOptions& PhysicsWorld::options() const { return impl_->options; }
+
+void PhysicsWorld::SetMotorCommands(int generator, const std::array<double, 4>& thrust) {
+  GeneratorBody& g = impl_->generators.at(generator);
+  const double max = impl_->platform->quadcopter().motor_max_thrust;
+  for (int m = 0; m < 4; ++m) {
+    if (!std::isfinite(thrust[m])) {
+      impl_->diverged = true;
+      impl_->divergence = "a non-finite motor command at t = " + std::to_string(impl_->time) + " s";
+      return;
+    }
+    g.command[m] = std::clamp(thrust[m], 0.0, max);
+  }
+}
+
+void PhysicsWorld::SetMotorThrusts(int generator, const std::array<double, 4>& thrust) {
+  SetMotorCommands(generator, thrust);
+  impl_->generators.at(generator).thrust = impl_->generators.at(generator).command;
+}
+
+void PhysicsWorld::SetArmTorques(const Eigen::Ref<const Eigen::VectorXd>& tau) {
+  if (tau.size() != impl_->arm_torque.size()) {
+    throw std::invalid_argument("SetArmTorques: " + std::to_string(tau.size()) + " torques for " +
+                                std::to_string(impl_->arm_torque.size()) + " arm joints");
+  }
+  if (!tau.allFinite()) {
+    impl_->diverged = true;
+    impl_->divergence = "a non-finite arm torque at t = " + std::to_string(impl_->time) + " s";
+    return;
+  }
+  impl_->arm_torque = tau;
+}
+
+void PhysicsWorld::SetGripperTarget(double q) {
+  if (!std::isfinite(q)) return;
+  impl_->gripper_target = std::clamp(q, impl_->gripper_lower, impl_->gripper_upper);
+}
+
+void PhysicsWorld::SetWind(const Eigen::Vector3d& wind_W) {
+  if (wind_W.allFinite()) impl_->wind_W = wind_W;
+}
+
+bool PhysicsWorld::Step() { return impl_->Step(); }
+bool PhysicsWorld::diverged() const { return impl_->diverged; }
+const std::string& PhysicsWorld::divergence() const { return impl_->divergence; }
+double PhysicsWorld::time_s() const { return impl_->time; }
+
+Eigen::Isometry3d PhysicsWorld::BasePose() const {
+  return impl_->LinkPose(impl_->instances[0], impl_->instances[0].model->root_link());
+}
+
+Eigen::Vector3d PhysicsWorld::BaseVelocity() const {
+  const Eigen::Vector3d p = BasePose().translation();
+  dVector3 v;
+  dBodyGetPointVel(impl_->frame_body, p.x(), p.y(), p.z(), v);
+  return ToEigen(v);
+}
+
+Eigen::Vector3d PhysicsWorld::BaseAngularVelocity() const {
+  // The frame body has the root link's axes.
+  const Eigen::Vector3d w_W = ToEigen(dBodyGetAngularVel(impl_->frame_body));
+  return BasePose().linear().transpose() * w_W;
+}
+
+GimbalState PhysicsWorld::Gimbal(int generator) const {
+  const GeneratorBody& g = impl_->generators.at(generator);
+  GimbalState state;
+  state.beta = dJointGetUniversalAngle1(g.gimbal);
+  state.alpha = dJointGetUniversalAngle2(g.gimbal);
+  state.beta_rate = dJointGetUniversalAngle1Rate(g.gimbal);
+  state.alpha_rate = dJointGetUniversalAngle2Rate(g.gimbal);
+  return state;
+}
+
+void PhysicsWorld::ArmState(Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> v) const {
+  for (int k = 0; k < static_cast<int>(impl_->arm_joints.size()); ++k) {
+    dJointID id = impl_->arm_joints[k];
+    if (impl_->arm_slider[k]) {
+      q[k] = dJointGetSliderPosition(id);
+      v[k] = dJointGetSliderPositionRate(id);
+    } else {
+      q[k] = dJointGetHingeAngle(id);
+      v[k] = dJointGetHingeAngleRate(id);
+    }
+  }
+}
+
+double PhysicsWorld::GripperPosition() const {
+  return impl_->gripper_joint ? dJointGetSliderPosition(impl_->gripper_joint) : 0.0;
+}
+
+std::array<double, 4> PhysicsWorld::MotorThrusts(int generator) const {
+  return impl_->generators.at(generator).thrust;
+}
+
+double PhysicsWorld::GeneratorThrust(int generator) const {
+  const std::array<double, 4>& t = impl_->generators.at(generator).thrust;
+  return t[0] + t[1] + t[2] + t[3];
+}
+
+Eigen::Isometry3d PhysicsWorld::RobotLinkPose(const std::string& link) const {
+  const ModelInstance& ri = impl_->instances[0];
+  const auto l = ri.model->FindLink(link);
+  if (!l) throw std::invalid_argument("the robot has no link '" + link + "'");
+  if (ri.groups[ri.group_of_link[*l]].ring) {
+    throw std::invalid_argument("link '" + link + "' is a gimbal ring, not simulated as a body");
+  }
+  return impl_->LinkPose(ri, *l);
+}
+
+const std::vector<std::string>& PhysicsWorld::object_joint_names() const {
+  return impl_->object_joint_names;
+}
+
+void PhysicsWorld::ObjectJointValues(Eigen::Ref<Eigen::VectorXd> values) const {
+  for (std::size_t k = 0; k < impl_->object_joints.size(); ++k) {
+    const auto& [instance, joint] = impl_->object_joints[k];
+    values[static_cast<int>(k)] = impl_->JointValue(impl_->instances[instance], joint);
+  }
+}
+
+std::optional<double> PhysicsWorld::ObjectJoint(const std::string& object_joint) const {
+  for (std::size_t k = 0; k < impl_->object_joints.size(); ++k) {
+    if (impl_->object_joint_names[k] == object_joint) {
+      const auto& [instance, joint] = impl_->object_joints[k];
+      return impl_->JointValue(impl_->instances[instance], joint);
+    }
+  }
+  return std::nullopt;
+}
+
+Eigen::Isometry3d PhysicsWorld::ObjectLinkPose(const std::string& object,
+                                               const std::string& link) const {
+  const auto it = impl_->instance_by_name.find(object);
+  if (it == impl_->instance_by_name.end()) {
+    throw std::invalid_argument("the scene has no object '" + object + "'");
+  }
+  const ModelInstance& instance = impl_->instances[it->second];
+  int l = instance.model->root_link();
+  if (!link.empty()) {
+    const auto found = instance.model->FindLink(link);
+    if (!found) throw std::invalid_argument("object '" + object + "' has no link '" + link + "'");
+    l = *found;
+  }
+  return impl_->LinkPose(instance, l);
+}
+
+Eigen::Isometry3d PhysicsWorld::GraspFrame(const std::string& object, const std::string& link) const {
+  const auto it = impl_->instance_by_name.find(object);
+  if (it == impl_->instance_by_name.end()) {
+    throw std::invalid_argument("the scene has no object '" + object + "'");
+  }
+  const Model& model = *impl_->instances[it->second].model;
+  const auto l = model.FindLink(link);
+  if (!l) throw std::invalid_argument("object '" + object + "' has no link '" + link + "'");
+  if (const auto grasp = model.FindLink(link + "_grasp")) {
+    const Joint& j = model.joint(model.link(*grasp).parent_joint);
+    if (j.parent_link == *l && j.type == JointType::kFixed) return planner::JointTransform(j, 0.0);
+  }
+  return Eigen::Isometry3d::Identity();
+}
+
+GraspOutcome PhysicsWorld::Grasp(const std::string& object, const std::string& link,
+                                 const Eigen::Isometry3d& X_LE, double position_tolerance,
+                                 double orientation_tolerance) {
+  Impl& s = *impl_;
+  if (s.grasp_joint) {
+    throw std::invalid_argument("cannot grasp '" + object + "': '" + s.held_object + "' is held");
+  }
+  const auto it = s.instance_by_name.find(object);
+  if (it == s.instance_by_name.end()) {
+    throw std::invalid_argument("the scene has no object '" + object + "'");
+  }
+  const ModelInstance& instance = s.instances[it->second];
+  const auto l = instance.model->FindLink(link);
+  if (!l) throw std::invalid_argument("object '" + object + "' has no link '" + link + "'");
+  if (s.ee_link < 0) throw std::invalid_argument("the robot has no end-effector link");
+  const Eigen::Isometry3d X_WE = s.LinkPose(s.instances[0], s.ee_link);
+  const Eigen::Isometry3d X_W_target = s.LinkPose(instance, *l) * X_LE;
+  GraspOutcome outcome;
+  outcome.position_error_m = (X_WE.translation() - X_W_target.translation()).norm();
+  outcome.orientation_error_rad =
+      Eigen::AngleAxisd(X_WE.linear().transpose() * X_W_target.linear()).angle();
+  if (outcome.position_error_m > position_tolerance ||
+      outcome.orientation_error_rad > orientation_tolerance) {
+    outcome.message = "the end effector is " + std::to_string(outcome.position_error_m * 1000.0) +
+                      " mm and " + std::to_string(outcome.orientation_error_rad) +
+                      " rad from the grasp frame of '" + object + "/" + link + "' (tolerance " +
+                      std::to_string(position_tolerance * 1000.0) + " mm, " +
+                      std::to_string(orientation_tolerance) + " rad)";
+    return outcome;
+  }
+  dBodyID ee_body = s.LinkBody(s.instances[0], s.ee_link);
+  dBodyID object_body = s.LinkBody(instance, *l);
+  s.grasp_joint = dJointCreateFixed(s.world, nullptr);
+  dJointAttach(s.grasp_joint, ee_body, object_body);
+  dJointSetFixed(s.grasp_joint);
+  dJointSetFeedback(s.grasp_joint, &s.grasp_feedback);
+  s.held_object = object;
+  s.exclusion_instance = it->second;
+  s.exclusion_link = *l;
+  // A seated object that is picked again leaves its seat.
+  if (s.seats[it->second]) {
+    dJointDestroy(s.seats[it->second]);
+    s.seats[it->second] = nullptr;
+  }
+  s.seated_in[it->second] = -1;
+  outcome.grasped = true;
+  return outcome;
+}
+
+void PhysicsWorld::Release() {
+  Impl& s = *impl_;
+  if (!s.grasp_joint) return;
+  dJointDestroy(s.grasp_joint);
+  s.grasp_joint = nullptr;
+  s.held_object.clear();
+  s.last_grasp_force = 0.0;
+}
+
+void PhysicsWorld::Seat(const std::string& object, const std::string& container,
+                        const std::string& container_link) {
+  Impl& s = *impl_;
+  const auto it = s.instance_by_name.find(object);
+  const auto ct = s.instance_by_name.find(container);
+  if (it == s.instance_by_name.end() || ct == s.instance_by_name.end()) {
+    throw std::invalid_argument("Seat: unknown object '" + object + "' or '" + container + "'");
+  }
+  const ModelInstance& c = s.instances[ct->second];
+  int l = c.model->root_link();
+  if (!container_link.empty()) {
+    const auto found = c.model->FindLink(container_link);
+    if (!found) throw std::invalid_argument("object '" + container + "' has no link '" + container_link + "'");
+    l = *found;
+  }
+  const ModelInstance& o = s.instances[it->second];
+  dBodyID body = s.LinkBody(o, o.model->root_link());
+  if (!body) return;
+  if (s.seats[it->second]) dJointDestroy(s.seats[it->second]);
+  dJointID joint = dJointCreateFixed(s.world, nullptr);
+  dJointAttach(joint, body, s.LinkBody(c, l));
+  dJointSetFixed(joint);
+  s.seats[it->second] = joint;
+  s.seated_in[it->second] = ct->second;
+}
+
+bool PhysicsWorld::holding() const { return impl_->grasp_joint != nullptr; }
+const std::string& PhysicsWorld::held_object() const { return impl_->held_object; }
+
+void PhysicsWorld::SetHandContactExclusion(const std::string& object, const std::string& link) {
+  Impl& s = *impl_;
+  if (object.empty()) {
+    s.exclusion_instance = -1;
+    s.exclusion_link = -1;
+    return;
+  }
+  const auto it = s.instance_by_name.find(object);
+  if (it == s.instance_by_name.end()) throw std::invalid_argument("the scene has no object '" + object + "'");
+  const auto l = s.instances[it->second].model->FindLink(link);
+  if (!l) throw std::invalid_argument("object '" + object + "' has no link '" + link + "'");
+  s.exclusion_instance = it->second;
+  s.exclusion_link = *l;
+}
+
+double PhysicsWorld::last_robot_contact_force() const { return impl_->last_contact_force; }
+double PhysicsWorld::last_grasp_force() const { return impl_->last_grasp_force; }
+
+}  // namespace uamp::sim

@@ -1,0 +1,706 @@
+#include "uamp/sim/simulate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <sstream>
+
+#include "reference.h"
+#include "uamp/control/arm.h"
+#include "uamp/control/gimbal.h"
+#include "uamp/control/vehicle_controller.h"
+#include "uamp/planner/math.h"
+#include "uamp/planner/vkc.h"
+
+namespace uamp::sim {
+
+const char* SimulationStatusName(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kSuccess:
+      return "success";
+    case SimulationStatus::kStepFailed:
+      return "step_failed";
+    case SimulationStatus::kIncompletePlan:
+      return "incomplete_plan";
+    case SimulationStatus::kDiverged:
+      return "diverged";
+    case SimulationStatus::kCancelled:
+      return "cancelled";
+    case SimulationStatus::kInvalidPlan:
+      return "invalid_plan";
+    case SimulationStatus::kInvalidTask:
+      return "invalid_task";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using control::kNumGenerators;
+
+struct InvalidPlan {
+  std::string message;
+};
+
+std::string Mm(double meters) {
+  std::ostringstream s;
+  s.precision(3);
+  s << meters * 1000.0 << " mm";
+  return s.str();
+}
+
+std::string Num(double value) {
+  std::ostringstream s;
+  s.precision(4);
+  s << value;
+  return s.str();
+}
+
+// One plan step as the reference of the loops.
+struct StepTrack {
+  const planner::StepPlan* plan = nullptr;
+  std::shared_ptr<const planner::Trajectory> trajectory;
+  double start = 0.0;
+  double end = 0.0;
+  std::array<int, 6> base_index{};
+  std::vector<int> arm_index;
+  int gripper_index = -1;
+  std::vector<bool> event_done;
+  // Tracking sums.
+  double sum_p2 = 0.0, sum_a2 = 0.0, sum_q2 = 0.0;
+  int samples = 0, arm_samples = 0;
+  TrackingErrors errors;
+  double max_contact = 0.0, max_grasp = 0.0;
+  bool checked = false;
+};
+
+int FindName(const std::vector<std::string>& names, const std::string& name) {
+  for (int i = 0; i < static_cast<int>(names.size()); ++i) {
+    if (names[i] == name) return i;
+  }
+  return -1;
+}
+
+// Accumulates squared errors into TrackingErrors.
+void AddSample(double e_p, double e_a, const Eigen::VectorXd& e_q, StepTrack* track,
+               TrackingErrors* overall, double* overall_sums) {
+  auto add = [&](TrackingErrors* t, double* sp, double* sa, double* sq, int* n, int* nq) {
+    *sp += e_p * e_p;
+    *sa += e_a * e_a;
+    *sq += e_q.squaredNorm();
+    *n += 1;
+    *nq += static_cast<int>(e_q.size());
+    t->position_max_m = std::max(t->position_max_m, e_p);
+    t->attitude_max_rad = std::max(t->attitude_max_rad, e_a);
+    if (e_q.size() > 0) t->arm_max_rad = std::max(t->arm_max_rad, e_q.cwiseAbs().maxCoeff());
+    t->samples = *n;
+    t->position_rmse_m = std::sqrt(*sp / *n);
+    t->attitude_rmse_rad = std::sqrt(*sa / *n);
+    t->arm_rmse_rad = *nq > 0 ? std::sqrt(*sq / *nq) : 0.0;
+  };
+  add(&track->errors, &track->sum_p2, &track->sum_a2, &track->sum_q2, &track->samples,
+      &track->arm_samples);
+  int n = overall->samples;
+  int nq = static_cast<int>(overall_sums[3]);
+  add(overall, &overall_sums[0], &overall_sums[1], &overall_sums[2], &n, &nq);
+  overall_sums[3] = nq;
+}
+
+class ClosedLoop {
+ public:
+  ClosedLoop(const planner::Task& task, const planner::PlanResult& plan,
+             const SimulationContext& context)
+      : task_(task), plan_(plan), context_(context), options_(context.options),
+        rng_(task.simulation.seed) {}
+
+  SimulationResult Run() {
+    const Clock::time_point wall_start = Clock::now();
+    result_.seed = task_.simulation.seed;
+    result_.noise = task_.simulation.noise;
+    result_.delay_s = task_.simulation.delay_s;
+    result_.physics_step_s = task_.simulation.physics_step_s;
+    try {
+      SetUp();
+    } catch (const InvalidPlan& e) {
+      result_.status = SimulationStatus::kInvalidPlan;
+      result_.message = e.message;
+      return result_;
+    } catch (const std::exception& e) {
+      result_.status = SimulationStatus::kInvalidTask;
+      result_.message = e.what();
+      return result_;
+    }
+    Loop();
+    Finish();
+    result_.wall_time_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    result_.real_time_factor =
+        result_.wall_time_s > 0.0 ? result_.simulated_time_s / result_.wall_time_s : 0.0;
+    return result_;
+  }
+
+ private:
+  void SetUp() {
+    const planner::SimulationOptions& so = task_.simulation;
+    if (!(so.physics_step_s > 0.0) || !std::isfinite(so.physics_step_s) || !(so.delay_s >= 0.0) ||
+        !std::isfinite(so.delay_s) || !(so.duration_margin_s >= 0.0) ||
+        !std::isfinite(so.duration_margin_s) || !so.wind_W.allFinite()) {
+      throw std::invalid_argument("simulation options out of range");
+    }
+    if (plan_.steps.size() != task_.steps.size()) {
+      throw InvalidPlan{"the plan has " + std::to_string(plan_.steps.size()) +
+                        " steps, the task " + std::to_string(task_.steps.size())};
+    }
+    PhysicsOptions physics_options = options_.physics;
+    physics_options.step_s = so.physics_step_s;
+    physics_options.wind_W = so.wind_W;
+    physics_ = std::make_unique<PhysicsWorld>(task_, physics_options);
+    const control::PlatformModel& platform = physics_->platform();
+    vehicle_ = std::make_unique<control::VehicleController>(platform);
+    vehicle_ws_ = std::make_unique<control::VehicleControllerWorkspace>(vehicle_->MakeWorkspace());
+    arm_ = std::make_unique<control::ArmController>(platform);
+    arm_ws_ = arm_->MakeWorkspace();
+    for (int i = 0; i < kNumGenerators; ++i) {
+      gimbals_.emplace_back(platform, i);
+      gimbal_ws_.push_back(gimbals_.back().MakeWorkspace());
+    }
+    const int n_arm = platform.num_arm_joints();
+    std::vector<std::string> arm_names;
+    for (const control::ArmBody& b : platform.arm()) arm_names.push_back(b.joint_name);
+
+    // Steps: the planned prefix.
+    double t = 0.0;
+    for (std::size_t k = 0; k < plan_.steps.size(); ++k) {
+      const planner::StepPlan& sp = plan_.steps[k];
+      if (sp.status != planner::PlanStatus::kSuccess) break;
+      if (!sp.trajectory) throw InvalidPlan{"step " + std::to_string(k) + " has no trajectory"};
+      StepTrack track;
+      track.plan = &sp;
+      track.trajectory = std::make_shared<planner::Trajectory>(*sp.trajectory);
+      const std::vector<std::string>& names =
+          sp.variable_names.empty() ? sp.trajectory->variable_names() : sp.variable_names;
+      if (static_cast<int>(names.size()) != sp.trajectory->num_variables()) {
+        throw InvalidPlan{"step " + std::to_string(k) + " names " + std::to_string(names.size()) +
+                          " joints for " + std::to_string(sp.trajectory->num_variables()) +
+                          " trajectory variables"};
+      }
+      for (int b = 0; b < 6; ++b) {
+        track.base_index[b] = FindName(names, planner::kVirtualBaseJointNames[b]);
+        if (track.base_index[b] < 0) {
+          throw InvalidPlan{"step " + std::to_string(k) + " has no variable '" +
+                            planner::kVirtualBaseJointNames[b] + "'"};
+        }
+      }
+      for (const std::string& a : arm_names) {
+        const int index = FindName(names, a);
+        if (index < 0) throw InvalidPlan{"step " + std::to_string(k) + " has no variable '" + a + "'"};
+        track.arm_index.push_back(index);
+      }
+      track.gripper_index = FindName(names, task_.robot.gripper_joint);
+      for (const planner::StepEvent& e : sp.events) {
+        if (!std::isfinite(e.time_s)) throw InvalidPlan{"step " + std::to_string(k) + ": a non-finite event time"};
+      }
+      track.event_done.assign(sp.events.size(), false);
+      track.start = t;
+      track.end = t + track.trajectory->duration();
+      t = track.end;
+      tracks_.push_back(std::move(track));
+    }
+    total_time_ = t + so.duration_margin_s;
+    q_ = Eigen::VectorXd::Zero(tracks_.empty() ? 1 : 1);
+    q_arm_ = Eigen::VectorXd::Zero(n_arm);
+    v_arm_ = Eigen::VectorXd::Zero(n_arm);
+    q_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
+    v_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
+    a_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
+    object_q_ = Eigen::VectorXd::Zero(static_cast<int>(physics_->object_joint_names().size()));
+
+    // Time series columns.
+    TimeSeries& ts = result_.timeseries;
+    ts.rate_hz = options_.record_rate_hz;
+    ts.columns = {"t", "step", "ref_x", "ref_y", "ref_z", "ref_roll", "ref_pitch", "ref_yaw",
+                  "x", "y", "z", "roll", "pitch", "yaw"};
+    for (int j = 0; j < n_arm; ++j) ts.columns.push_back("ref_arm_" + std::to_string(j + 1));
+    for (int j = 0; j < n_arm; ++j) ts.columns.push_back("arm_" + std::to_string(j + 1));
+    for (const char* prefix : {"T_", "alpha_", "beta_"}) {
+      for (int i = 0; i < kNumGenerators; ++i) ts.columns.push_back(prefix + std::to_string(i + 1));
+    }
+    for (const std::string& name : physics_->object_joint_names()) ts.columns.push_back(name);
+    row_.assign(ts.columns.size(), 0.0);
+    const int rows = static_cast<int>(total_time_ * ts.rate_hz) + 2;
+    ts.data.reserve(static_cast<std::size_t>(rows) * ts.columns.size());
+  }
+
+  // The reference at time t: step k's trajectory (clamped), or the last step's end.
+  int StepAt(double t) const {
+    for (int k = 0; k < static_cast<int>(tracks_.size()); ++k) {
+      if (t < tracks_[k].end) return k;
+    }
+    return static_cast<int>(tracks_.size()) - 1;
+  }
+
+  void EvaluateReference(double t) {
+    const int k = StepAt(t);
+    base_ref_.setZero();
+    if (k < 0) {
+      // No planned step: hover at the start.
+      const Eigen::Matrix<double, 6, 1> base = planner::BaseConfigurationFromPose(task_.start.X_WB);
+      base_ref_.col(0) = base;
+      ReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1), base_ref_.col(2), &reference_);
+      return;
+    }
+    StepTrack& track = tracks_[k];
+    const int n = track.trajectory->num_variables();
+    if (ref_q_.size() != n) {
+      ref_q_.resize(n);
+      ref_qd_.resize(n);
+      ref_qdd_.resize(n);
+    }
+    track.trajectory->Evaluate(std::clamp(t - track.start, 0.0, track.trajectory->duration()), ref_q_,
+                               ref_qd_, ref_qdd_);
+    if (t >= track.end) {
+      ref_qd_.setZero();
+      ref_qdd_.setZero();
+    }
+    for (int b = 0; b < 6; ++b) {
+      base_ref_(b, 0) = ref_q_[track.base_index[b]];
+      base_ref_(b, 1) = ref_qd_[track.base_index[b]];
+      base_ref_(b, 2) = ref_qdd_[track.base_index[b]];
+    }
+    for (int j = 0; j < static_cast<int>(track.arm_index.size()); ++j) {
+      q_arm_ref_[j] = ref_q_[track.arm_index[j]];
+      v_arm_ref_[j] = ref_qd_[track.arm_index[j]];
+      a_arm_ref_[j] = ref_qdd_[track.arm_index[j]];
+    }
+    if (track.gripper_index >= 0) gripper_ref_ = ref_q_[track.gripper_index];
+    ReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1), base_ref_.col(2), &reference_);
+  }
+
+  double Noise(double sigma) {
+    if (!task_.simulation.noise || sigma <= 0.0) return 0.0;
+    return sigma * normal_(rng_);
+  }
+  Eigen::Vector3d Noise3(double sigma) { return {Noise(sigma), Noise(sigma), Noise(sigma)}; }
+
+  void SampleMocap() {
+    const Eigen::Isometry3d X_WB = physics_->BasePose();
+    measured_.p_WB = X_WB.translation() + Noise3(options_.position_noise_m);
+    measured_.R_WB = X_WB.linear() * planner::ExpSO3(Noise3(options_.attitude_noise_rad));
+    measured_.v_WB = physics_->BaseVelocity() + Noise3(options_.velocity_noise_m_s);
+    measured_.w_BB = physics_->BaseAngularVelocity() + Noise3(options_.angular_velocity_noise_rad_s);
+  }
+
+  void MeasureArm() {
+    physics_->ArmState(q_arm_, v_arm_);
+    for (int j = 0; j < q_arm_.size(); ++j) q_arm_[j] += Noise(options_.encoder_noise_rad);
+  }
+
+  void FireEvents(double t) {
+    for (StepTrack& track : tracks_) {
+      if (t + 1e-12 < track.start) break;
+      for (std::size_t e = 0; e < track.plan->events.size(); ++e) {
+        if (track.event_done[e]) continue;
+        const planner::StepEvent& event = track.plan->events[e];
+        if (t + 1e-12 < track.start + event.time_s) continue;
+        track.event_done[e] = true;
+        Fire(track, event);
+      }
+    }
+  }
+
+  void Fire(StepTrack& track, const planner::StepEvent& event) {
+    const int k = static_cast<int>(&track - tracks_.data());
+    switch (event.kind) {
+      case planner::StepEvent::Kind::kAttach: {
+        Eigen::Isometry3d X_LE = physics_->GraspFrame(event.object, event.link);
+        if (const auto* pick = std::get_if<planner::PickStep>(&task_.steps[k])) {
+          if (pick->X_LE) X_LE = *pick->X_LE;
+        }
+        if (physics_->holding()) physics_->Release();
+        const GraspOutcome outcome =
+            physics_->Grasp(event.object, event.link, X_LE, options_.grasp_position_tolerance_m,
+                            options_.grasp_orientation_tolerance_rad);
+        grasp_messages_[k] = outcome.grasped
+                                 ? "grasped '" + event.object + "/" + event.link + "' " +
+                                       Mm(outcome.position_error_m) + ", " +
+                                       Num(outcome.orientation_error_rad) + " rad from its grasp frame"
+                                 : "not grasped: " + outcome.message;
+        break;
+      }
+      case planner::StepEvent::Kind::kDetach: {
+        const std::string object = physics_->held_object().empty() ? event.object : physics_->held_object();
+        physics_->Release();
+        const std::size_t slash = event.link.find('/');
+        if (slash == std::string::npos || object.empty()) break;
+        const std::string container = event.link.substr(0, slash);
+        const std::string link = event.link.substr(slash + 1);
+        // A container link with a seat frame holds what is released at the seat (a screwed-in bulb).
+        try {
+          const Eigen::Isometry3d X_W_seat = physics_->ObjectLinkPose(container, link + "_seat");
+          const Eigen::Isometry3d X_WO = physics_->ObjectLinkPose(object);
+          const double position_error = (X_WO.translation() - X_W_seat.translation()).norm();
+          const double angle = Eigen::AngleAxisd(X_WO.linear().transpose() * X_W_seat.linear()).angle();
+          const double tolerance = track.plan->target_tolerance > 0.0 ? track.plan->target_tolerance
+                                                                      : planner::kDefaultPositionTolerance;
+          if (position_error <= tolerance && angle <= OrientationTolerance(k)) {
+            physics_->Seat(object, container, link);
+            seat_messages_[k] = "seated in '" + event.link + "' " + Mm(position_error) + " from the seat";
+          } else {
+            seat_messages_[k] = "not seated in '" + event.link + "': " + Mm(position_error) + ", " +
+                                Num(angle) + " rad from the seat";
+          }
+        } catch (const std::invalid_argument&) {
+          // No seat frame: the object rests by contact.
+        }
+        break;
+      }
+      case planner::StepEvent::Kind::kGripperClose:
+      case planner::StepEvent::Kind::kGripperOpen:
+        break;  // the gripper follows the trajectory's gripper variable
+    }
+  }
+
+  double OrientationTolerance(int k) const {
+    if (const auto* place = std::get_if<planner::PlaceStep>(&task_.steps[k])) {
+      return place->tolerance.orientation;
+    }
+    return planner::kDefaultOrientationTolerance;
+  }
+
+  void UpdateContactExclusion(int k) {
+    if (k == exclusion_step_ || k < 0) return;
+    exclusion_step_ = k;
+    const planner::StepPlan& sp = *tracks_[k].plan;
+    std::string object = sp.held_object, link = sp.held_link;
+    for (const planner::StepEvent& e : sp.events) {
+      if (e.kind == planner::StepEvent::Kind::kAttach) {
+        object = e.object;
+        link = e.link;
+      }
+    }
+    try {
+      physics_->SetHandContactExclusion(object, link);
+    } catch (const std::invalid_argument&) {
+      physics_->SetHandContactExclusion("", "");
+    }
+  }
+
+  void CheckStep(int k) {
+    StepTrack& track = tracks_[k];
+    track.checked = true;
+    StepSimulation& s = step_results_[k];
+    const planner::StepPlan& sp = *track.plan;
+    const planner::Step& step = task_.steps[k];
+    std::string message;
+    bool success = true;
+    if (const auto* pick = std::get_if<planner::PickStep>(&step)) {
+      success = physics_->holding() && physics_->held_object() == pick->object;
+      s.checked = "held";
+      message = grasp_messages_.count(k) ? grasp_messages_[k] : "no grasp event";
+      if (!success && grasp_messages_.count(k) && physics_->held_object() != pick->object) {
+        message += "; not held at the step's end";
+      }
+    } else if (std::get_if<planner::MoveJointStep>(&step)) {
+      const std::optional<double> value = physics_->ObjectJoint(sp.target_joint);
+      s.checked = sp.target_joint;
+      s.target = sp.target_joint_value;
+      s.tolerance = sp.target_tolerance;
+      if (!value) {
+        success = false;
+        message = "no simulated joint '" + sp.target_joint + "'";
+      } else {
+        s.measured = *value;
+        s.error = std::abs(*value - sp.target_joint_value);
+        success = s.error <= sp.target_tolerance;
+        message = sp.target_joint + " = " + Num(*value) + " (target " + Num(sp.target_joint_value) +
+                  ", error " + Num(s.error) + ", tolerance " + Num(sp.target_tolerance) + ")";
+      }
+    } else if (const auto* place = std::get_if<planner::PlaceStep>(&step)) {
+      const Eigen::Isometry3d X_WO = physics_->ObjectLinkPose(place->object);
+      const Eigen::Isometry3d& X_target = sp.target_object_pose ? *sp.target_object_pose : place->X_WO;
+      s.checked = "object_position";
+      s.error = (X_WO.translation() - X_target.translation()).norm();
+      s.tolerance = place->tolerance.position;
+      s.measured = s.error;
+      const double angle = Eigen::AngleAxisd(X_WO.linear().transpose() * X_target.linear()).angle();
+      success = s.error <= place->tolerance.position && angle <= place->tolerance.orientation;
+      message = "'" + place->object + "' " + Mm(s.error) + " and " + Num(angle) +
+                " rad from its target (tolerance " + Mm(place->tolerance.position) + ", " +
+                Num(place->tolerance.orientation) + " rad)";
+      if (place->release && physics_->holding()) {
+        success = false;
+        message += "; still held";
+      }
+      if (seat_messages_.count(k)) message += "; " + seat_messages_[k];
+    } else if (std::get_if<planner::ReleaseStep>(&step)) {
+      success = !physics_->holding();
+      s.checked = "released";
+      message = success ? "released" : "still held";
+    } else if (const auto* go = std::get_if<planner::GotoStep>(&step)) {
+      // The base against the trajectory's final pose.
+      EvaluateReference(track.end);
+      const Eigen::Isometry3d X_WB = physics_->BasePose();
+      s.checked = "base_position";
+      s.error = (X_WB.translation() - reference_.p_WB).norm();
+      s.tolerance = go->tolerance.position;
+      s.measured = s.error;
+      const double angle = Eigen::AngleAxisd(X_WB.linear().transpose() * reference_.R_WB).angle();
+      success = s.error <= go->tolerance.position && angle <= go->tolerance.orientation;
+      message = "base " + Mm(s.error) + " and " + Num(angle) + " rad from the goal (tolerance " +
+                Mm(go->tolerance.position) + ", " + Num(go->tolerance.orientation) + " rad)";
+    }
+    s.success = success;
+    s.message = message;
+  }
+
+  void Record(double t, int k) {
+    const Eigen::Isometry3d X_WB = physics_->BasePose();
+    const Eigen::Matrix<double, 6, 1> measured = planner::BaseConfigurationFromPose(X_WB, base_ref_.col(0));
+    Eigen::VectorXd q_true(q_arm_.size()), v_true(q_arm_.size());
+    physics_->ArmState(q_true, v_true);
+    physics_->ObjectJointValues(object_q_);
+    int c = 0;
+    row_[c++] = t;
+    row_[c++] = k;
+    for (int b = 0; b < 6; ++b) row_[c++] = base_ref_(b, 0);
+    for (int b = 0; b < 6; ++b) row_[c++] = measured[b];
+    for (int j = 0; j < q_arm_.size(); ++j) row_[c++] = q_arm_ref_[j];
+    for (int j = 0; j < q_arm_.size(); ++j) row_[c++] = q_true[j];
+    for (int i = 0; i < kNumGenerators; ++i) row_[c++] = physics_->GeneratorThrust(i);
+    for (int i = 0; i < kNumGenerators; ++i) row_[c++] = physics_->Gimbal(i).alpha;
+    for (int i = 0; i < kNumGenerators; ++i) row_[c++] = physics_->Gimbal(i).beta;
+    for (int j = 0; j < object_q_.size(); ++j) row_[c++] = object_q_[j];
+    result_.timeseries.data.insert(result_.timeseries.data.end(), row_.begin(), row_.end());
+    if (k >= 0) {
+      const double e_p = (reference_.p_WB - X_WB.translation()).norm();
+      const double e_a = Eigen::AngleAxisd(reference_.R_WB.transpose() * X_WB.linear()).angle();
+      const Eigen::VectorXd e_q = q_arm_ref_ - q_true;
+      AddSample(e_p, e_a, e_q, &tracks_[k], &result_.tracking, overall_sums_);
+      if (e_p > options_.max_position_error_m) {
+        Diverge("runaway: the base is " + Num(e_p) + " m from its reference at t = " + Num(t) + " s");
+      }
+    }
+  }
+
+  void Diverge(const std::string& message) {
+    if (result_.status == SimulationStatus::kDiverged) return;
+    result_.status = SimulationStatus::kDiverged;
+    result_.message = message;
+  }
+
+  void Loop() {
+    const double h = task_.simulation.physics_step_s;
+    auto every = [h](double rate) { return std::max(1, static_cast<int>(std::lround(1.0 / (rate * h)))); };
+    const int hl_every = every(options_.high_level_rate_hz);
+    const int ll_every = every(options_.low_level_rate_hz);
+    const int arm_every = every(options_.arm_rate_hz);
+    const int mocap_every = every(options_.mocap_rate_hz);
+    const int record_every = every(options_.record_rate_hz);
+    result_.timeseries.rate_hz = 1.0 / (record_every * h);
+    const int delay_ticks = static_cast<int>(std::lround(task_.simulation.delay_s / h));
+    const long total_ticks = static_cast<long>(std::ceil(total_time_ / h - 1e-9));
+    step_results_.resize(tracks_.size());
+
+    // Start hovering: the controller's first command is already flying (delay queue filled, motors spun
+    // up to it).
+    EvaluateReference(0.0);
+    SampleMocap();
+    MeasureArm();
+    control::VehicleCommand command =
+        vehicle_->Update(measured_, reference_, q_arm_, hl_every * h, vehicle_ws_.get());
+    control::GeneratorCommands active = command.generators;
+    std::deque<std::pair<long, control::GeneratorCommands>> pending;
+    for (int i = 0; i < kNumGenerators; ++i) {
+      control::GimbalOutput out;
+      control::GimbalWorkspace ws = gimbals_[i].MakeWorkspace();
+      gimbals_[i].Update(active[i], GimbalMeasurementOf(i), ll_every * h, &ws, &out);
+      physics_->SetMotorThrusts(i, out.motor_thrust);
+    }
+    physics_->SetGripperTarget(gripper_ref_);
+
+    double next_progress = 1.0;
+    for (long n = 0; n < total_ticks; ++n) {
+      const double t = n * h;
+      const int k = StepAt(t);
+      if (k >= 0) {
+        UpdateContactExclusion(k);
+        FireEvents(t);
+        // Step ends: check the previous steps once.
+        for (int j = 0; j < static_cast<int>(tracks_.size()); ++j) {
+          if (!tracks_[j].checked && t >= tracks_[j].end - 1e-12 && j < k) CheckStep(j);
+        }
+      }
+      if (n % mocap_every == 0) SampleMocap();
+      if (n % hl_every == 0) {
+        EvaluateReference(t);
+        MeasureArm();
+        if (!measured_.p_WB.allFinite() || !measured_.R_WB.allFinite() ||
+            !measured_.v_WB.allFinite() || !measured_.w_BB.allFinite()) {
+          Diverge("the measured state is not finite at t = " + Num(t) + " s");
+          break;
+        }
+        command = vehicle_->Update(measured_, reference_, q_arm_, hl_every * h, vehicle_ws_.get());
+        pending.emplace_back(n + delay_ticks, command.generators);
+      }
+      while (!pending.empty() && pending.front().first <= n) {
+        active = pending.front().second;
+        pending.pop_front();
+      }
+      if (n % ll_every == 0) {
+        for (int i = 0; i < kNumGenerators; ++i) {
+          control::GimbalOutput out;
+          gimbals_[i].Update(active[i], GimbalMeasurementOf(i), ll_every * h, &gimbal_ws_[i], &out);
+          physics_->SetMotorCommands(i, out.motor_thrust);
+        }
+      }
+      if (n % arm_every == 0) {
+        EvaluateReference(t);
+        MeasureArm();
+        const Eigen::Vector3d g_B =
+            physics_->BasePose().linear().transpose() * Eigen::Vector3d(0, 0, -control::kGravity);
+        arm_->Update(q_arm_, v_arm_, q_arm_ref_, v_arm_ref_, a_arm_ref_, g_B, arm_every * h,
+                     &arm_ws_, &arm_out_);
+        physics_->SetArmTorques(arm_out_.tau);
+        physics_->SetGripperTarget(gripper_ref_);
+      }
+      if (n % record_every == 0) {
+        EvaluateReference(t);
+        Record(t, k);
+        if (result_.status == SimulationStatus::kDiverged) break;
+      }
+      if (!physics_->Step()) {
+        Diverge("diverged: " + physics_->divergence());
+        break;
+      }
+      result_.simulated_time_s = (n + 1) * h;
+      if (k >= 0) {
+        tracks_[k].max_contact = std::max(tracks_[k].max_contact, physics_->last_robot_contact_force());
+        tracks_[k].max_grasp = std::max(tracks_[k].max_grasp, physics_->last_grasp_force());
+      }
+      if (n % 100 == 0 && context_.cancel && context_.cancel->load()) {
+        result_.status = SimulationStatus::kCancelled;
+        result_.message = "cancelled at t = " + Num(t) + " s";
+        return;
+      }
+      if (context_.on_progress && result_.simulated_time_s >= next_progress) {
+        context_.on_progress(result_.simulated_time_s, total_time_);
+        next_progress += 1.0;
+      }
+    }
+    // The last step is checked after the margin (the vehicle has settled); earlier ones at their end.
+    if (result_.status != SimulationStatus::kDiverged) {
+      for (int j = 0; j < static_cast<int>(tracks_.size()); ++j) {
+        if (!tracks_[j].checked) CheckStep(j);
+      }
+    }
+  }
+
+  control::GimbalMeasurement GimbalMeasurementOf(int i) {
+    const GimbalState g = physics_->Gimbal(i);
+    control::GimbalMeasurement m;
+    m.alpha = g.alpha + Noise(options_.encoder_noise_rad);
+    m.beta = g.beta + Noise(options_.encoder_noise_rad);
+    m.alpha_rate = g.alpha_rate;
+    m.beta_rate = g.beta_rate;
+    return m;
+  }
+
+  void Finish() {
+    for (std::size_t k = 0; k < tracks_.size() && k < step_results_.size(); ++k) {
+      StepSimulation& s = step_results_[k];
+      const StepTrack& track = tracks_[k];
+      s.index = static_cast<int>(k);
+      s.action = track.plan->action;
+      s.start_time_s = track.start;
+      s.end_time_s = track.end;
+      s.tracking = track.errors;
+      s.max_contact_force_n = track.max_contact;
+      s.max_grasp_force_n = track.max_grasp;
+      if (!track.checked) {
+        s.success = false;
+        s.message = result_.status == SimulationStatus::kDiverged ? "not completed: the simulation diverged"
+                                                                  : "not completed";
+      }
+    }
+    result_.steps = step_results_;
+    if (result_.status == SimulationStatus::kDiverged || result_.status == SimulationStatus::kCancelled) {
+      for (const StepSimulation& s : result_.steps) {
+        if (!s.success) {
+          result_.failed_step = s.index;
+          break;
+        }
+      }
+      return;
+    }
+    for (const StepSimulation& s : result_.steps) {
+      if (!s.success) {
+        result_.status = SimulationStatus::kStepFailed;
+        result_.failed_step = s.index;
+        result_.message = "step " + std::to_string(s.index) + " (" + s.action + ") failed: " + s.message;
+        return;
+      }
+    }
+    if (plan_.status != planner::PlanStatus::kSuccess || tracks_.size() < plan_.steps.size()) {
+      result_.status = SimulationStatus::kIncompletePlan;
+      result_.failed_step = static_cast<int>(tracks_.size());
+      result_.message = "the plan failed at step " + std::to_string(tracks_.size()) + " (" +
+                        (plan_.message.empty() ? "no trajectory" : plan_.message) +
+                        "); the " + std::to_string(tracks_.size()) + " steps before it succeeded";
+      return;
+    }
+    result_.status = SimulationStatus::kSuccess;
+    result_.message = "every step succeeded";
+  }
+
+  const planner::Task& task_;
+  const planner::PlanResult& plan_;
+  const SimulationContext& context_;
+  SimulatorOptions options_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  SimulationResult result_;
+  std::unique_ptr<PhysicsWorld> physics_;
+  std::unique_ptr<control::VehicleController> vehicle_;
+  std::unique_ptr<control::VehicleControllerWorkspace> vehicle_ws_;
+  std::unique_ptr<control::ArmController> arm_;
+  control::ArmControllerWorkspace arm_ws_;
+  control::ArmControllerOutput arm_out_;
+  std::vector<control::GimbalController> gimbals_;
+  std::vector<control::GimbalWorkspace> gimbal_ws_;
+  std::vector<StepTrack> tracks_;
+  std::vector<StepSimulation> step_results_;
+  std::map<int, std::string> grasp_messages_, seat_messages_;
+  int exclusion_step_ = -1;
+  double total_time_ = 0.0;
+  Eigen::VectorXd q_;
+  Eigen::VectorXd ref_q_, ref_qd_, ref_qdd_;
+  Eigen::Matrix<double, 6, 3> base_ref_ = Eigen::Matrix<double, 6, 3>::Zero();
+  control::VehicleReference reference_;
+  control::VehicleState measured_;
+  Eigen::VectorXd q_arm_, v_arm_, q_arm_ref_, v_arm_ref_, a_arm_ref_, object_q_;
+  double gripper_ref_ = 0.0175;
+  std::vector<double> row_;
+  double overall_sums_[4] = {0.0, 0.0, 0.0, 0.0};
+};
+
+}  // namespace
+
+SimulationResult Simulate(const planner::Task& task, const planner::PlanResult& plan,
+                          const SimulationContext& context) {
+  try {
+    ClosedLoop loop(task, plan, context);
+    return loop.Run();
+  } catch (const std::exception& e) {
+    SimulationResult result;
+    result.status = SimulationStatus::kInvalidTask;
+    result.message = e.what();
+    return result;
+  }
+}
+
+}  // namespace uamp::sim
