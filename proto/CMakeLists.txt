@@ -9,5 +9,6 @@ uamp_add_module(proto
     src/task_parser.cpp
     src/plan_json.cpp
     src/task_writer.cpp
-  PUBLIC_DEPS uamp::planner
+    src/sim_json.cpp
+  PUBLIC_DEPS uamp::planner uamp::sim
   PRIVATE_DEPS uamp::dep::json)

@@ -4,5 +4,6 @@ uamp_add_module(sim
   SOURCES
     src/ode_runtime.cpp
     src/physics.cpp
+    src/simulate.cpp
   PUBLIC_DEPS uamp::control uamp::planner Eigen3::Eigen
   PRIVATE_DEPS uamp::dep::ode)

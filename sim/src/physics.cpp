@@ -126,6 +126,8 @@ struct ModelInstance {
   // ODE joints by model joint index (null for fixed joints or joints inside static parts).
   std::vector<dJointID> joints;
   std::vector<bool> joint_is_slider;
+  // Geoms of each link with their offset in the body frame (links of bodies only).
+  std::vector<std::vector<std::pair<dGeomID, Eigen::Isometry3d>>> link_geoms;
 };
 
 struct DampedJoint {
@@ -148,7 +150,8 @@ struct PhysicsWorld::Impl {
   PhysicsOptions options;
   std::optional<control::PlatformModel> platform;
   dWorldID world = nullptr;
-  dSpaceID space = nullptr;
+  dSpaceID space = nullptr;  // holds the three below
+  dSpaceID robot_space = nullptr, object_space = nullptr, static_space = nullptr;
   dJointGroupID contacts = nullptr;
   std::vector<std::unique_ptr<GeomOwner>> owners;
   std::vector<dTriMeshDataID> trimesh_data;
@@ -160,11 +163,20 @@ struct PhysicsWorld::Impl {
   std::vector<dJointID> arm_joints;
   std::vector<bool> arm_slider;
   Eigen::VectorXd arm_torque;
-  std::vector<dJointID> finger_joints;
-  std::vector<double> finger_multiplier, finger_offset;
-  double gripper_lower = 0.0, gripper_upper = 0.0, gripper_velocity = 0.05, gripper_effort = 10.0;
+  // The fingers move kinematically: their links are lumped into the gripper body and their geoms slide
+  // with the servo's position (5 g fingers as ODE bodies would cost two sliders in every step).
+  struct Finger {
+    int link = -1;
+    double multiplier = 1.0, offset = 0.0;
+    Eigen::Vector3d axis_root = Eigen::Vector3d::UnitY();  // in the group root's frame
+    double applied = 0.0;
+  };
+  std::vector<Finger> fingers;
+  std::vector<int> finger_of_link;  // robot link -> finger index or -1
+  double gripper_q = 0.0;
+  double gripper_lower = 0.0, gripper_upper = 0.0, gripper_velocity = 0.05;
   double gripper_target = 0.0;
-  dJointID gripper_joint = nullptr;
+  bool has_gripper = false;
   int ee_link = -1;
   dBodyID frame_body = nullptr;
   Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();
@@ -189,6 +201,7 @@ struct PhysicsWorld::Impl {
   double last_grasp_force = 0.0;
   double time = 0.0;
   bool diverged = false;
+  bool checked_once = false;
   std::string divergence;
 
   ~Impl() {
@@ -240,7 +253,8 @@ struct PhysicsWorld::Impl {
   // joints. Static links (static_root: the root's group; all_static: every link) become body-less geoms.
   void BuildInstance(ModelInstance* instance, int instance_index, const Eigen::Isometry3d& X_WR,
                      const Eigen::VectorXd& q_build, bool static_root, bool all_static,
-                     const std::vector<int>& ring_links, const std::vector<int>& hand_links) {
+                     const std::vector<int>& ring_links, const std::vector<int>& hand_links,
+                     const std::vector<int>& kinematic_joints = {}) {
     const Model& model = *instance->model;
     planner::KinematicsData data = planner::MakeKinematicsData(model);
     // Built at q_build: zero for anything with joints (ODE's joint zero is the configuration at
@@ -248,6 +262,7 @@ struct PhysicsWorld::Impl {
     planner::CalcForwardKinematics(model, X_WR, q_build, &data);
     const int n = model.num_links();
     instance->group_of_link.assign(n, -1);
+    instance->link_geoms.assign(n, {});
     instance->X_Root_L.assign(n, Eigen::Isometry3d::Identity());
     // Group roots: the root link and every child of a non-fixed joint (unless all static).
     std::vector<int> order;  // links parents first
@@ -255,8 +270,11 @@ struct PhysicsWorld::Impl {
     for (int j : model.joint_order()) order.push_back(model.joint(j).child_link);
     for (int l : order) {
       const int pj = model.link(l).parent_joint;
+      const bool kinematic =
+          pj >= 0 && std::find(kinematic_joints.begin(), kinematic_joints.end(), pj) !=
+                         kinematic_joints.end();
       const bool starts_group =
-          pj < 0 || (!all_static && model.joint(pj).type != JointType::kFixed);
+          pj < 0 || (!all_static && model.joint(pj).type != JointType::kFixed && !kinematic);
       if (starts_group) {
         instance->group_of_link[l] = static_cast<int>(instance->groups.size());
         Group g;
@@ -324,7 +342,7 @@ struct PhysicsWorld::Impl {
             dGeomSetCollideBits(geom, ~2u);
           }
           owners.push_back(std::move(owner));
-          dSpaceAdd(space, geom);
+          dSpaceAdd(instance_index == 0 ? robot_space : (is_static ? static_space : object_space), geom);
           const Eigen::Isometry3d X_RootG = instance->X_Root_L[l] * shape.X_LG;
           if (g.body) {
             dGeomSetBody(geom, g.body);
@@ -334,6 +352,7 @@ struct PhysicsWorld::Impl {
             dGeomSetOffsetRotation(geom, R);
             dGeomSetOffsetPosition(geom, X_BodyG.translation().x(), X_BodyG.translation().y(),
                                    X_BodyG.translation().z());
+            instance->link_geoms[l].emplace_back(geom, X_BodyG);
           } else {
             const Eigen::Isometry3d X_WG = data.X_WL[g.root_link] * X_RootG;
             dMatrix3 R;
@@ -355,6 +374,7 @@ struct PhysicsWorld::Impl {
     for (int j = 0; j < model.num_joints(); ++j) {
       const Joint& joint = model.joint(j);
       if (joint.type == JointType::kFixed) continue;
+      if (std::find(kinematic_joints.begin(), kinematic_joints.end(), j) != kinematic_joints.end()) continue;
       const Group& child = instance->groups[instance->group_of_link[joint.child_link]];
       const Group& parent = instance->groups[instance->group_of_link[joint.parent_link]];
       if (child.ring || parent.ring) continue;
@@ -417,7 +437,25 @@ struct PhysicsWorld::Impl {
   Eigen::Isometry3d LinkPose(const ModelInstance& instance, int link) const {
     const Group& g = instance.groups[instance.group_of_link[link]];
     if (!g.body) return g.X_W_root_static * instance.X_Root_L[link];
-    return BodyPose(g.body) * g.X_RootBody.inverse() * instance.X_Root_L[link];
+    Eigen::Isometry3d X_W_root = BodyPose(g.body) * g.X_RootBody.inverse();
+    if (&instance == &instances[0] && finger_of_link[link] >= 0) {
+      const Finger& f = fingers[finger_of_link[link]];
+      X_W_root.translate(f.axis_root * (f.multiplier * gripper_q + f.offset));
+    }
+    return X_W_root * instance.X_Root_L[link];
+  }
+
+  // Moves the finger geoms to the servo's position.
+  void PlaceFingers() {
+    for (Finger& f : fingers) {
+      const double d = f.multiplier * gripper_q + f.offset;
+      if (std::abs(d - f.applied) < 1e-12) continue;
+      f.applied = d;
+      for (const auto& [geom, X_BodyG] : instances[0].link_geoms[f.link]) {
+        const Eigen::Vector3d p = X_BodyG.translation() + f.axis_root * d;
+        dGeomSetOffsetPosition(geom, p.x(), p.y(), p.z());
+      }
+    }
   }
 
   dBodyID LinkBody(const ModelInstance& instance, int link) const {
@@ -530,14 +568,12 @@ struct PhysicsWorld::Impl {
         dJointAddHingeTorque(d.joint, -d.damping * dJointGetHingeAngleRate(d.joint));
       }
     }
-    // Finger servos: ODE joint motors (implicit), velocity towards the target, bounded.
-    for (std::size_t k = 0; k < finger_joints.size(); ++k) {
-      const double target = finger_multiplier[k] * gripper_target + finger_offset[k];
-      const double error = target - dJointGetSliderPosition(finger_joints[k]);
-      const double velocity =
-          std::clamp(options.gripper_gain * error, -gripper_velocity, gripper_velocity);
-      dJointSetSliderParam(finger_joints[k], dParamVel, velocity);
-      dJointSetSliderParam(finger_joints[k], dParamFMax, gripper_effort);
+    // The gripper servo: velocity towards the target, bounded by the joint's speed.
+    if (has_gripper) {
+      const double velocity = std::clamp(options.gripper_gain * (gripper_target - gripper_q),
+                                         -gripper_velocity, gripper_velocity);
+      gripper_q = std::clamp(gripper_q + velocity * h, gripper_lower, gripper_upper);
+      PlaceFingers();
     }
     if (frame_body && wind_W.squaredNorm() > 0.0) {
       dBodyAddForce(frame_body, wind_W.x(), wind_W.y(), wind_W.z());
@@ -546,7 +582,10 @@ struct PhysicsWorld::Impl {
 
   bool Step() {
     if (diverged) return false;
-    std::string problem = CheckState();
+    // The state is checked after every step and every input is checked when it is set, so only the
+    // first step needs a check before it.
+    std::string problem = checked_once ? std::string() : CheckState();
+    checked_once = true;
     if (!problem.empty()) {
       diverged = true;
       divergence = problem + " at t = " + std::to_string(time) + " s";
@@ -556,7 +595,13 @@ struct PhysicsWorld::Impl {
     feedback_used = 0;
     dJointGroupEmpty(contacts);
     try {
-      dSpaceCollide(space, this, &Impl::NearCallback);
+      dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(static_space),
+                     this, &Impl::NearCallback);
+      dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(object_space),
+                     this, &Impl::NearCallback);
+      dSpaceCollide2(reinterpret_cast<dGeomID>(object_space), reinterpret_cast<dGeomID>(static_space),
+                     this, &Impl::NearCallback);
+      dSpaceCollide(object_space, this, &Impl::NearCallback);
       dWorldStep(world, options.step_s);
     } catch (const OdeError& e) {
       diverged = true;
@@ -602,7 +647,10 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   dWorldSetGravity(s.world, 0, 0, -options.gravity);
   dWorldSetERP(s.world, 0.2);
   dWorldSetCFM(s.world, 1e-9);
-  s.space = dHashSpaceCreate(nullptr);
+  s.space = dSimpleSpaceCreate(nullptr);
+  s.robot_space = dSimpleSpaceCreate(s.space);
+  s.object_space = dSimpleSpaceCreate(s.space);
+  s.static_space = dHashSpaceCreate(s.space);
   s.contacts = dJointGroupCreate(0);
   s.feedback.resize(kMaxContactFeedback);
   s.contact_buffer.resize(options.max_contacts_per_pair);
@@ -624,13 +672,25 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
       if (robot.IsAncestorOrSelf(top, l)) hand.push_back(l);
     }
   }
+  // The gripper joint and its mimics move kinematically (see Impl::Finger).
+  int gripper_index = -1;
+  if (!task.robot.gripper_joint.empty()) {
+    if (auto g = robot.FindJoint(task.robot.gripper_joint)) gripper_index = *g;
+  }
+  std::vector<int> kinematic;
+  for (int j = 0; j < robot.num_joints() && gripper_index >= 0; ++j) {
+    const Joint& joint = robot.joint(j);
+    const bool is_gripper =
+        j == gripper_index || (joint.mimic && joint.mimic->source_joint == gripper_index);
+    if (is_gripper && joint.type == JointType::kPrismatic) kinematic.push_back(j);
+  }
   ModelInstance robot_instance;
   robot_instance.name = "robot";
   robot_instance.model = robot_model;
   robot_instance.movable = true;
   s.instances.push_back(std::move(robot_instance));
   s.BuildInstance(&s.instances[0], 0, task.start.X_WB, Eigen::VectorXd::Zero(robot.num_positions()),
-                  false, false, rings, hand);
+                  false, false, rings, hand, kinematic);
   ModelInstance& ri = s.instances[0];
   s.frame_body = ri.groups[ri.group_of_link[robot.root_link()]].body;
   {
@@ -671,33 +731,21 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
     }
   }
   s.arm_torque = Eigen::VectorXd::Zero(s.platform->num_arm_joints());
-  // Gripper: its joint and every mimic of it are servoed sliders. Other non-arm, non-passive joints are
-  // held at their start value by the same servo.
-  int gripper_index = -1;
-  if (!task.robot.gripper_joint.empty()) {
-    if (auto g = robot.FindJoint(task.robot.gripper_joint)) gripper_index = *g;
-  }
-  for (int j = 0; j < robot.num_joints(); ++j) {
+  s.finger_of_link.assign(robot.num_links(), -1);
+  for (int j : kinematic) {
     const Joint& joint = robot.joint(j);
-    if (!ri.joints[j] || joint.passive) continue;
-    if (std::find(s.platform->arm_joint_indices().begin(), s.platform->arm_joint_indices().end(), j) !=
-        s.platform->arm_joint_indices().end()) {
-      continue;
-    }
-    const bool is_gripper =
-        j == gripper_index || (joint.mimic && joint.mimic->source_joint == gripper_index);
-    if (is_gripper && ri.joint_is_slider[j]) {
-      s.finger_joints.push_back(ri.joints[j]);
-      s.finger_multiplier.push_back(joint.mimic ? joint.mimic->multiplier : 1.0);
-      s.finger_offset.push_back(joint.mimic ? joint.mimic->offset : 0.0);
-      // (finger travel is bounded by the servo target)
-      if (j == gripper_index) {
-        s.gripper_joint = ri.joints[j];
-        s.gripper_lower = joint.limits.lower;
-        s.gripper_upper = joint.limits.upper;
-        if (joint.limits.velocity > 0.0) s.gripper_velocity = joint.limits.velocity;
-        if (joint.limits.effort > 0.0) s.gripper_effort = joint.limits.effort;
-      }
+    Impl::Finger f;
+    f.link = joint.child_link;
+    f.multiplier = joint.mimic ? joint.mimic->multiplier : 1.0;
+    f.offset = joint.mimic ? joint.mimic->offset : 0.0;
+    f.axis_root = ri.X_Root_L[joint.parent_link].linear() * joint.X_PJ.linear() * joint.axis_J;
+    s.finger_of_link[f.link] = static_cast<int>(s.fingers.size());
+    s.fingers.push_back(f);
+    if (j == gripper_index) {
+      s.has_gripper = true;
+      s.gripper_lower = joint.limits.lower;
+      s.gripper_upper = joint.limits.upper;
+      if (joint.limits.velocity > 0.0) s.gripper_velocity = joint.limits.velocity;
     }
   }
   if (auto ee = robot.FindLink(task.robot.end_effector)) s.ee_link = *ee;
@@ -707,7 +755,11 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
     const auto j = robot.FindJoint(name);
     if (j && robot.joint(*j).q_index >= 0) q_robot[robot.joint(*j).q_index] = value;
   }
-  if (gripper_index >= 0) s.gripper_target = q_robot[robot.joint(gripper_index).q_index];
+  if (s.has_gripper) {
+    s.gripper_target = q_robot[robot.joint(gripper_index).q_index];
+    s.gripper_q = s.gripper_target;
+    s.PlaceFingers();
+  }
   s.PlaceInstance(ri, task.start.X_WB, q_robot);
 
   // --- Scene objects.
@@ -844,9 +896,7 @@ void PhysicsWorld::ArmState(Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::Vec
   }
 }
 
-double PhysicsWorld::GripperPosition() const {
-  return impl_->gripper_joint ? dJointGetSliderPosition(impl_->gripper_joint) : 0.0;
-}
+double PhysicsWorld::GripperPosition() const { return impl_->gripper_q; }
 
 std::array<double, 4> PhysicsWorld::MotorThrusts(int generator) const {
   return impl_->generators.at(generator).thrust;

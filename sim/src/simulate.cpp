@@ -10,9 +10,9 @@
 #include <random>
 #include <sstream>
 
-#include "reference.h"
 #include "uamp/control/arm.h"
 #include "uamp/control/gimbal.h"
+#include "uamp/control/reference.h"
 #include "uamp/control/vehicle_controller.h"
 #include "uamp/planner/math.h"
 #include "uamp/planner/vkc.h"
@@ -161,12 +161,12 @@ class ClosedLoop {
     physics_options.wind_W = so.wind_W;
     physics_ = std::make_unique<PhysicsWorld>(task_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
-    vehicle_ = std::make_unique<control::VehicleController>(platform);
+    vehicle_ = std::make_unique<control::VehicleController>(platform, options_.vehicle);
     vehicle_ws_ = std::make_unique<control::VehicleControllerWorkspace>(vehicle_->MakeWorkspace());
-    arm_ = std::make_unique<control::ArmController>(platform);
+    arm_ = std::make_unique<control::ArmController>(platform, options_.arm);
     arm_ws_ = arm_->MakeWorkspace();
     for (int i = 0; i < kNumGenerators; ++i) {
-      gimbals_.emplace_back(platform, i);
+      gimbals_.emplace_back(platform, i, options_.gimbal);
       gimbal_ws_.push_back(gimbals_.back().MakeWorkspace());
     }
     const int n_arm = platform.num_arm_joints();
@@ -251,7 +251,8 @@ class ClosedLoop {
       // No planned step: hover at the start.
       const Eigen::Matrix<double, 6, 1> base = planner::BaseConfigurationFromPose(task_.start.X_WB);
       base_ref_.col(0) = base;
-      ReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1), base_ref_.col(2), &reference_);
+      reference_ = control::VehicleReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1),
+                                                            base_ref_.col(2));
       return;
     }
     StepTrack& track = tracks_[k];
@@ -278,7 +279,8 @@ class ClosedLoop {
       a_arm_ref_[j] = ref_qdd_[track.arm_index[j]];
     }
     if (track.gripper_index >= 0) gripper_ref_ = ref_q_[track.gripper_index];
-    ReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1), base_ref_.col(2), &reference_);
+    reference_ = control::VehicleReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1),
+                                                            base_ref_.col(2));
   }
 
   double Noise(double sigma) {

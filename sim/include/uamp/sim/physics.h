@@ -5,8 +5,10 @@
 ///   - the robot: one rigid body per group of links joined by fixed joints (its frame at the group's
 ///     centre of mass); each thrust generator's quadcopter on a universal joint (the passive gimbal:
 ///     axis 1 = the twist axis fixed in the quadcopter, axis 2 = the tilt axis fixed in the frame); arm
-///     joints as hinges (or sliders) driven by torques; the gripper's fingers as sliders whose position
-///     servo is ODE's joint motor (implicit, stable for 5 g fingers at any step);
+///     joints as hinges (or sliders) driven by torques; the gripper's fingers move kinematically with a
+///     rate-limited position servo: their mass is lumped into the gripper body and their collision geoms
+///     slide with the servo (two 5 g slider bodies would add ten constraint rows to every step, and the
+///     grasp itself is a fixed joint, see Grasp());
 ///   - every scene object: a static part (the object's root and the links fixed to it, when the object is
 ///     not movable or is articulated, e.g. a cabinet's carcass) and dynamic bodies on hinges / sliders
 ///     with the URDF limits, damping (explicit torque −d q̇) and Coulomb friction (a joint motor with zero

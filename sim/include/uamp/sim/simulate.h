@@ -36,6 +36,9 @@
 #include <string>
 #include <vector>
 
+#include "uamp/control/arm.h"
+#include "uamp/control/gimbal.h"
+#include "uamp/control/vehicle_controller.h"
 #include "uamp/planner/plan.h"
 #include "uamp/planner/task.h"
 #include "uamp/sim/physics.h"
@@ -65,6 +68,22 @@ struct SimulatorOptions {
   double max_position_error_m = 1.0;
   /// Physics settings (step_s and wind_W are overwritten from the task).
   PhysicsOptions physics;
+  /// The flight stack's settings. The vehicle controller keeps the control library's attitude poles
+  /// (−4, −6.4 ± 4.8i rad/s) on roll and pitch, but yaw gets −2.5 and −4 ± 3i: yaw torque comes only from
+  /// the gimbals' tilt, whose loop (poles −15, −20 ± 15i) plus the 20 ms delay and the motor lag add ~100°
+  /// of phase lag near the default loop's crossover (~17 rad/s), and the yaw loop then oscillates at ~3 Hz
+  /// and diverges (measured, sim/README.md "Controller settings"); with these poles it holds up to a 40 ms
+  /// delay.
+  control::VehicleControllerOptions vehicle = [] {
+    control::VehicleControllerOptions o;
+    const control::ThirdOrderGains yaw = control::GainsFromPoles(2.5, 5.0, 0.8);
+    o.attitude.k1.z() = yaw.k1;
+    o.attitude.k2.z() = yaw.k2;
+    o.attitude.k3.z() = yaw.k3;
+    return o;
+  }();
+  control::GimbalOptions gimbal;
+  control::ArmControllerOptions arm;
 };
 
 enum class SimulationStatus {

@@ -1,0 +1,98 @@
+// `uamp plan-and-simulate [TASK.json] [--out DIR]`: plan, then simulate the plan; writes plan.json, sim.json
+// and timeseries.csv (and the report page) into DIR.
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "command.h"
+#include "plan_summary.h"
+#include "sim_summary.h"
+#include "task_input.h"
+#include "uamp/planner/task_planner.h"
+#include "uamp/planner/urdf.h"
+#include "uamp/proto/plan.h"
+#include "uamp/proto/sim_json.h"
+#include "uamp/sim/simulate.h"
+
+namespace uamp::cli {
+namespace {
+
+class PlanAndSimulateCommand : public Command {
+ public:
+  CLI::App* Define(CLI::App& app) override {
+    CLI::App* sub = app.add_subcommand("plan-and-simulate", "Plan a task, then simulate the plan in closed loop");
+    sub->add_option("TASK", task_path_,
+                    "Task document (JSON, format uamp.task/1); default: the bundled examples/cabinet.json");
+    sub->add_option("--out", out_dir_, "Folder for plan.json, sim.json, timeseries.csv (created if needed)")
+        ->capture_default_str();
+    sub->footer("Exits 0 when the plan and every simulated step succeeded, 1 when planning or the\n"
+                "simulation failed (the files are still written), 2 on bad input.");
+    return sub;
+  }
+
+  int Run() override {
+    if (task_path_.empty()) task_path_ = planner::PackageRoot() + "/examples/cabinet.json";
+    std::optional<planner::Task> task = LoadTask(task_path_, std::cerr);
+    if (!task) return kExitBadInput;
+    std::error_code error;
+    std::filesystem::create_directories(out_dir_, error);
+    if (error) {
+      std::cerr << "uamp plan-and-simulate: cannot create " << out_dir_ << ": " << error.message() << "\n";
+      return kExitBadInput;
+    }
+    const bool terminal = isatty(STDERR_FILENO) != 0;
+    planner::PlanningContext planning;
+    if (terminal) {
+      planning.on_step = [](int step, int total, const planner::StepPlan& plan) {
+        std::fprintf(stderr, "\r[plan %d/%d] %-10s %-12s", step + 1, total, plan.action.c_str(),
+                     planner::PlanStatusName(plan.status));
+        if (step + 1 == total) std::fprintf(stderr, "\n");
+      };
+    }
+    const planner::PlanResult plan = planner::PlanTask(*task, planning);
+    const std::filesystem::path dir(out_dir_);
+    const std::string plan_path = (dir / "plan.json").string();
+    const std::string sim_path = (dir / "sim.json").string();
+    const std::string csv_path = (dir / "timeseries.csv").string();
+    if (!WriteTextFile(plan_path, proto::PlanToJson(plan, task->name))) {
+      std::cerr << "uamp plan-and-simulate: cannot write " << plan_path << "\n";
+      return kExitBadInput;
+    }
+    PrintPlanSummary(plan, task->name, std::cout);
+    const sim::SimulationResult result = sim::Simulate(*task, plan, TerminalProgressContext());
+    if (!WriteTextFile(sim_path, proto::SimulationToJson(result, task->name))) {
+      std::cerr << "uamp plan-and-simulate: cannot write " << sim_path << "\n";
+      return kExitBadInput;
+    }
+    {
+      std::ofstream csv(csv_path, std::ios::binary);
+      proto::WriteTimeSeriesCsv(result.timeseries, csv);
+      if (!csv) {
+        std::cerr << "uamp plan-and-simulate: cannot write " << csv_path << "\n";
+        return kExitBadInput;
+      }
+    }
+    // report.html (the self-contained replay and plots page) is written here, from task, plan and result,
+    // once the report module exists; the three files above are complete without it.
+    PrintSimulationSummary(result, std::cout);
+    std::cout << "wrote " << plan_path << ", " << sim_path << ", " << csv_path << "\n";
+    const bool ok = plan.status == planner::PlanStatus::kSuccess &&
+                    result.status == sim::SimulationStatus::kSuccess;
+    return ok ? kExitSuccess : kExitFailed;
+  }
+
+ private:
+  std::string task_path_;
+  std::string out_dir_ = "uamp-out";
+};
+
+}  // namespace
+
+UAMP_REGISTER_COMMAND(PlanAndSimulateCommand, 310)
+
+}  // namespace uamp::cli

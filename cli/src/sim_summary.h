@@ -1,0 +1,23 @@
+#pragma once
+
+// The one-screen summary of a simulation that `uamp simulate` and `uamp plan-and-simulate` print, and the
+// writing of the simulation's files.
+
+#include <ostream>
+#include <string>
+
+#include "uamp/sim/simulate.h"
+
+namespace uamp::cli {
+
+/// One line per step (index, action, success, position / attitude RMSE and max, arm RMSE, largest contact
+/// force), then the totals and the message.
+void PrintSimulationSummary(const sim::SimulationResult& result, std::ostream& out);
+
+/// Writes `text` to `path`; false when the file cannot be written.
+bool WriteTextFile(const std::string& path, const std::string& text);
+
+/// Progress on stderr when it is a terminal ("\r[sim 12.0/40.5 s]"), nothing otherwise.
+sim::SimulationContext TerminalProgressContext();
+
+}  // namespace uamp::cli
