@@ -197,5 +197,44 @@ TEST(CliValidate, ExamplesValidateAsExpected) {
   }
 }
 
+TEST(CliSimulate, HelpAndBadInput) {
+  const fs::path dir = ScratchDir();
+  const Output help = Uamp("simulate --help", dir);
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("Usage: uamp simulate [OPTIONS] TASK PLAN"), std::string::npos) << help.out;
+  const Output pas_help = Uamp("plan-and-simulate --help", dir);
+  EXPECT_EQ(pas_help.exit_code, 0);
+  EXPECT_NE(pas_help.out.find("--out"), std::string::npos) << pas_help.out;
+  const std::string task = ShellQuote(test::SourceDir() + "/examples/cabinet.json");
+  const Output missing = Uamp("simulate " + task + " missing.json", dir);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("missing.json: cannot read the plan"), std::string::npos) << missing.err;
+  std::ofstream(dir / "bad.json") << "{\"format\": \"uamp.plan/1\"";
+  const Output bad = Uamp("simulate " + task + " bad.json", dir);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.json: "), std::string::npos) << bad.err;
+}
+
+// The bundled cabinet task end to end: plan, simulate, the three files; then `uamp simulate` on the plan.
+TEST(CliSimulate, PlanAndSimulateTheBundledCabinetWritesThreeFiles) {
+  const fs::path dir = ScratchDir();
+  const Output run = Uamp("plan-and-simulate --out out", dir);
+  EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
+  for (const char* file : {"plan.json", "sim.json", "timeseries.csv"}) {
+    EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
+  }
+  const std::string csv = ReadFile(dir / "out" / "timeseries.csv");
+  EXPECT_EQ(csv.substr(0, 30), "t,step,ref_x,ref_y,ref_z,ref_r");
+  EXPECT_NE(csv.find(",beta_4,cabinet/door_hinge\n"), std::string::npos);
+  EXPECT_NE(ReadFile(dir / "out" / "sim.json").find("\"format\":\"uamp.sim/1\""), std::string::npos);
+  EXPECT_NE(run.out.find("simulation: success"), std::string::npos) << run.out;
+  const std::string task = ShellQuote(test::SourceDir() + "/examples/cabinet.json");
+  const Output again = Uamp("simulate " + task + " out/plan.json -o again.json --no-timing", dir);
+  EXPECT_EQ(again.exit_code, 0) << again.out << again.err;
+  const std::string again_text = ReadFile(dir / "again.json");
+  EXPECT_NE(again_text.find("\"status\":\"success\""), std::string::npos);
+  EXPECT_EQ(again_text.find("\"timing\""), std::string::npos);
+}
+
 }  // namespace
 }  // namespace uamp::cli
