@@ -32,8 +32,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Where `package://uamp/...` resolves when UAMP_DATA_DIR is not set: the source tree.
 set(UAMP_DATA_DIR "${PROJECT_SOURCE_DIR}" CACHE PATH "Root that package://uamp/ URIs resolve to")
 
-# Dependency direction: planner <- control <- sim; proto above them; server and cli on top.
-foreach(module planner control sim proto server cli)
+# Dependency direction: planner <- control <- sim; proto above them; report (the HTML page) beside
+# proto; server and cli on top.
+foreach(module planner control sim proto report server cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

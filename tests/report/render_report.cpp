@@ -1,0 +1,59 @@
+// uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html: the report page of a task's plan
+// and (optionally) its simulation, as `uamp plan-and-simulate` writes it.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "uamp/proto/plan.h"
+#include "uamp/proto/task.h"
+#include "uamp/report/report.h"
+
+namespace {
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string task_path, plan_path, sim_path, out_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-o" && i + 1 < argc) {
+      out_path = argv[++i];
+    } else if (task_path.empty()) {
+      task_path = a;
+    } else if (plan_path.empty()) {
+      plan_path = a;
+    } else if (sim_path.empty()) {
+      sim_path = a;
+    } else {
+      std::cerr << "usage: uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html\n";
+      return 2;
+    }
+  }
+  if (task_path.empty() || plan_path.empty() || out_path.empty()) {
+    std::cerr << "usage: uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html\n";
+    return 2;
+  }
+  try {
+    const uamp::proto::TaskParseResult parsed = uamp::proto::ParseTaskFile(task_path);
+    if (!parsed.ok()) {
+      for (const auto& p : parsed.problems) std::cerr << task_path << ": " << p.pointer << ": " << p.message << "\n";
+      return 2;
+    }
+    const uamp::planner::PlanResult plan = uamp::proto::PlanFromJson(ReadFile(plan_path));
+    const std::string sim = sim_path.empty() ? "" : ReadFile(sim_path);
+    const std::string page = uamp::report::RenderReport(*parsed.task, plan, sim);
+    std::ofstream(out_path, std::ios::binary) << page;
+    std::cout << out_path << ": " << page.size() << " bytes\n";
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
