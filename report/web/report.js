@@ -4,9 +4,12 @@
 // there, the measured ones, so the same models draw the planned ghost and the simulated vehicle.
 (function () {
   'use strict';
+  const marks = Object.assign({}, window.uampMarks || {}, { start: performance.now() });
   const D = JSON.parse(document.getElementById('uamp-data').textContent);
+  marks.parsed = performance.now();
   const DEG = 180 / Math.PI;
-  const api = (window.uampReport = { readyMs: null, time: () => now, layout: layout, setTime: (t) => setTime(t) });
+  const api = (window.uampReport = { readyMs: null, marks: marks, time: () => now, layout: layout,
+                                     setTime: (t) => setTime(t) });
 
   // ------------------------------------------------------------------ tables of columns
   function table(ts) {
@@ -189,7 +192,7 @@
   const canvas = document.getElementById('view');
   let renderer = null;
   try {
-    renderer = new T.WebGLRenderer({ canvas: canvas, antialias: true, preserveDrawingBuffer: true });
+    renderer = new T.WebGLRenderer({ canvas: canvas, antialias: false, preserveDrawingBuffer: true });
   } catch (e) {
     renderer = null;
   }
@@ -258,15 +261,20 @@
       visible(v) { groups.forEach((g) => (g.visible = v)); },
     };
   }
+  marks.renderer = performance.now();
   const vehicle = instance(robotModel, robotColour, 1);
   const ghost = simSeries ? instance(robotModel, () => 0x1f6feb, 0.25) : null;
   const objectInstances = D.objects.map((o, i) => {
-    const colour = /floor|ground/.test(o.name) ? 0xdfe3e6 : palette[i % palette.length];
-    return instance(D.models[o.model], () => colour, 1);
+    const base = new T.Color(/floor|ground/.test(o.name) ? 0xdfe3e6 : palette[i % palette.length]);
+    const model = D.models[o.model];
+    // Links other than the root a shade lighter (a door against its cabinet), handles darker.
+    const shade = (link) => (/handle|knob/.test(link) ? base.clone().multiplyScalar(0.6)
+      : link === model.links[model.root].name ? base : base.clone().lerp(new T.Color(0xffffff), 0.25));
+    return instance(model, shade, 1);
   });
 
   // Camera: orbit about a target (the vehicle when following). Drag rotates, the wheel zooms.
-  const orbit = { azimuth: -2.2, elevation: 0.45, radius: 3.2, target: new T.Vector3() };
+  const orbit = { azimuth: -2.2, elevation: 0.45, radius: 2.4, target: new T.Vector3() };
   const follow = document.getElementById('follow');
   const ghostBox = document.getElementById('ghost');
   if (!ghost) ghostBox.parentElement.hidden = true;
@@ -494,7 +502,8 @@
     const s = document.getElementById('summary');
     s.appendChild(document.createTextNode('plan '));
     s.appendChild(text('b', D.plan.status, D.plan.status === 'success' ? 'ok' : 'bad'));
-    s.appendChild(document.createTextNode(' · ' + steps.length + ' steps · ' + D.plan.duration_s.toFixed(1) + ' s of motion · planned in ' + D.plan.planning_time_s.toFixed(1) + ' s'));
+    s.appendChild(document.createTextNode(' · ' + steps.length + ' steps · ' + D.plan.duration_s.toFixed(1) + ' s of motion' +
+      (D.plan.planning_time_s > 0 ? ' · planned in ' + D.plan.planning_time_s.toFixed(1) + ' s' : '')));
     if (D.sim) {
       s.appendChild(document.createTextNode(' · simulation '));
       s.appendChild(text('b', D.sim.status || 'unknown', D.sim.status === 'success' ? 'ok' : 'bad'));
@@ -555,13 +564,18 @@
     e.textContent = 'The 3-D view needs WebGL, which this browser did not provide.';
     e.hidden = false;
   }
+  marks.scene = performance.now();
   if (simSeries) plotSim(); else plotPlan();
+  marks.plots = performance.now();
   resize();
   window.addEventListener('resize', () => {
     resize();
     plots.forEach((p) => { p.u.setSize({ width: Math.max(300, p.box.clientWidth - 12), height: 220 }); p.position(); });
     draw();
   });
+  // report.html#t=12.5 opens at 12.5 s.
+  const start = /(?:^#|&)t=([0-9.]+)/.exec(window.location.hash);
+  if (start) now = Math.min(t1, t0 + Number(start[1]));
   draw();
-  api.readyMs = performance.now();
+  api.readyMs = marks.drawn = performance.now();
 })();

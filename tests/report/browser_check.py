@@ -248,6 +248,8 @@ def main():
             time.sleep(0.05)
         result["wall_ready_ms"] = (time.time() - t_nav) * 1000.0
         result["ready_ms"] = ready
+        result["marks"] = cdp.call("Runtime.evaluate", {"expression": "JSON.stringify(window.uampReport && "
+                                   "window.uampReport.marks)", "returnByValue": True}, session=s)["result"].get("value")
         info = cdp.call("Runtime.evaluate", {"expression": "JSON.stringify(window.uampReport ? "
                                              "window.uampReport.layout() : null)", "returnByValue": True},
                         session=s)["result"].get("value")
