@@ -1,6 +1,6 @@
-// The planned world over time, replayed from a plan's trajectories and events with the planner's own
-// world-state operations (Grasp, Release), so a held object, an opened door and a toy placed on a
-// shelf are where the planner had them.
+// The planned world over time, replayed from a plan's trajectories and events with the planner's
+// own world-state operations (Grasp, Release), so a held object, an opened door and a toy placed on
+// a shelf are where the planner had them.
 
 #include <algorithm>
 #include <cmath>
@@ -107,8 +107,7 @@ class Replayer {
   std::vector<PlannedFrame> Run() {
     if (plan_.steps.size() > task_.steps.size()) {
       throw std::invalid_argument("the plan has " + std::to_string(plan_.steps.size()) +
-                                  " steps but the task only " +
-                                  std::to_string(task_.steps.size()));
+                                  " steps but the task only " + std::to_string(task_.steps.size()));
     }
     std::vector<PlannedFrame> frames;
     double offset = 0.0;
@@ -154,8 +153,8 @@ class Replayer {
                                                 ? step.variable_names
                                                 : step.trajectory->variable_names();
     if (static_cast<int>(names.size()) != step.trajectory->num_variables()) {
-      throw std::invalid_argument("step '" + step.action + "' names " + std::to_string(names.size()) +
-                                  " variables for a trajectory of " +
+      throw std::invalid_argument("step '" + step.action + "' names " +
+                                  std::to_string(names.size()) + " variables for a trajectory of " +
                                   std::to_string(step.trajectory->num_variables()));
     }
     for (const std::string& name : names) {
@@ -175,14 +174,16 @@ class Replayer {
         const Model& m = *state_.world.objects[target.object].model;
         const auto j = m.FindJoint(name.substr(slash + 1));
         if (!j || m.joint(*j).q_index < 0) {
-          throw std::invalid_argument("the plan moves '" + name + "', which is no joint of the object");
+          throw std::invalid_argument("the plan moves '" + name +
+                                      "', which is no joint of the object");
         }
         target.index = m.joint(*j).q_index;
       } else {
         target.kind = Target::Kind::kRobot;
         const auto j = robot.FindJoint(name);
         if (!j || robot.joint(*j).q_index < 0) {
-          throw std::invalid_argument("the plan moves '" + name + "', which is no joint of the robot");
+          throw std::invalid_argument("the plan moves '" + name +
+                                      "', which is no joint of the robot");
         }
         target.index = robot.joint(*j).q_index;
       }
@@ -231,7 +232,8 @@ class Replayer {
     using Kind = planner::StepEvent::Kind;
     if (event.kind == Kind::kAttach) {
       const int object = state_.world.FindObject(event.object);
-      if (object < 0) throw std::invalid_argument("the plan grasps an unknown object '" + event.object + "'");
+      if (object < 0)
+        throw std::invalid_argument("the plan grasps an unknown object '" + event.object + "'");
       const auto link = state_.world.objects[object].model->FindLink(event.link);
       if (!link) {
         throw std::invalid_argument("the plan grasps '" + event.object + "/" + event.link +
@@ -242,12 +244,14 @@ class Replayer {
       if (state_.world.held.empty()) return;
       int parent = -1;
       int parent_link = -1;
-      if (const auto slash = event.link.find('/'); !event.link.empty() && slash != std::string::npos) {
+      if (const auto slash = event.link.find('/');
+          !event.link.empty() && slash != std::string::npos) {
         parent = state_.world.FindObject(event.link.substr(0, slash));
         if (parent >= 0) {
           const Model& m = *state_.world.objects[parent].model;
           const std::string link_name = event.link.substr(slash + 1);
-          const auto l = link_name.empty() ? std::optional<int>(m.root_link()) : m.FindLink(link_name);
+          const auto l =
+              link_name.empty() ? std::optional<int>(m.root_link()) : m.FindLink(link_name);
           parent_link = l ? *l : m.root_link();
         }
       }
@@ -265,7 +269,8 @@ class Replayer {
       f.object_q.push_back(state_.world.objects[i].q);
       f.X_W_object.push_back(planner::ObjectRootPose(state_.world, i));
       bool rigid = false;
-      for (const planner::HeldObject& h : state_.world.held) rigid = rigid || (h.object == i && RigidlyHeld(h));
+      for (const planner::HeldObject& h : state_.world.held)
+        rigid = rigid || (h.object == i && RigidlyHeld(h));
       f.held_rigidly.push_back(rigid);
     }
     return f;

@@ -123,28 +123,26 @@ Json ModelJson(const Model& model, MeshTable* meshes) {
   Json links = Json::array();
   for (const planner::Link& link : model.links()) {
     Json shapes = Json::array();
-    const std::vector<planner::Shape>& drawn = link.visuals.empty() ? link.collisions : link.visuals;
+    const std::vector<planner::Shape>& drawn =
+        link.visuals.empty() ? link.collisions : link.visuals;
     for (const planner::Shape& shape : drawn) AddShapes(shape, meshes, &shapes);
     links.push_back(Json{{"name", link.name}, {"shapes", std::move(shapes)}});
   }
   Json joints = Json::array();
   for (const planner::Joint& j : model.joints()) {
-    Json joint{{"name", j.name},          {"type", JointType(j.type)},
-               {"parent", j.parent_link}, {"child", j.child_link},
-               {"p", Vec(j.X_PJ.translation())}, {"q", Quat(j.X_PJ.linear())},
-               {"axis", Vec(j.axis_J)},   {"cp", Vec(j.X_JC.translation())},
-               {"cq", Quat(j.X_JC.linear())}, {"qi", j.q_index}};
+    Json joint{
+        {"name", j.name},        {"type", JointType(j.type)},       {"parent", j.parent_link},
+        {"child", j.child_link}, {"p", Vec(j.X_PJ.translation())},  {"q", Quat(j.X_PJ.linear())},
+        {"axis", Vec(j.axis_J)}, {"cp", Vec(j.X_JC.translation())}, {"cq", Quat(j.X_JC.linear())},
+        {"qi", j.q_index}};
     if (j.mimic) {
       joint["mimic"] = Json::array({j.mimic->source_joint, j.mimic->multiplier, j.mimic->offset});
     }
     joints.push_back(std::move(joint));
   }
-  return Json{{"name", model.name()},
-              {"root", model.root_link()},
-              {"links", std::move(links)},
-              {"joints", std::move(joints)},
-              {"order", model.joint_order()},
-              {"positions", model.PositionNames()}};
+  return Json{{"name", model.name()},         {"root", model.root_link()},
+              {"links", std::move(links)},    {"joints", std::move(joints)},
+              {"order", model.joint_order()}, {"positions", model.PositionNames()}};
 }
 
 Json PlannedJson(const std::vector<PlannedFrame>& frames, const SceneModels& models,
@@ -154,7 +152,8 @@ Json PlannedJson(const std::vector<PlannedFrame>& frames, const SceneModels& mod
   for (const std::string& name : models.robot.model->PositionNames()) columns.push_back(name);
   for (std::size_t i = 0; i < models.objects.size(); ++i) {
     const std::string& object = task.scene[i].name;
-    for (const std::string& name : models.objects[i]->PositionNames()) columns.push_back(object + "/" + name);
+    for (const std::string& name : models.objects[i]->PositionNames())
+      columns.push_back(object + "/" + name);
     for (const char* field : {"@x", "@y", "@z", "@qx", "@qy", "@qz", "@qw", "@held"}) {
       columns.push_back(object + "/" + field);
     }
@@ -187,20 +186,21 @@ Json StepsJson(const planner::PlanResult& plan) {
       events.push_back(Json{{"kind", planner::StepEventName(e.kind)}, {"t", R4(t0 + e.time_s)}});
     }
     const planner::StepMetrics& m = step.metrics;
-    steps.push_back(Json{{"index", s},
-                         {"action", step.action},
-                         {"status", planner::PlanStatusName(step.status)},
-                         {"message", step.message},
-                         {"held", step.held_object.empty() ? "" : step.held_object + "/" + step.held_link},
-                         {"t0", R4(t0)},
-                         {"t1", R4(t0 + duration)},
-                         {"events", std::move(events)},
-                         {"metrics",
-                          {{"planning_time_s", R4(m.total_time_s)},
-                           {"path_length", R4(m.path_length)},
-                           {"min_clearance_m", R5(m.min_clearance_m)},
-                           {"max_chain_error", R5(m.max_chain_error)},
-                           {"goal_error", R5(m.goal_error)}}}});
+    steps.push_back(
+        Json{{"index", s},
+             {"action", step.action},
+             {"status", planner::PlanStatusName(step.status)},
+             {"message", step.message},
+             {"held", step.held_object.empty() ? "" : step.held_object + "/" + step.held_link},
+             {"t0", R4(t0)},
+             {"t1", R4(t0 + duration)},
+             {"events", std::move(events)},
+             {"metrics",
+              {{"planning_time_s", R4(m.total_time_s)},
+               {"path_length", R4(m.path_length)},
+               {"min_clearance_m", R5(m.min_clearance_m)},
+               {"max_chain_error", R5(m.max_chain_error)},
+               {"goal_error", R5(m.goal_error)}}}});
     t0 += duration;
   }
   return steps;
@@ -208,8 +208,9 @@ Json StepsJson(const planner::PlanResult& plan) {
 
 // The simulation part of the page, or null with the reason in *notice.
 Json SimJson(const std::string& sim_json, int max_values, std::string* notice) {
-  const auto blank = std::all_of(sim_json.begin(), sim_json.end(),
-                                 [](char c) { return c == ' ' || c == '\n' || c == '\r' || c == '\t'; });
+  const auto blank = std::all_of(sim_json.begin(), sim_json.end(), [](char c) {
+    return c == ' ' || c == '\n' || c == '\r' || c == '\t';
+  });
   if (blank) {
     *notice = "No simulation result: the page shows the planned motion only.";
     return nullptr;
@@ -223,13 +224,17 @@ Json SimJson(const std::string& sim_json, int max_values, std::string* notice) {
     return nullptr;
   }
   const auto string_or = [](const Json& j, const char* key, const std::string& fallback) {
-    return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : fallback;
+    return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>()
+                                                                  : fallback;
   };
   Json out{{"status", string_or(sim, "status", "")}, {"message", string_or(sim, "message", "")}};
-  out["steps"] = sim.is_object() && sim.contains("steps") && sim["steps"].is_array() ? sim["steps"] : Json::array();
+  out["steps"] = sim.is_object() && sim.contains("steps") && sim["steps"].is_array()
+                     ? sim["steps"]
+                     : Json::array();
   const Json* series = sim.is_object() && sim.contains("timeseries") ? &sim["timeseries"] : nullptr;
-  if (!series || !series->is_object() || !series->contains("columns") || !(*series)["columns"].is_array() ||
-      !series->contains("data") || !(*series)["data"].is_array() || (*series)["data"].empty()) {
+  if (!series || !series->is_object() || !series->contains("columns") ||
+      !(*series)["columns"].is_array() || !series->contains("data") ||
+      !(*series)["data"].is_array() || (*series)["data"].empty()) {
     *notice = "The simulation result has no time series: the page shows the planned motion only.";
     out["timeseries"] = nullptr;
     return out;
@@ -237,10 +242,19 @@ Json SimJson(const std::string& sim_json, int max_values, std::string* notice) {
   const Json& columns = (*series)["columns"];
   for (const Json& c : columns) {
     if (!c.is_string()) {
-      *notice = "The simulation's time-series columns are not all names: the page shows the planned motion only.";
+      *notice =
+          "The simulation's time-series columns are not all names: the page shows the planned "
+          "motion only.";
       out["timeseries"] = nullptr;
       return out;
     }
+  }
+  if (columns.empty() || columns[0] != "t") {
+    *notice =
+        "The simulation's time series does not start with the time column \"t\": the page shows "
+        "the planned motion only.";
+    out["timeseries"] = nullptr;
+    return out;
   }
   const std::size_t width = columns.size();
   const Json& rows = (*series)["data"];
@@ -252,13 +266,14 @@ Json SimJson(const std::string& sim_json, int max_values, std::string* notice) {
     const Json& row = rows[r];
     if (!row.is_array() || row.size() != width) {
       *notice = "Row " + std::to_string(r) + " of the simulation's time series has " +
-                std::to_string(row.is_array() ? row.size() : 0) + " values for " + std::to_string(width) +
-                " columns: the page shows the planned motion only.";
+                std::to_string(row.is_array() ? row.size() : 0) + " values for " +
+                std::to_string(width) + " columns: the page shows the planned motion only.";
       out["timeseries"] = nullptr;
       return out;
     }
     Json values = Json::array();
-    for (const Json& v : row) values.push_back(v.is_number() ? Json(R5(v.get<double>())) : Json(nullptr));
+    for (const Json& v : row)
+      values.push_back(v.is_number() ? Json(R5(v.get<double>())) : Json(nullptr));
     data.push_back(std::move(values));
   }
   double rate = series->contains("rate_hz") && (*series)["rate_hz"].is_number()
@@ -289,7 +304,8 @@ std::string EmbeddableJson(const Json& j) {
 // An inlined script or style must not contain its own end tag.
 std::string Inlinable(std::string_view code, std::string_view end_tag) {
   std::string out(code);
-  for (std::size_t at = out.find(end_tag); at != std::string::npos; at = out.find(end_tag, at + 2)) {
+  for (std::size_t at = out.find(end_tag); at != std::string::npos;
+       at = out.find(end_tag, at + 2)) {
     out.replace(at, 2, "<\\");
   }
   return out;
@@ -317,11 +333,20 @@ std::string HtmlEscape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

@@ -525,6 +525,25 @@
     }
     return out;
   }
+  // The simulator's per-step figures: tracking RMSE and the success check when it wrote them
+  // (uamp.sim/1), else every number of the step's object.
+  function simFigures(sim) {
+    const t = sim.tracking, parts = [];
+    const num = (v, k, digits) => (typeof v === 'number' ? (v * k).toFixed(digits) : null);
+    if (t && typeof t === 'object') {
+      const p = num(t.position_rmse_m, 1000, 1), a = num(t.attitude_rmse_rad, DEG, 2), q = num(t.arm_rmse_rad, DEG, 2);
+      if (p !== null) parts.push('position RMSE ' + p + ' mm');
+      if (a !== null) parts.push('attitude RMSE ' + a + '°');
+      if (q !== null) parts.push('arm RMSE ' + q + '°');
+    }
+    const c = sim.check;
+    if (c && typeof c === 'object' && typeof c.measured === 'number') {
+      parts.push((c.quantity || 'check') + ' ' + Number(c.measured.toPrecision(4)) +
+                 (typeof c.target === 'number' ? ' (target ' + Number(c.target.toPrecision(4)) + ')' : ''));
+    }
+    if (parts.length) return parts.join(', ');
+    return flatten(sim, '', []).filter(([k]) => k !== 'index').map(([k, v]) => k + ' = ' + Number(v.toPrecision(4))).join(', ');
+  }
   {
     const tab = document.createElement('table');
     const head = tab.insertRow();
@@ -540,7 +559,7 @@
       r.appendChild(text('td', st.status === 'success' ? (1000 * st.metrics.min_clearance_m).toFixed(1) : '', 'num'));
       const ok = sim && typeof sim.success === 'boolean' ? sim.success : null;
       r.appendChild(text('td', ok === null ? '—' : ok ? 'success' : 'failed', ok === null ? '' : ok ? 'ok' : 'bad'));
-      r.appendChild(text('td', sim ? flatten(sim, '', []).filter(([k2]) => k2 !== 'index').map(([k2, v]) => k2 + ' = ' + Number(v.toPrecision(4))).join(', ') : ''));
+      r.appendChild(text('td', sim ? simFigures(sim) : ''));
       r.appendChild(text('td', st.message || (sim && sim.message) || ''));
     });
     document.getElementById('tables').appendChild(tab);

@@ -1,5 +1,5 @@
-// uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html: the report page of a task's plan
-// and (optionally) its simulation, as `uamp plan-and-simulate` writes it.
+// uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html: the report page of a task's
+// plan and (optionally) its simulation, as `uamp plan-and-simulate` writes it.
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
   try {
     const uamp::proto::TaskParseResult parsed = uamp::proto::ParseTaskFile(task_path);
     if (!parsed.ok()) {
-      for (const auto& p : parsed.problems) std::cerr << task_path << ": " << p.pointer << ": " << p.message << "\n";
+      for (const auto& p : parsed.problems)
+        std::cerr << task_path << ": " << p.pointer << ": " << p.message << "\n";
       return 2;
     }
     const uamp::planner::PlanResult plan = uamp::proto::PlanFromJson(ReadFile(plan_path));

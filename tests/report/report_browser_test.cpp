@@ -1,9 +1,10 @@
-// The report page in headless Chromium (Debian's package), opened from a file:// URL with the network
-// off, driven over the DevTools protocol by browser_check.py: no console errors, nothing fetched, the
-// 3-D view and every plot drawn (pixels of a screenshot, not the DOM), and dragging the scrubber
-// changes the 3-D view.
+// The report page in headless Chromium (Debian's package), opened from a file:// URL with the
+// network off, driven over the DevTools protocol by browser_check.py: no console errors, nothing
+// fetched, the 3-D view and every plot drawn (pixels of a screenshot, not the DOM), and dragging
+// the scrubber changes the 3-D view.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -30,12 +31,15 @@ std::string Run(const std::string& command) {
 }
 
 nlohmann::json CheckInBrowser(const std::string& page, const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("uamp_report_test_" + name);
+  // One folder per process: several builds of the project may run their tests at once.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("uamp_report_test_" + name + "_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::filesystem::path file = dir / "report.html";
   std::ofstream(file, std::ios::binary) << page;
-  const std::string out = Run(std::string(UAMP_PYTHON) + " " + UAMP_BROWSER_CHECK + " --chromium " + UAMP_CHROMIUM +
-                              " --screenshot " + (dir / "screenshot.png").string() + " " + file.string());
+  const std::string out =
+      Run(std::string(UAMP_PYTHON) + " " + UAMP_BROWSER_CHECK + " --chromium " + UAMP_CHROMIUM +
+          " --screenshot " + (dir / "screenshot.png").string() + " " + file.string());
   try {
     return nlohmann::json::parse(out);
   } catch (const std::exception& e) {
@@ -46,7 +50,8 @@ nlohmann::json CheckInBrowser(const std::string& page, const std::string& name) 
 class BrowserTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (std::string(UAMP_CHROMIUM).empty() || std::string(UAMP_CHROMIUM).find("NOTFOUND") != std::string::npos) {
+    if (std::string(UAMP_CHROMIUM).empty() ||
+        std::string(UAMP_CHROMIUM).find("NOTFOUND") != std::string::npos) {
       GTEST_SKIP() << "chromium is not installed";
     }
     ASSERT_EQ(test::PlannedCabinet().plan.status, planner::PlanStatus::kSuccess);
@@ -73,9 +78,11 @@ class BrowserTest : public ::testing::Test {
     const auto& scrub = r["scrub"];
     ASSERT_TRUE(scrub.contains("changed")) << r.dump(1);
     EXPECT_LT(scrub["time_a"].get<double>(), scrub["time_b"].get<double>()) << scrub.dump();
-    EXPECT_GT(scrub["changed"].get<double>(), 0.01) << "scrubbing did not change the 3-D view: " << scrub.dump();
-    std::cout << "ready after " << r["ready_ms"] << " ms (page), " << r["wall_ready_ms"] << " ms (wall); view "
-              << regions["view"]["drawn"] << " drawn; scrub changed " << scrub["changed"] << " of the view\n";
+    EXPECT_GT(scrub["changed"].get<double>(), 0.01)
+        << "scrubbing did not change the 3-D view: " << scrub.dump();
+    std::cout << "ready after " << r["ready_ms"] << " ms (page), " << r["wall_ready_ms"]
+              << " ms (wall); view " << regions["view"]["drawn"] << " drawn; scrub changed "
+              << scrub["changed"] << " of the view\n";
   }
 };
 
@@ -85,13 +92,14 @@ TEST_F(BrowserTest, PlannedOnlyPageWorksOffline) {
   // Planned position, attitude, arm joints, object joints.
   ExpectWorkingPage(r, 4);
   EXPECT_FALSE(r["layout"]["simulation"].get<bool>());
-  EXPECT_NE(r["notice"].get<std::string>().find("No simulation result"), std::string::npos) << r["notice"];
+  EXPECT_NE(r["notice"].get<std::string>().find("No simulation result"), std::string::npos)
+      << r["notice"];
 }
 
 TEST_F(BrowserTest, SimulatedPageWorksOffline) {
   const auto& p = test::PlannedCabinet();
-  const nlohmann::json r =
-      CheckInBrowser(RenderReport(p.task, p.plan, test::SyntheticSimDocument(p.task, p.plan)), "simulated");
+  const nlohmann::json r = CheckInBrowser(
+      RenderReport(p.task, p.plan, test::SyntheticSimDocument(p.task, p.plan)), "simulated");
   // Position, attitude, tracking error, T, α, β, arm joints, object joints.
   ExpectWorkingPage(r, 8);
   EXPECT_TRUE(r["layout"]["simulation"].get<bool>());

@@ -1,7 +1,7 @@
 #pragma once
 
-// A planned task shared by the report tests: the bundled cabinet task (open the door, put the toy on
-// the shelf, close the door), planned once per test program with the real planner.
+// A planned task shared by the report tests: the bundled cabinet task (open the door, put the toy
+// on the shelf, close the door), planned once per test program with the real planner.
 
 #include <gtest/gtest.h>
 
@@ -22,8 +22,10 @@ struct PlannedTask {
 
 inline const PlannedTask& PlannedCabinet() {
   static const std::unique_ptr<PlannedTask> planned = [] {
-    const proto::TaskParseResult parsed = proto::ParseTaskFile(SourceDir() + "/examples/cabinet.json");
-    if (!parsed.ok()) throw std::runtime_error("examples/cabinet.json: " + parsed.problems.front().message);
+    const proto::TaskParseResult parsed =
+        proto::ParseTaskFile(SourceDir() + "/examples/cabinet.json");
+    if (!parsed.ok())
+      throw std::runtime_error("examples/cabinet.json: " + parsed.problems.front().message);
     auto p = std::make_unique<PlannedTask>();
     p->task = *parsed.task;
     p->plan = planner::PlanTask(p->task);

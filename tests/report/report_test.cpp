@@ -1,6 +1,8 @@
 // The report's replay of the planned world and the page it writes (without a browser; the page in
 // Chromium is report_browser_test).
 
+#include "uamp/report/report.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,6 @@
 #include "uamp/planner/kinematics.h"
 #include "uamp/planner/math.h"
 #include "uamp/planner/vkc.h"
-#include "uamp/report/report.h"
 
 namespace uamp::report {
 namespace {
@@ -28,10 +29,12 @@ int ObjectIndex(const planner::Task& task, const std::string& name) {
   return -1;
 }
 
-Eigen::Isometry3d RobotLinkPose(const planner::Task& task, const PlannedFrame& f, const std::string& link) {
+Eigen::Isometry3d RobotLinkPose(const planner::Task& task, const PlannedFrame& f,
+                                const std::string& link) {
   const Model& robot = *task.robot.model;
   planner::KinematicsData data = planner::MakeKinematicsData(robot);
-  planner::CalcForwardKinematics(robot, planner::PoseFromBaseConfiguration(f.base), f.robot_q, &data);
+  planner::CalcForwardKinematics(robot, planner::PoseFromBaseConfiguration(f.base), f.robot_q,
+                                 &data);
   return data.X_WL[*robot.FindLink(link)];
 }
 
@@ -72,8 +75,8 @@ TEST_F(ReplayTest, FramesCoverThePlanAtTheRequestedRate) {
   }
 }
 
-// The replayed robot is the plan's trajectory: at every frame of every step, the base and the joints
-// equal the step's trajectory evaluated at the frame's time within the step.
+// The replayed robot is the plan's trajectory: at every frame of every step, the base and the
+// joints equal the step's trajectory evaluated at the frame's time within the step.
 TEST_F(ReplayTest, RobotFollowsTheTrajectories) {
   const auto& p = PlannedCabinet();
   const std::vector<PlannedFrame> frames = ReplayPlan(p.task, p.plan, 30.0);
@@ -116,7 +119,8 @@ TEST_F(ReplayTest, DoorMovesWithTheHand) {
   int checked = 0;
   double door_min = 1e9, door_max = -1e9;
   for (const PlannedFrame& f : frames) {
-    EXPECT_TRUE(test::MatricesNear(f.X_W_object[cabinet].matrix(), p.task.scene[cabinet].X_WO.matrix(), 1e-9))
+    EXPECT_TRUE(test::MatricesNear(f.X_W_object[cabinet].matrix(),
+                                   p.task.scene[cabinet].X_WO.matrix(), 1e-9))
         << "the cabinet moved at t = " << f.time_s;
     if (p.plan.steps[f.step].action != "move_joint") continue;
     const Eigen::Isometry3d X_WE = RobotLinkPose(p.task, f, "ee_link");
@@ -135,8 +139,8 @@ TEST_F(ReplayTest, DoorMovesWithTheHand) {
   EXPECT_NEAR(door_max, 1.6, 0.05);
 }
 
-// The toy stays where it is until picked, rides rigidly in the hand, ends at the place step's target,
-// and then stays on the shelf while the door closes.
+// The toy stays where it is until picked, rides rigidly in the hand, ends at the place step's
+// target, and then stays on the shelf while the door closes.
 TEST_F(ReplayTest, ToyIsCarriedAndPlaced) {
   const auto& p = PlannedCabinet();
   const std::vector<PlannedFrame> frames = ReplayPlan(p.task, p.plan, 30.0);
@@ -155,10 +159,12 @@ TEST_F(ReplayTest, ToyIsCarriedAndPlaced) {
     if (f.held_rigidly[toy]) {
       const Eigen::Isometry3d X = X_WE.inverse() * f.X_W_object[toy];
       if (!X_E_toy) X_E_toy = X;
-      ASSERT_TRUE(test::MatricesNear(X.matrix(), X_E_toy->matrix(), 1e-6)) << "toy slipped at t = " << f.time_s;
+      ASSERT_TRUE(test::MatricesNear(X.matrix(), X_E_toy->matrix(), 1e-6))
+          << "toy slipped at t = " << f.time_s;
       ++carried;
     } else if (f.step < place_step && !X_E_toy) {
-      ASSERT_TRUE(test::MatricesNear(f.X_W_object[toy].matrix(), p.task.scene[toy].X_WO.matrix(), 1e-9))
+      ASSERT_TRUE(
+          test::MatricesNear(f.X_W_object[toy].matrix(), p.task.scene[toy].X_WO.matrix(), 1e-9))
           << "toy moved before it was picked, t = " << f.time_s;
     } else if (f.step > place_step || (f.step == place_step && !f.held_rigidly[toy] && X_E_toy)) {
       const double dp = (f.X_W_object[toy].translation() - X_WO_target.translation()).norm();
@@ -181,7 +187,8 @@ TEST(ReplayErrors, BadRateAndMismatchedPlan) {
     ReplayPlan(p.task, bad, 30.0);
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'no_such_joint', which is no joint of the robot"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("'no_such_joint', which is no joint of the robot"),
+              std::string::npos)
         << e.what();
   }
   names[7] = "nothing/door_hinge";
@@ -217,7 +224,8 @@ TEST(Page, EmbedsModelsReplayAndLibraries) {
   EXPECT_EQ(d["format"], "uamp.report/1");
   EXPECT_EQ(d["task"], "cabinet");
   ASSERT_EQ(d["models"].size(), 1 + p.task.scene.size());
-  EXPECT_EQ(d["models"][0]["links"].size(), static_cast<std::size_t>(p.task.robot.model->num_links()));
+  EXPECT_EQ(d["models"][0]["links"].size(),
+            static_cast<std::size_t>(p.task.robot.model->num_links()));
   EXPECT_EQ(d["steps"].size(), p.plan.steps.size());
   const auto& planned = d["planned"];
   const std::size_t width = planned["columns"].size();
@@ -233,7 +241,9 @@ TEST(Page, EmbedsModelsReplayAndLibraries) {
   EXPECT_EQ(page.find("url("), std::string::npos);
   // Four scripts, each closed once: three.js, uPlot, the data, the page.
   std::size_t closes = 0;
-  for (std::size_t at = page.find("</script"); at != std::string::npos; at = page.find("</script", at + 1)) ++closes;
+  for (std::size_t at = page.find("</script"); at != std::string::npos;
+       at = page.find("</script", at + 1))
+    ++closes;
   EXPECT_EQ(closes, 4u);
 }
 
@@ -255,13 +265,20 @@ TEST(Page, SimulationNotices) {
   EXPECT_NE(notice("{\"format\": ").find("could not be read"), std::string::npos);
   EXPECT_NE(notice("{\"format\": \"uamp.sim/1\", \"status\": \"success\"}").find("no time series"),
             std::string::npos);
-  EXPECT_NE(notice(R"({"timeseries": {"rate_hz": 100, "columns": ["t", "x"], "data": [[0, 1], [0.01]]}})")
-                .find("Row 1 of the simulation's time series has 1 values for 2 columns"),
+  EXPECT_NE(
+      notice(R"({"timeseries": {"rate_hz": 100, "columns": ["t", "x"], "data": [[0, 1], [0.01]]}})")
+          .find("Row 1 of the simulation's time series has 1 values for 2 columns"),
+      std::string::npos);
+  EXPECT_NE(
+      notice(R"({"timeseries": {"columns": ["t", 3], "data": [[0, 1]]}})").find("not all names"),
+      std::string::npos);
+  EXPECT_NE(notice(R"({"timeseries": {"columns": ["x", "t"], "data": [[0, 1]]}})")
+                .find("does not start with the time column"),
             std::string::npos);
-  EXPECT_NE(notice(R"({"timeseries": {"columns": ["t", 3], "data": [[0, 1]]}})").find("not all names"),
-            std::string::npos);
-  EXPECT_EQ(notice(R"({"status": "success", "timeseries": {"rate_hz": 100, "columns": ["t", "x"], "data": [[0, 1]]}})"),
-            "");
+  EXPECT_EQ(
+      notice(
+          R"({"status": "success", "timeseries": {"rate_hz": 100, "columns": ["t", "x"], "data": [[0, 1]]}})"),
+      "");
 }
 
 TEST(Page, LongSimulationsAreDecimatedToTheBudget) {

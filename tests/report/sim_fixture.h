@@ -18,9 +18,9 @@ inline std::string SyntheticSimDocument(const planner::Task& task, const planner
                                         double rate_hz = 100.0) {
   using nlohmann::json;
   const std::vector<report::PlannedFrame> frames = report::ReplayPlan(task, plan, rate_hz);
-  json columns = {"t", "step", "ref_x", "ref_y", "ref_z", "ref_roll", "ref_pitch", "ref_yaw",
-                  "x", "y", "z", "roll", "pitch", "yaw", "ref_arm_1", "ref_arm_2", "ref_arm_3",
-                  "arm_1", "arm_2", "arm_3"};
+  json columns = {"t",         "step",      "ref_x",     "ref_y", "ref_z", "ref_roll", "ref_pitch",
+                  "ref_yaw",   "x",         "y",         "z",     "roll",  "pitch",    "yaw",
+                  "ref_arm_1", "ref_arm_2", "ref_arm_3", "arm_1", "arm_2", "arm_3"};
   for (const char* prefix : {"T_", "alpha_", "beta_"}) {
     for (int i = 1; i <= 4; ++i) columns.push_back(prefix + std::to_string(i));
   }
@@ -42,9 +42,11 @@ inline std::string SyntheticSimDocument(const planner::Task& task, const planner
     const double t = f.time_s;
     json row = {t, f.step};
     for (int k = 0; k < 6; ++k) row.push_back(f.base[k]);
-    for (int k = 0; k < 6; ++k) row.push_back(f.base[k] + (k < 3 ? 0.004 : 0.01) * std::sin(1.3 * t + k));
+    for (int k = 0; k < 6; ++k)
+      row.push_back(f.base[k] + (k < 3 ? 0.004 : 0.01) * std::sin(1.3 * t + k));
     for (const char* arm : {"arm_1", "arm_2", "arm_3"}) row.push_back(q_of(f, arm));
-    for (const char* arm : {"arm_1", "arm_2", "arm_3"}) row.push_back(q_of(f, arm) + 0.01 * std::sin(2.0 * t));
+    for (const char* arm : {"arm_1", "arm_2", "arm_3"})
+      row.push_back(q_of(f, arm) + 0.01 * std::sin(2.0 * t));
     for (int i = 0; i < 4; ++i) row.push_back(4.9 + 0.3 * std::sin(0.7 * t + i));
     for (int i = 0; i < 4; ++i) row.push_back(0.2 * std::sin(0.5 * t + i));
     for (int i = 0; i < 4; ++i) row.push_back(0.1 * std::cos(0.4 * t + i));
@@ -53,14 +55,17 @@ inline std::string SyntheticSimDocument(const planner::Task& task, const planner
   }
   json steps = json::array();
   for (std::size_t s = 0; s < plan.steps.size(); ++s) {
-    steps.push_back({{"index", s},
-                     {"success", plan.steps[s].status == planner::PlanStatus::kSuccess},
-                     {"tracking", {{"rmse_position_m", 0.0028}, {"rmse_attitude_rad", 0.007}}}});
+    steps.push_back(
+        {{"index", s},
+         {"success", plan.steps[s].status == planner::PlanStatus::kSuccess},
+         {"tracking",
+          {{"position_rmse_m", 0.0028}, {"attitude_rmse_rad", 0.007}, {"arm_rmse_rad", 0.004}}}});
   }
   return json{{"format", "uamp.sim/1"},
               {"status", "success"},
               {"steps", std::move(steps)},
-              {"timeseries", {{"rate_hz", rate_hz}, {"columns", std::move(columns)}, {"data", std::move(data)}}}}
+              {"timeseries",
+               {{"rate_hz", rate_hz}, {"columns", std::move(columns)}, {"data", std::move(data)}}}}
       .dump();
 }
 

@@ -40,9 +40,9 @@ struct PlannedFrame {
   int step = 0;         ///< Index of the step this instant belongs to.
   /// Virtual-base configuration [x y z roll pitch yaw] (intrinsic x-y-z Euler angles, vkc.h).
   Eigen::Matrix<double, 6, 1> base = Eigen::Matrix<double, 6, 1>::Zero();
-  Eigen::VectorXd robot_q;                        ///< The robot model's q order.
-  std::vector<Eigen::VectorXd> object_q;          ///< Per scene object, its model's q order.
-  std::vector<Eigen::Isometry3d> X_W_object;      ///< Per scene object, its root pose in the world.
+  Eigen::VectorXd robot_q;                    ///< The robot model's q order.
+  std::vector<Eigen::VectorXd> object_q;      ///< Per scene object, its model's q order.
+  std::vector<Eigen::Isometry3d> X_W_object;  ///< Per scene object, its root pose in the world.
   std::vector<bool> held_rigidly;  ///< Per object: held and carried by the hand (a free object).
 };
 
