@@ -239,12 +239,17 @@ TEST(Page, EmbedsModelsReplayAndLibraries) {
   EXPECT_EQ(page.find("src=\""), std::string::npos);
   EXPECT_EQ(page.find("<link"), std::string::npos);
   EXPECT_EQ(page.find("url("), std::string::npos);
-  // Four scripts, each closed once: three.js, uPlot, the data, the page.
-  std::size_t closes = 0;
-  for (std::size_t at = page.find("</script"); at != std::string::npos;
-       at = page.find("</script", at + 1))
-    ++closes;
-  EXPECT_EQ(closes, 4u);
+  // Seven scripts (three load-time marks, three.js, uPlot, the data, the page), each opened and
+  // closed once: no inlined text closes its element early.
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = page.find(what); at != std::string::npos; at = page.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("<script"), 7u);
+  EXPECT_EQ(count("</script"), 7u);
+  EXPECT_EQ(count("<style"), 2u);
+  EXPECT_EQ(count("</style"), 2u);
 }
 
 TEST(Page, NamesCannotBreakOutOfTheirElements) {
