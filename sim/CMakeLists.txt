@@ -1,0 +1,9 @@
+# sim: the closed-loop simulation of a plan. A multibody world in ODE (double precision) built from
+# the same Model as the planner, actuated through the control library's loops. ODE stays private.
+uamp_add_module(sim
+  SOURCES
+    src/ode_runtime.cpp
+    src/physics.cpp
+    src/simulate.cpp
+  PUBLIC_DEPS uamp::control uamp::planner Eigen3::Eigen
+  PRIVATE_DEPS uamp::dep::ode)
