@@ -17,6 +17,7 @@
 #include "uamp/planner/urdf.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/sim_json.h"
+#include "uamp/report/report.h"
 #include "uamp/sim/simulate.h"
 
 namespace uamp::cli {
@@ -28,7 +29,7 @@ class PlanAndSimulateCommand : public Command {
     CLI::App* sub = app.add_subcommand("plan-and-simulate", "Plan a task, then simulate the plan in closed loop");
     sub->add_option("TASK", task_path_,
                     "Task document (JSON, format uamp.task/1); default: the bundled examples/cabinet.json");
-    sub->add_option("--out", out_dir_, "Folder for plan.json, sim.json, timeseries.csv (created if needed)")
+    sub->add_option("--out", out_dir_, "Folder for plan.json, sim.json, timeseries.csv and report.html (created if needed)")
         ->capture_default_str();
     sub->footer("Exits 0 when the plan and every simulated step succeeded, 1 when planning or the\n"
                 "simulation failed (the files are still written), 2 on bad input.");
@@ -65,7 +66,8 @@ class PlanAndSimulateCommand : public Command {
     }
     PrintPlanSummary(plan, task->name, std::cout);
     const sim::SimulationResult result = sim::Simulate(*task, plan, TerminalProgressContext());
-    if (!WriteTextFile(sim_path, proto::SimulationToJson(result, task->name))) {
+    const std::string sim_json = proto::SimulationToJson(result, task->name);
+    if (!WriteTextFile(sim_path, sim_json)) {
       std::cerr << "uamp plan-and-simulate: cannot write " << sim_path << "\n";
       return kExitBadInput;
     }
@@ -77,10 +79,20 @@ class PlanAndSimulateCommand : public Command {
         return kExitBadInput;
       }
     }
-    // report.html (the self-contained replay and plots page) is written here, from task, plan and result,
-    // once the report module exists; the three files above are complete without it.
+    // The self-contained replay and plots page.
+    const std::string report_path = (dir / "report.html").string();
+    try {
+      if (!WriteTextFile(report_path, report::RenderReport(*task, plan, sim_json))) {
+        std::cerr << "uamp plan-and-simulate: cannot write " << report_path << "\n";
+        return kExitBadInput;
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "uamp plan-and-simulate: cannot render the report: " << e.what() << "\n";
+      return kExitFailed;
+    }
     PrintSimulationSummary(result, std::cout);
-    std::cout << "wrote " << plan_path << ", " << sim_path << ", " << csv_path << "\n";
+    std::cout << "wrote " << plan_path << ", " << sim_path << ", " << csv_path << ", " << report_path
+              << "\n";
     const bool ok = plan.status == planner::PlanStatus::kSuccess &&
                     result.status == sim::SimulationStatus::kSuccess;
     return ok ? kExitSuccess : kExitFailed;
