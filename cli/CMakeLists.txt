@@ -6,6 +6,7 @@ add_executable(uamp
   src/task_input.cpp
   src/validate_command.cpp
   src/plan_command.cpp
+  src/bench_command.cpp
   src/plan_summary.cpp)
 target_include_directories(uamp PRIVATE src)
 target_link_libraries(uamp PRIVATE uamp::proto uamp::planner uamp::dep::cli11 uamp::warnings)

@@ -23,6 +23,7 @@ uamp_add_module(planner
     src/optimization_nlopt.cpp
     src/optimization.cpp
     src/task_planner.cpp
+    src/benchmark.cpp
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS Threads::Threads uamp::dep::urdfdom uamp::dep::assimp uamp::dep::qhull
                uamp::dep::tinyxml2 uamp::dep::fcl uamp::dep::ompl uamp::dep::nlopt)

@@ -9,5 +9,6 @@ uamp_add_module(proto
     src/task_parser.cpp
     src/plan_json.cpp
     src/task_writer.cpp
+    src/benchmark_report.cpp
   PUBLIC_DEPS uamp::planner
   PRIVATE_DEPS uamp::dep::json)

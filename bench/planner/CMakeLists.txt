@@ -13,3 +13,8 @@ target_include_directories(planner_optimization_benchmark PRIVATE ${PROJECT_SOUR
 target_include_directories(planner_optimization_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(planner_optimization_benchmark PRIVATE
                            UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_benchmark(planner_sampling_benchmark SOURCES sampling_benchmark.cpp LIBS uamp::planner)
+target_include_directories(planner_sampling_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner
+                           ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(planner_sampling_benchmark PRIVATE
+                           UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

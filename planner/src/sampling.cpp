@@ -52,13 +52,31 @@ const char* SamplingStatusName(SamplingStatus status) {
   return "unknown";
 }
 
+namespace {
+std::mutex& OmplSeedMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+bool ompl_seeded = false;  // guarded by OmplSeedMutex()
+}  // namespace
+
 void SeedOmplOnce(std::uint32_t seed) {
-  static std::once_flag once;
-  std::call_once(once, [seed] {
-    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-    // OMPL rejects a seed of 0.
-    ompl::RNG::setSeed(seed == 0 ? 1 : seed);
-  });
+  std::lock_guard<std::mutex> lock(OmplSeedMutex());
+  if (ompl_seeded) return;
+  ompl_seeded = true;
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  // OMPL rejects a seed of 0.
+  ompl::RNG::setSeed(seed == 0 ? 1 : seed);
+}
+
+void ReseedOmpl(std::uint32_t seed) {
+  std::lock_guard<std::mutex> lock(OmplSeedMutex());
+  ompl_seeded = true;
+  // OMPL complains (as an error) that a seed set after the first use does not make earlier
+  // generators deterministic; only generators created from now on matter here.
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed == 0 ? 1 : seed);
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
 }
 
 namespace {

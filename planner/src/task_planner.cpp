@@ -157,28 +157,16 @@ class TaskPlanner {
         result_.steps.push_back(std::move(step));
         continue;
       }
-      const Clock::time_point step_start = Clock::now();
-      step_index_ = i;
-      try {
-        PlanStep(task_.steps[i], &step);
-        step.status = PlanStatus::kSuccess;
-      } catch (const StepFailure& failure) {
-        step.status = failure.status;
-        step.message = failure.message;
-        step.trajectory.reset();
+      if (context_.on_step_start) context_.on_step_start(i, world_);
+      const bool threw = PlanOne(i, &step);
+      if (step.status != PlanStatus::kSuccess) {
         result_.failed_step = i;
-        result_.status = failure.status;
-        result_.message = "step " + std::to_string(i) + " (" + step.action +
-                          ") failed: " + failure.message;
-      } catch (const std::exception& e) {
-        step.status = PlanStatus::kInvalidTask;
-        step.message = e.what();
-        step.trajectory.reset();
-        result_.failed_step = i;
-        result_.status = PlanStatus::kInvalidTask;
-        result_.message = "step " + std::to_string(i) + " (" + step.action + "): " + e.what();
+        result_.status = step.status;
+        result_.message = threw
+                              ? "step " + std::to_string(i) + " (" + step.action + "): " + step.message
+                              : "step " + std::to_string(i) + " (" + step.action +
+                                    ") failed: " + step.message;
       }
-      step.metrics.total_time_s = SecondsSince(step_start);
       result_.sampling_time_s += step.metrics.sampling_time_s;
       result_.optimization_time_s += step.metrics.optimization_time_s;
       if (step.trajectory) result_.duration_s += step.trajectory->duration();
@@ -189,11 +177,70 @@ class TaskPlanner {
     return result_;
   }
 
+  StepPlan RunStep(const WorldState& world, int index) {
+    StepPlan step;
+    if (index < 0 || index >= static_cast<int>(task_.steps.size())) {
+      step.status = PlanStatus::kInvalidTask;
+      step.message = "the task has no step " + std::to_string(index);
+      return step;
+    }
+    step.action = StepActionName(task_.steps[index]);
+    try {
+      SetUp();
+    } catch (const std::exception& e) {
+      step.status = PlanStatus::kInvalidTask;
+      step.message = e.what();
+      return step;
+    }
+    if (world.objects.size() != world_.objects.size()) {
+      step.status = PlanStatus::kInvalidTask;
+      step.message = "the world state has " + std::to_string(world.objects.size()) +
+                     " objects, the task " + std::to_string(world_.objects.size());
+      return step;
+    }
+    world_ = world;
+    SeedOmplOnce(task_.planner.seed);
+    if (context_.on_step_start) context_.on_step_start(index, world_);
+    PlanOne(index, &step);
+    if (context_.on_step) context_.on_step(index, 1, step);
+    return step;
+  }
+
  private:
+  // Plans step i from world_ into `step` (action already set); failures become its status.
+  // Returns true when the failure was an exception rather than a planning outcome.
+  bool PlanOne(int i, StepPlan* step) {
+    bool threw = false;
+    const Clock::time_point step_start = Clock::now();
+    step_index_ = i;
+    clearance_sum_ = 0.0;
+    clearance_count_ = 0;
+    try {
+      PlanStep(task_.steps[i], step);
+      step->status = PlanStatus::kSuccess;
+    } catch (const StepFailure& failure) {
+      step->status = failure.status;
+      step->message = failure.message;
+      step->trajectory.reset();
+    } catch (const std::exception& e) {
+      step->status = PlanStatus::kInvalidTask;
+      step->message = e.what();
+      step->trajectory.reset();
+      threw = true;
+    }
+    if (clearance_count_ > 0) step->metrics.mean_clearance_m = clearance_sum_ / clearance_count_;
+    step->metrics.total_time_s = SecondsSince(step_start);
+    return threw;
+  }
+
   // ---------------------------------------------------------------------------------------------
   // Set-up: models and the initial world state.
 
   void SetUp() {
+    if (task_.planner.mode != "vkc") {
+      throw std::invalid_argument("planning mode '" + task_.planner.mode +
+                                  "' is not implemented yet (only 'vkc')");
+    }
     std::shared_ptr<const Model> robot_model = task_.robot.model;
     RobotDeclaration declaration{task_.robot.end_effector, task_.robot.gripper_joint,
                                  task_.robot.arm_joints};
@@ -426,11 +473,14 @@ class TaskPlanner {
       }
     }
 
+    std::vector<Eigen::VectorXd> seed_path;
     if (segment.straight) {
       const Clock::time_point t0 = Clock::now();
       plan.path = StraightPath(*checker, start, segment.goal);
       step->metrics.sampling_time_s += SecondsSince(t0);
+      seed_path = plan.path;
     } else {
+      ++step->metrics.sampled_segments;
       std::string last_message;
       PlanStatus last_status = PlanStatus::kNoPath;
       for (int attempt = 0; attempt < kAttemptsPerSegment && plan.path.empty(); ++attempt) {
@@ -445,6 +495,8 @@ class TaskPlanner {
         sampling.simplify = true;
         const SamplingResult sampled = PlanSeedPath(*checker, start, segment.goal, sampling);
         step->metrics.sampling_time_s += sampled.goal_time_s + sampled.planner_time_s;
+        step->metrics.valid_motions += sampled.valid_motions;
+        step->metrics.invalid_motions += sampled.invalid_motions;
         if (sampled.status == SamplingStatus::kCancelled) {
           throw StepFailure{PlanStatus::kCancelled, "cancelled"};
         }
@@ -477,6 +529,7 @@ class TaskPlanner {
           continue;
         }
         plan.path = std::move(path);
+        seed_path = sampled.path;
       }
       if (plan.path.empty()) throw StepFailure{last_status, last_message};
     }
@@ -487,13 +540,25 @@ class TaskPlanner {
     step->metrics.goal_error = std::max(step->metrics.goal_error, goal_error);
     double min_clearance = std::numeric_limits<double>::infinity();
     for (const Eigen::VectorXd& x : plan.path) {
-      min_clearance = std::min(min_clearance, checker->Clearance(x));
+      const double clearance = checker->Clearance(x);
+      min_clearance = std::min(min_clearance, clearance);
+      if (std::isfinite(clearance)) {
+        clearance_sum_ += clearance;
+        ++clearance_count_;
+      }
       step->metrics.max_chain_error = std::max(step->metrics.max_chain_error, checker->ChainError(x));
     }
     step->metrics.min_clearance_m = std::min(
         segments_done_ == 0 ? std::numeric_limits<double>::infinity() : step->metrics.min_clearance_m,
         min_clearance);
     AccumulatePathMetrics(*vkc, plan.path, arm_variables, &step->metrics);
+    for (std::size_t i = 1; i < seed_path.size(); ++i) {
+      step->metrics.seed_path_length += (seed_path[i] - seed_path[i - 1]).norm();
+      if (i + 1 < seed_path.size()) {
+        step->metrics.seed_smoothness +=
+            (seed_path[i + 1] - 2.0 * seed_path[i] + seed_path[i - 1]).squaredNorm();
+      }
+    }
     ++segments_done_;
     ++segment_index_;
 
@@ -848,6 +913,8 @@ class TaskPlanner {
   int step_index_ = 0;
   int segment_index_ = 0;
   int segments_done_ = 0;
+  double clearance_sum_ = 0.0;
+  int clearance_count_ = 0;
 };
 
 }  // namespace
@@ -855,6 +922,12 @@ class TaskPlanner {
 PlanResult PlanTask(const Task& task, const PlanningContext& context) {
   TaskPlanner planner(task, context);
   return planner.Run();
+}
+
+StepPlan PlanTaskStep(const Task& task, const WorldState& world, int step,
+                      const PlanningContext& context) {
+  TaskPlanner planner(task, context);
+  return planner.RunStep(world, step);
 }
 
 }  // namespace uamp::planner

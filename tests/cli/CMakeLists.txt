@@ -2,3 +2,14 @@ uamp_add_test(cli_test SOURCES cli_test.cpp LIBS uamp_test_task_rules uamp::dep:
 target_compile_definitions(cli_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>" UAMP_VERSION="${PROJECT_VERSION}")
 add_dependencies(cli_test uamp)
+
+# A tiny `uamp bench` suite, twice: its OMPL logs parse with OMPL's own ompl_benchmark_statistics
+# into a database holding every configuration, and the same seed gives the same results.
+find_program(UAMP_OMPL_BENCHMARK_STATISTICS ompl_benchmark_statistics)
+find_package(Python3 COMPONENTS Interpreter)
+if(UAMP_OMPL_BENCHMARK_STATISTICS AND Python3_Interpreter_FOUND)
+  add_test(NAME cli_bench_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_check.py
+                   $<TARGET_FILE:uamp> ${UAMP_OMPL_BENCHMARK_STATISTICS})
+  set_tests_properties(cli_bench_test PROPERTIES LABELS cli TIMEOUT 1200)
+endif()

@@ -28,3 +28,5 @@ target_compile_definitions(planner_collision_test PRIVATE UAMP_TEST_SOURCE_DIR="
 uamp_add_test(planner_collision_alloc_test SOURCES collision_alloc_test.cpp LIBS uamp::planner
               LABELS planner)
 target_compile_definitions(planner_collision_alloc_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(planner_benchmark_test SOURCES benchmark_test.cpp LIBS uamp::planner LABELS planner)
+target_compile_definitions(planner_benchmark_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "test_util.h"
+#include "uamp/planner/benchmark.h"
 #include "uamp/planner/checker.h"
 #include "uamp/planner/collision.h"
 #include "uamp/planner/math.h"
@@ -50,26 +51,35 @@ inline StaticBody Pillar(const std::string& name, double x, double y) {
 
 inline StaticBody Floor() { return Box("floor", {8, 8, 0.02}, {0, 0, -0.01}); }
 
+// A scene object (box or cylinder) of planner/benchmark.h's scenes as a static body.
+inline StaticBody ToStaticBody(const SceneObject& object) {
+  Geometry g;
+  if (object.kind == ObjectKind::kCylinder) {
+    g.type = GeometryType::kCylinder;
+    g.radius = object.radius;
+    g.length = object.length;
+  } else {
+    g.type = GeometryType::kBox;
+    g.box_size = object.box_size;
+  }
+  return MakeStaticBody(object.name, g, object.X_WO);
+}
+
+inline std::vector<StaticBody> ToStaticBodies(const std::vector<SceneObject>& objects) {
+  std::vector<StaticBody> bodies;
+  for (const SceneObject& o : objects) bodies.push_back(ToStaticBody(o));
+  return bodies;
+}
+
+// The benchmark's clutter scenes (planner/benchmark.h), shared with `uamp bench`.
 // A wall at x = 0 with a 0.9 × 0.9 m window centred at y = 1.0, z = 1.05. The straight line from
 // (−1.5, −0.5, 1) to (1.5, −0.5, 1) runs into the wall.
 inline std::vector<StaticBody> WindowScene() {
-  return {Floor(),
-          Box("wall_left", {0.1, 2.55, 2.5}, {0, -0.725, 1.25}),
-          Box("wall_right", {0.1, 0.55, 2.5}, {0, 1.725, 1.25}),
-          Box("wall_bottom", {0.1, 0.9, 0.6}, {0, 1.0, 0.3}),
-          Box("wall_top", {0.1, 0.9, 1.0}, {0, 1.0, 2.0})};
+  return ToStaticBodies(::uamp::planner::WindowScene());
 }
 
 // Pillars of radius 0.1 in staggered rows; the straight line along y = 0 hits two of them.
-inline std::vector<StaticBody> GroveScene() {
-  std::vector<StaticBody> scene{Floor()};
-  int k = 0;
-  for (double x : {-0.7, 0.7}) {
-    for (double y : {-0.9, 0.0, 0.9}) scene.push_back(Pillar("pillar" + std::to_string(k++), x, y));
-  }
-  for (double y : {-0.45, 0.45}) scene.push_back(Pillar("pillar" + std::to_string(k++), 0.0, y));
-  return scene;
-}
+inline std::vector<StaticBody> GroveScene() { return ToStaticBodies(::uamp::planner::GroveScene()); }
 
 inline CollisionWorldOptions SceneOptions(const ChainRobot& robot,
                                           std::vector<AllowedPair> extra = {}) {

@@ -11,6 +11,7 @@
 /// object's own convention (the door angle, not its inverted value).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,14 @@ struct StepMetrics {
   double arm_path_length_rad = 0.0;  ///< Σ‖Δq_arm‖₁ (arm joints, gripper excluded).
   double smoothness = 0.0;           ///< Σ‖Δ²x‖² over waypoints.
   double min_clearance_m = 0.0;      ///< Smallest signed distance along the densely checked path.
+  double mean_clearance_m = 0.0;     ///< Mean signed distance over the waypoints of every segment.
+  /// Length and smoothness (as above) of the path before the optimisation stage: the sampling
+  /// stage's simplified path and the straight segments. Equal to the above without optimisation.
+  double seed_path_length = 0.0;
+  double seed_smoothness = 0.0;
+  int sampled_segments = 0;          ///< Segments planned by the sampler (not straight lines).
+  std::int64_t valid_motions = 0;    ///< OMPL motion-validator checks that passed, all attempts.
+  std::int64_t invalid_motions = 0;  ///< And that failed.
   double max_chain_error = 0.0;      ///< Largest closed-chain residual at a waypoint [m or rad].
   double goal_error = 0.0;           ///< Largest goal error at the end [m or rad].
   int waypoints = 0;

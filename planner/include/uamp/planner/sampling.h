@@ -99,4 +99,10 @@ int FirstInvalidSegment(const ConfigurationChecker& checker,
 /// Seeds OMPL's process-global RNG once, before its first use (later calls do nothing).
 void SeedOmplOnce(std::uint32_t seed);
 
+/// Re-seeds OMPL's process-global seed generator now, whether or not it was used: every OMPL
+/// generator created afterwards (each planning request creates its own) follows from `seed`. For
+/// benchmark runs that must not depend on what the process planned before; not thread-safe with
+/// respect to planning running concurrently in other threads.
+void ReseedOmpl(std::uint32_t seed);
+
 }  // namespace uamp::planner

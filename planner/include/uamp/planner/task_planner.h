@@ -33,6 +33,7 @@
 
 #include "uamp/planner/plan.h"
 #include "uamp/planner/task.h"
+#include "uamp/planner/world.h"
 
 namespace uamp::planner {
 
@@ -47,10 +48,21 @@ struct PlanningContext {
   const std::atomic<bool>* cancel = nullptr;
   /// Called after each step (index, total); may be empty.
   std::function<void(int step, int total, const StepPlan& plan)> on_step;
+  /// Called before each planned step with the world state it starts from (index, state); may be
+  /// empty. A copy of the state and the task replan that step alone (PlanTaskStep).
+  std::function<void(int step, const WorldState& world)> on_step_start;
 };
 
 /// Plans every step of a validated task. Never throws for planning outcomes; a task that cannot be
 /// set up (a model that fails to load) gives status kInvalidTask with the reason.
 PlanResult PlanTask(const Task& task, const PlanningContext& context = {});
+
+/// Plans step `step` of a validated task alone, from `world` (the state PlanTask reported for it
+/// through PlanningContext::on_step_start, or one derived from it: same objects, same order).
+/// Seeds are those PlanTask would use for that step; the task's time limit applies to this step.
+/// Never throws for planning outcomes: a task that cannot be set up, or a `step` out of range,
+/// gives status kInvalidTask with the reason.
+StepPlan PlanTaskStep(const Task& task, const WorldState& world, int step,
+                      const PlanningContext& context = {});
 
 }  // namespace uamp::planner

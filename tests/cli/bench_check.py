@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""Runs a tiny `uamp bench` suite twice with the same seed and checks its documents:
+the OMPL logs parse with ompl_benchmark_statistics into a database holding every configuration
+and every run, summary.json lists the same configurations, the plots exist, and the second run
+has the same problems and, for the deterministic configurations, the same results."""
+
+import json
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import tempfile
+
+UAMP, STATISTICS = sys.argv[1], sys.argv[2]
+SAMPLERS = ["RRTConnect", "RRTstar", "BITstar", "PRM", "KPIECE1"]
+CONFIGURATIONS = sorted(f"{m}_{s}_{r}" for m in ["vkc", "decoupled"] for s in SAMPLERS
+                        for r in ["simplifier", "nlopt"])
+# RRTConnect stops at its first solution and uses only OMPL's seeded RNG; NLopt is deterministic.
+DETERMINISTIC = ["vkc_RRTConnect_simplifier", "vkc_RRTConnect_nlopt"]
+RUNS = 2
+failures = []
+
+
+def check(condition, message):
+    if not condition:
+        failures.append(message)
+        print("FAIL:", message)
+
+
+def bench(out):
+    command = [UAMP, "bench", "--suite", "clutter", "--runs", str(RUNS), "--seed", "7",
+               "--time", "1.0", "--jobs", "2", "--max-problems", "1", "--out", out]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=900)
+    print(done.stdout)
+    check(done.returncode == 0, f"uamp bench exited {done.returncode}: {done.stderr}")
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)
+
+
+def database(out):
+    logs = sorted(os.path.join(out, "logs", f) for f in os.listdir(os.path.join(out, "logs")))
+    check(len(logs) == 1, f"expected one log, found {logs}")
+    db = os.path.join(out, "bench.db")
+    done = subprocess.run([STATISTICS] + logs + ["-d", db], capture_output=True, text=True)
+    check(done.returncode == 0, f"ompl_benchmark_statistics failed: {done.stdout} {done.stderr}")
+    return sqlite3.connect(db)
+
+
+def lengths(connection, configuration):
+    rows = connection.execute(
+        "SELECT runs.solved, runs.optimized_solution_length FROM runs JOIN plannerConfigs "
+        "ON runs.plannerid = plannerConfigs.id WHERE plannerConfigs.name = ? ORDER BY runs.id",
+        (configuration,)).fetchall()
+    return rows
+
+
+root = tempfile.mkdtemp(prefix="uamp_bench_test_")
+try:
+    first, second = os.path.join(root, "a"), os.path.join(root, "b")
+    summary = bench(first)
+    db = database(first)
+    names = sorted(r[0] for r in db.execute("SELECT name FROM plannerConfigs"))
+    check(names == CONFIGURATIONS, f"configurations in the database: {names}")
+    for name in CONFIGURATIONS:
+        count = db.execute("SELECT COUNT(*) FROM runs JOIN plannerConfigs ON runs.plannerid = "
+                           "plannerConfigs.id WHERE plannerConfigs.name = ?", (name,)).fetchone()[0]
+        check(count == RUNS, f"{name}: {count} runs in the database, expected {RUNS}")
+    columns = [r[1] for r in db.execute("PRAGMA table_info(runs)")]
+    for column in ["time", "status", "solved", "solution_length", "optimized_solution_length",
+                   "min_clearance", "mean_clearance", "max_chain_error", "goal_error",
+                   "sampling_time", "optimization_time"]:
+        check(column in columns, f"no column {column} in runs: {columns}")
+    solved = db.execute("SELECT COUNT(*) FROM runs JOIN plannerConfigs ON runs.plannerid = "
+                        "plannerConfigs.id WHERE plannerConfigs.name = 'vkc_RRTConnect_nlopt' "
+                        "AND solved = 1").fetchone()[0]
+    check(solved == RUNS, f"vkc_RRTConnect_nlopt solved {solved}/{RUNS} of the window flight")
+    check(db.execute("SELECT COUNT(*) FROM experiments").fetchone()[0] == 1, "one experiment")
+    check(sorted(c["name"] for c in summary["configurations"]) == CONFIGURATIONS,
+          "summary.json configurations")
+    check(len(summary["vkc_vs_decoupled"]) == 10 and len(summary["nlopt_vs_simplifier"]) == 10,
+          "ratio rows")
+    for plot in ["success_rate.svg", "time.svg", "length.svg", "smoothness.svg", "clearance.svg"]:
+        path = os.path.join(first, "plots", plot)
+        check(os.path.exists(path) and open(path).read().startswith("<svg"), f"plot {plot}")
+    check(os.path.getsize(os.path.join(first, "summary.md")) > 500, "summary.md")
+
+    again = bench(second)
+    db2 = database(second)
+    check([(p["name"], p["description"]) for p in summary["problems"]] ==
+          [(p["name"], p["description"]) for p in again["problems"]], "same problems")
+    for name in DETERMINISTIC:
+        a, b = lengths(db, name), lengths(db2, name)
+        check(a == b, f"{name}: results differ for the same seed: {a} vs {b}")
+        check(all(r[0] == 1 for r in a), f"{name}: not every run solved: {a}")
+finally:
+    shutil.rmtree(root, ignore_errors=True)
+
+print("FAILED" if failures else "OK", len(failures), "failures")
+sys.exit(1 if failures else 0)
