@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <exception>
 #include <limits>
 #include <map>
@@ -297,6 +298,7 @@ BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
                           const BenchmarkConfiguration& configuration, std::uint32_t seed,
                           double sampling_time_s) {
   BenchmarkRun run;
+  const std::clock_t cpu_start = std::clock();
   try {
     Task task = problem.task;
     task.planner.sampler = configuration.sampler;
@@ -357,6 +359,7 @@ BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
     }
     run.plan_status = PlanStatusName(step.status);
     run.message = step.message;
+    n.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   } catch (const std::exception& e) {
     run.numbers = BenchmarkNumbers{};
     run.numbers.status = BenchmarkStatus::kCrash;
@@ -393,7 +396,7 @@ double Median(std::vector<double> values) { return Quantile(std::move(values), 0
 
 BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
   BenchmarkStatistics s;
-  std::vector<double> time, sampling, optimization, seed_length, length, smoothness, min_clearance,
+  std::vector<double> time, cpu_time, sampling, optimization, seed_length, length, smoothness, min_clearance,
       mean_clearance;
   std::map<std::string, int> failures;
   s.max_chain_error = kNaN;
@@ -403,6 +406,7 @@ BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
     ++s.runs;
     if (n.status == BenchmarkStatus::kCrash) ++s.crashed;
     time.push_back(n.time_s);
+    cpu_time.push_back(n.cpu_time_s);
     sampling.push_back(n.sampling_time_s);
     optimization.push_back(n.optimization_time_s);
     if (!n.solved) {
@@ -410,6 +414,7 @@ BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
       continue;
     }
     ++s.solved;
+    if (n.optimized) ++s.optimized;
     seed_length.push_back(n.seed_length);
     length.push_back(n.length);
     smoothness.push_back(n.smoothness);
@@ -423,6 +428,8 @@ BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
   s.success_rate = s.runs > 0 ? static_cast<double>(s.solved) / s.runs : kNaN;
   s.median_time_s = Median(time);
   s.p90_time_s = Quantile(time, 0.9);
+  s.median_cpu_time_s = Median(cpu_time);
+  s.p90_cpu_time_s = Quantile(cpu_time, 0.9);
   s.median_sampling_time_s = Median(sampling);
   s.median_optimization_time_s = Median(optimization);
   s.median_seed_length = Median(seed_length);
@@ -451,6 +458,10 @@ PairedRatio PairedMedianRatio(const std::vector<const BenchmarkRun*>& a,
       case BenchmarkMetric::kTime:
         x = a[i]->numbers.time_s;
         y = b[i]->numbers.time_s;
+        break;
+      case BenchmarkMetric::kCpuTime:
+        x = a[i]->numbers.cpu_time_s;
+        y = b[i]->numbers.cpu_time_s;
         break;
       case BenchmarkMetric::kLength:
         x = a[i]->numbers.length;

@@ -50,6 +50,7 @@ Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nul
 
 const char* kRunProperties[] = {
     "time REAL",
+    "cpu time REAL",
     "memory REAL",
     "status ENUM",
     "solved BOOLEAN",
@@ -81,6 +82,7 @@ std::string RunLine(const BenchmarkRun& run) {
   const bool crashed = n.status == BenchmarkStatus::kCrash;
   std::vector<std::string> fields = {
       Real(n.time_s),
+      crashed ? "" : Real(n.cpu_time_s),
       n.memory_mb > 0.0 ? Real(n.memory_mb) : "",
       std::to_string(static_cast<int>(n.status)),
       n.solved ? "1" : "0",
@@ -119,6 +121,9 @@ Json StatisticsJson(const BenchmarkStatistics& s) {
   j["success_rate"] = Number(s.success_rate);
   j["median_time_s"] = Number(s.median_time_s);
   j["p90_time_s"] = Number(s.p90_time_s);
+  j["median_cpu_time_s"] = Number(s.median_cpu_time_s);
+  j["p90_cpu_time_s"] = Number(s.p90_cpu_time_s);
+  j["optimized"] = s.optimized;
   j["median_sampling_time_s"] = Number(s.median_sampling_time_s);
   j["median_optimization_time_s"] = Number(s.median_optimization_time_s);
   j["median_seed_length"] = Number(s.median_seed_length);
@@ -172,7 +177,7 @@ struct RatioRow {
   std::string label;
   double success_a = 0.0;
   double success_b = 0.0;
-  PairedRatio time, length, smoothness, clearance;
+  PairedRatio time, cpu_time, length, smoothness, clearance;
 };
 
 std::vector<RatioRow> Ratios(const BenchmarkResults& results, bool models) {
@@ -185,6 +190,7 @@ std::vector<RatioRow> Ratios(const BenchmarkResults& results, bool models) {
     row.success_a = planner::Summarize(a).success_rate;
     row.success_b = planner::Summarize(b).success_rate;
     row.time = planner::PairedMedianRatio(a, b, BenchmarkMetric::kTime);
+    row.cpu_time = planner::PairedMedianRatio(a, b, BenchmarkMetric::kCpuTime);
     row.length = planner::PairedMedianRatio(a, b, BenchmarkMetric::kLength);
     row.smoothness = planner::PairedMedianRatio(a, b, BenchmarkMetric::kSmoothness);
     row.clearance = planner::PairedMedianRatio(a, b, BenchmarkMetric::kMeanClearance);
@@ -231,7 +237,7 @@ std::string Escape(const std::string& text) {
 
 std::string BarChart(const std::string& title, const std::string& unit,
                      const std::vector<std::string>& series, const std::vector<Bar>& bars) {
-  static const char* kColors[] = {"#4878a8", "#e0a040", "#60a060"};
+  static const char* kColors[] = {"#4878a8", "#e0a040", "#60a060", "#a05090"};
   const int label_width = 260;
   const int plot_width = 420;
   const int row = 10 + 12 * static_cast<int>(series.size());
@@ -254,7 +260,7 @@ std::string BarChart(const std::string& title, const std::string& unit,
   int legend_x = label_width;
   for (std::size_t s = 0; s < series.size(); ++s) {
     svg << "<rect x=\"" << legend_x << "\" y=\"26\" width=\"10\" height=\"10\" fill=\""
-        << kColors[s % 3] << "\"/><text x=\"" << legend_x + 14 << "\" y=\"35\">"
+        << kColors[s % 4] << "\"/><text x=\"" << legend_x + 14 << "\" y=\"35\">"
         << Escape(series[s]) << "</text>\n";
     legend_x += 16 + 7 * static_cast<int>(series[s].size());
   }
@@ -270,7 +276,7 @@ std::string BarChart(const std::string& title, const std::string& unit,
         continue;
       }
       svg << "<rect x=\"" << label_width << "\" y=\"" << by << "\" width=\"" << v * scale
-          << "\" height=\"10\" fill=\"" << kColors[s % 3] << "\"/>\n";
+          << "\" height=\"10\" fill=\"" << kColors[s % 4] << "\"/>\n";
       svg << "<text x=\"" << label_width + v * scale + 4 << "\" y=\"" << by + 9 << "\">"
           << Fmt(v, "%.3g") << "</text>\n";
     }
@@ -384,6 +390,7 @@ std::string BenchmarkSummaryJson(const BenchmarkResults& results) {
       rows.push_back(Json{{"configuration", r.label},
                           {"success_rate", Json::array({Number(r.success_a), Number(r.success_b)})},
                           {"time", RatioJson(r.time)},
+                          {"cpu_time", RatioJson(r.cpu_time)},
                           {"length", RatioJson(r.length)},
                           {"smoothness", RatioJson(r.smoothness)},
                           {"mean_clearance", RatioJson(r.clearance)}});
@@ -423,14 +430,17 @@ std::string BenchmarkSummaryMarkdown(const BenchmarkResults& results) {
      << " configurations × " << results.runs_per_configuration << " runs, seed " << results.seed
      << ", OMPL budget " << Fmt(results.sampling_time_s, "%.2f")
      << " s per sampled segment (up to 4 attempts per segment)\n\n";
-  md << "Times are wall-clock per step, over every run (failures included); lengths (VKC "
+  md << "Times are per step, over every run (failures included): wall-clock (inflated when the "
+        "machine is shared) and CPU time of the run's process; \"NLopt kept\": solved runs whose "
+        "optimised trajectory passed the re-check (otherwise the resampled seed is returned). "
+        "Lengths (VKC "
         "configuration space, mixed m and rad), smoothness (Σ‖Δ²x‖²) and clearances over solved "
         "runs only. \"seed length\": after OMPL's simplifier, before optimisation.\n\n";
   md << "## Per configuration\n\n";
-  md << "| configuration | success | median time [ms] | p90 time [ms] | sampling / optimisation "
-        "[ms] | seed length | length | smoothness | min / mean clearance [mm] | max chain error | "
-        "max goal error |\n";
-  md << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| configuration | success | median / p90 time [ms] | median / p90 CPU [ms] | sampling / "
+        "optimisation [ms] | NLopt kept | seed length | length | smoothness | min / mean clearance "
+        "[mm] | max chain error | max goal error |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<BenchmarkStatistics> stats;
   for (std::size_t c = 0; c < results.configurations.size(); ++c) {
     const BenchmarkStatistics s =
@@ -438,8 +448,13 @@ std::string BenchmarkSummaryMarkdown(const BenchmarkResults& results) {
     stats.push_back(s);
     md << "| " << results.configurations[c].Name() << " | " << Percent(s.success_rate) << " ("
        << s.solved << "/" << s.runs << (s.crashed ? ", " + std::to_string(s.crashed) + " crashed" : "")
-       << ") | " << Ms(s.median_time_s) << " | " << Ms(s.p90_time_s) << " | "
+       << ") | " << Ms(s.median_time_s) << " / " << Ms(s.p90_time_s) << " | "
+       << Ms(s.median_cpu_time_s) << " / " << Ms(s.p90_cpu_time_s) << " | "
        << Ms(s.median_sampling_time_s) << " / " << Ms(s.median_optimization_time_s) << " | "
+       << (results.configurations[c].refinement == "nlopt"
+               ? std::to_string(s.optimized) + "/" + std::to_string(s.solved)
+               : std::string("–"))
+       << " | "
        << Fmt(s.median_seed_length, "%.2f") << " | " << Fmt(s.median_length, "%.2f") << " | "
        << Fmt(s.median_smoothness, "%.3g") << " | " << Fmt(1000 * s.median_min_clearance_m, "%.1f")
        << " / " << Fmt(1000 * s.median_mean_clearance_m, "%.0f") << " | "
@@ -448,11 +463,13 @@ std::string BenchmarkSummaryMarkdown(const BenchmarkResults& results) {
   for (const bool models : {true, false}) {
     md << "\n## " << (models ? "VKC vs decoupled" : "NLopt vs simplifier")
        << " (paired median ratios a/b over runs both solved; pairs in parentheses)\n\n";
-    md << "| configuration | success a / b | time | length | smoothness | mean clearance |\n";
-    md << "|---|---|---|---|---|---|\n";
+    md << "| configuration | success a / b | time | CPU time | length | smoothness | mean clearance "
+          "|\n";
+    md << "|---|---|---|---|---|---|---|\n";
     for (const RatioRow& r : Ratios(results, models)) {
       md << "| " << r.label << " | " << Percent(r.success_a) << " / " << Percent(r.success_b)
-         << " | " << RatioText(r.time) << " | " << RatioText(r.length) << " | "
+         << " | " << RatioText(r.time) << " | " << RatioText(r.cpu_time) << " | "
+         << RatioText(r.length) << " | "
          << RatioText(r.smoothness) << " | " << RatioText(r.clearance) << " |\n";
     }
   }
@@ -496,7 +513,9 @@ std::vector<std::pair<std::string, std::string>> BenchmarkPlots(const BenchmarkR
     const BenchmarkStatistics s =
         planner::Summarize(planner::ConfigurationRuns(results, static_cast<int>(c)));
     success.push_back({name, {100.0 * s.success_rate}});
-    time.push_back({name, {s.median_sampling_time_s, s.median_optimization_time_s, s.median_time_s},
+    time.push_back({name,
+                    {s.median_sampling_time_s, s.median_optimization_time_s, s.median_time_s,
+                     s.median_cpu_time_s},
                     s.p90_time_s});
     length.push_back({name, {s.median_seed_length, s.median_length}});
     smoothness.push_back({name, {s.median_smoothness}});
@@ -507,7 +526,7 @@ std::vector<std::pair<std::string, std::string>> BenchmarkPlots(const BenchmarkR
   return {
       {"success_rate.svg", BarChart("Success rate" + suffix, "%", {"solved"}, success)},
       {"time.svg", BarChart("Planning time per step: medians, p90 as a bar" + suffix, "s",
-                            {"sampling", "optimisation", "total"}, time)},
+                            {"sampling", "optimisation", "total", "CPU"}, time)},
       {"length.svg", BarChart("Median path length" + suffix, "VKC configuration space",
                               {"after simplifier", "returned"}, length)},
       {"smoothness.svg", BarChart("Median smoothness Σ‖Δ²x‖²" + suffix, "", {"returned"}, smoothness)},

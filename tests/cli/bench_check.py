@@ -16,8 +16,9 @@ UAMP, STATISTICS = sys.argv[1], sys.argv[2]
 SAMPLERS = ["RRTConnect", "RRTstar", "BITstar", "PRM", "KPIECE1"]
 CONFIGURATIONS = sorted(f"{m}_{s}_{r}" for m in ["vkc", "decoupled"] for s in SAMPLERS
                         for r in ["simplifier", "nlopt"])
-# RRTConnect stops at its first solution and uses only OMPL's seeded RNG; NLopt is deterministic.
-DETERMINISTIC = ["vkc_RRTConnect_simplifier", "vkc_RRTConnect_nlopt"]
+# RRTConnect stops at its first solution and uses only OMPL's seeded RNG (NLopt's stage has a
+# wall-clock limit, so an NLopt configuration is reproducible only when it converges before it).
+DETERMINISTIC = ["vkc_RRTConnect_simplifier"]
 RUNS = 2
 failures = []
 

@@ -150,6 +150,8 @@ TEST(Benchmark, AStepAloneFromItsCapturedStartReproducesThePlan) {
   Task task = FreeFlightTask(BundledRobotSpec(), GroveScene(), {-1.5, 0.0, 1.0}, {1.5, 0.0, 1.0},
                              "grove");
   task.steps.push_back(GotoStep{Eigen::Isometry3d(Eigen::Translation3d(-1.5, 0.5, 1.2)), {}, {}});
+  // Without NLopt (its wall-clock limit could make two solves differ on a loaded machine).
+  task.planner.optimizer = "none";
   std::vector<WorldState> starts;
   PlanningContext context;
   context.on_step_start = [&](int, const WorldState& w) { starts.push_back(w); };
@@ -187,14 +189,23 @@ TEST(Benchmark, RunsAreReproducibleAndFailuresCarryThePlannersMessage) {
     const BenchmarkRun a = RunBenchmark(problems[0], configuration, RunSeed(5, 0, 0), 1.0);
     const BenchmarkRun b = RunBenchmark(problems[0], configuration, RunSeed(5, 0, 0), 1.0);
     ASSERT_TRUE(a.numbers.solved) << a.plan_status << ": " << a.message;
+    ASSERT_TRUE(b.numbers.solved) << b.plan_status << ": " << b.message;
     EXPECT_EQ(a.numbers.status, BenchmarkStatus::kExact);
-    EXPECT_DOUBLE_EQ(a.numbers.length, b.numbers.length) << refinement;
+    // The sampling stage is reproducible; NLopt too unless it hits its wall-clock limit.
     EXPECT_DOUBLE_EQ(a.numbers.seed_length, b.numbers.seed_length) << refinement;
-    EXPECT_DOUBLE_EQ(a.numbers.smoothness, b.numbers.smoothness) << refinement;
+    if (refinement == "simplifier") {
+      EXPECT_DOUBLE_EQ(a.numbers.length, b.numbers.length);
+      EXPECT_DOUBLE_EQ(a.numbers.smoothness, b.numbers.smoothness);
+      EXPECT_DOUBLE_EQ(a.numbers.length, a.numbers.seed_length);
+      EXPECT_EQ(a.numbers.optimization_time_s, 0.0);
+    } else {
+      EXPECT_GT(a.numbers.optimization_time_s, 0.0);
+    }
     // The straight line is blocked by the wall: any path is longer than 3 m of base travel.
     EXPECT_GT(a.numbers.base_length_m, 3.0);
-    EXPECT_LE(a.numbers.length, a.numbers.seed_length * (refinement == "nlopt" ? 1.5 : 1.0) + 1e-12);
     EXPECT_GE(a.numbers.min_clearance_m, 0.0);
+    EXPECT_GE(a.numbers.mean_clearance_m, a.numbers.min_clearance_m);
+    EXPECT_LE(a.numbers.goal_error, 0.02);
   }
   // A configuration the planner cannot run is a failed run with its reason, not a fake result.
   const BenchmarkRun decoupled =

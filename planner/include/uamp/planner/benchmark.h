@@ -11,9 +11,11 @@
 /// are free flights of the bundled UAM through walls with windows and groves of pillars.
 ///
 /// Determinism: problems depend only on the tasks and the seed. A run reseeds OMPL (ReseedOmpl)
-/// and the task planner from its run seed, so a configuration whose planners stop at the first
+/// and the task planner from its run seed, so a configuration whose planner stops at its first
 /// solution (RRTConnect, KPIECE1 — not the anytime RRT*, BIT*, nor PRM, which grows its roadmap
-/// in a second thread until time runs out) gives the same result for the same seed.
+/// in a second thread until time runs out) gives the same result for the same seed with the
+/// simplifier; with NLopt only when the optimisation stage converges before its wall-clock limit
+/// (OptimizationOptions::time_limit_s). Reported times are wall-clock.
 
 #include <Eigen/Geometry>
 #include <array>
@@ -120,6 +122,7 @@ struct BenchmarkNumbers {
   BenchmarkStatus status = BenchmarkStatus::kUnknown;
   bool solved = false;
   double time_s = 0.0;               ///< Wall time of the step's planning [s].
+  double cpu_time_s = 0.0;           ///< CPU time of the process during the run [s].
   double sampling_time_s = 0.0;      ///< IK goals + OMPL [s].
   double optimization_time_s = 0.0;  ///< NLopt [s].
   double memory_mb = 0.0;            ///< Peak resident memory of the process [MB] (0: unknown).
@@ -172,6 +175,9 @@ struct BenchmarkStatistics {
   double success_rate = 0.0;
   double median_time_s = 0.0;  ///< Over every run (a failing run counts with its time).
   double p90_time_s = 0.0;
+  double median_cpu_time_s = 0.0;  ///< CPU time, over every run.
+  double p90_cpu_time_s = 0.0;
+  int optimized = 0;  ///< Solved runs whose NLopt answer was kept (not the seed).
   double median_sampling_time_s = 0.0;
   double median_optimization_time_s = 0.0;
   /// Over solved runs only (NaN when none).
@@ -195,7 +201,7 @@ struct PairedRatio {
   double median = 0.0;
   int pairs = 0;
 };
-enum class BenchmarkMetric { kTime, kLength, kSmoothness, kMeanClearance };
+enum class BenchmarkMetric { kTime, kCpuTime, kLength, kSmoothness, kMeanClearance };
 PairedRatio PairedMedianRatio(const std::vector<const BenchmarkRun*>& a,
                               const std::vector<const BenchmarkRun*>& b, BenchmarkMetric metric);
 

@@ -12,7 +12,7 @@
 ///  - SVG bar charts.
 ///
 /// Run properties of the log, per run (empty field = missing, e.g. a length of a failed run):
-///   time REAL [s], memory REAL [MB], status ENUM, solved BOOLEAN, approximate solution BOOLEAN,
+///   time REAL [s] (wall), cpu time REAL [s] (of the run's process), memory REAL [MB] (peak RSS), status ENUM, solved BOOLEAN, approximate solution BOOLEAN,
 ///   correct solution BOOLEAN, valid segment fraction REAL, solution length REAL and solution
 ///   smoothness REAL (the sampled path after OMPL's simplifier, before optimisation), solution
 ///   clearance REAL (mean over waypoints of the returned path [m]), solution segments INTEGER,
