@@ -343,8 +343,9 @@ BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
       n.smoothness = m.smoothness;
       n.base_length_m = m.base_path_length_m;
       n.arm_length_rad = m.arm_path_length_rad;
-      n.min_clearance_m = m.min_clearance_m;
-      n.mean_clearance_m = m.mean_clearance_m;
+      n.min_clearance_m = m.min_obstacle_clearance_m;
+      n.mean_clearance_m = m.mean_obstacle_clearance_m;
+      n.min_any_clearance_m = m.min_clearance_m;
       n.max_chain_error = m.max_chain_error;
       n.goal_error = m.goal_error;
       n.duration_s = m.duration_s;
@@ -353,7 +354,7 @@ BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
     } else {
       for (double* v : {&n.seed_length, &n.seed_smoothness, &n.length, &n.smoothness,
                         &n.base_length_m, &n.arm_length_rad, &n.min_clearance_m,
-                        &n.mean_clearance_m, &n.max_chain_error, &n.goal_error, &n.duration_s}) {
+                        &n.mean_clearance_m, &n.min_any_clearance_m, &n.max_chain_error, &n.goal_error, &n.duration_s}) {
         *v = kNaN;
       }
     }

@@ -215,6 +215,9 @@ class TaskPlanner {
     step_index_ = i;
     clearance_sum_ = 0.0;
     clearance_count_ = 0;
+    obstacle_min_ = kObstacleClearanceCap;
+    obstacle_sum_ = 0.0;
+    obstacle_count_ = 0;
     try {
       PlanStep(task_.steps[i], step);
       step->status = PlanStatus::kSuccess;
@@ -229,6 +232,10 @@ class TaskPlanner {
       threw = true;
     }
     if (clearance_count_ > 0) step->metrics.mean_clearance_m = clearance_sum_ / clearance_count_;
+    if (obstacle_count_ > 0) {
+      step->metrics.min_obstacle_clearance_m = obstacle_min_;
+      step->metrics.mean_obstacle_clearance_m = obstacle_sum_ / obstacle_count_;
+    }
     step->metrics.total_time_s = SecondsSince(step_start);
     return threw;
   }
@@ -539,6 +546,24 @@ class TaskPlanner {
     GoalReached(*vkc, segment.goal, plan.path.back(), &goal_error);
     step->metrics.goal_error = std::max(step->metrics.goal_error, goal_error);
     double min_clearance = std::numeric_limits<double>::infinity();
+    {
+      KinematicsData data = MakeKinematicsData(vkc->model());
+      CollisionWorkspace workspace(checker->world());
+      std::vector<DistancePair> distances;
+      for (const Eigen::VectorXd& x : plan.path) {
+        CalcForwardKinematics(vkc->model(), Eigen::Isometry3d::Identity(), x, &data);
+        double d = kObstacleClearanceCap;
+        if (SignedDistances(checker->world(), data.X_WL, kObstacleClearanceCap, &workspace,
+                            &distances)) {
+          for (const DistancePair& pair : distances) {
+            if (!pair.b.is_moving()) d = std::min(d, pair.distance);
+          }
+        }
+        obstacle_min_ = std::min(obstacle_min_, d);
+        obstacle_sum_ += d;
+        ++obstacle_count_;
+      }
+    }
     for (const Eigen::VectorXd& x : plan.path) {
       const double clearance = checker->Clearance(x);
       min_clearance = std::min(min_clearance, clearance);
@@ -915,6 +940,9 @@ class TaskPlanner {
   int segments_done_ = 0;
   double clearance_sum_ = 0.0;
   int clearance_count_ = 0;
+  double obstacle_min_ = kObstacleClearanceCap;
+  double obstacle_sum_ = 0.0;
+  int obstacle_count_ = 0;
 };
 
 }  // namespace

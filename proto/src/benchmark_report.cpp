@@ -65,6 +65,7 @@ const char* kRunProperties[] = {
     "optimized solution smoothness REAL",
     "min clearance REAL",
     "mean clearance REAL",
+    "min any pair clearance REAL",
     "max chain error REAL",
     "goal error REAL",
     "sampling time REAL",
@@ -97,6 +98,7 @@ std::string RunLine(const BenchmarkRun& run) {
       Real(n.smoothness),
       Real(n.min_clearance_m),
       Real(n.mean_clearance_m),
+      Real(n.min_any_clearance_m),
       Real(n.max_chain_error),
       Real(n.goal_error),
       crashed ? "" : Real(n.sampling_time_s),
@@ -435,7 +437,7 @@ std::string BenchmarkSummaryMarkdown(const BenchmarkResults& results) {
         "optimised trajectory passed the re-check (otherwise the resampled seed is returned). "
         "Lengths (VKC "
         "configuration space, mixed m and rad), smoothness (Σ‖Δ²x‖²) and clearances over solved "
-        "runs only. \"seed length\": after OMPL's simplifier, before optimisation.\n\n";
+        "runs only; clearances to the scene (self pairs excluded), capped at 2 m. \"seed length\": after OMPL's simplifier, before optimisation.\n\n";
   md << "## Per configuration\n\n";
   md << "| configuration | success | median / p90 time [ms] | median / p90 CPU [ms] | sampling / "
         "optimisation [ms] | NLopt kept | seed length | length | smoothness | min / mean clearance "

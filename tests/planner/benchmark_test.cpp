@@ -168,7 +168,10 @@ TEST(Benchmark, AStepAloneFromItsCapturedStartReproducesThePlan) {
   ASSERT_EQ(alone.status, PlanStatus::kSuccess) << alone.message;
   EXPECT_DOUBLE_EQ(alone.metrics.path_length, plan.steps[0].metrics.path_length);
   EXPECT_DOUBLE_EQ(alone.metrics.seed_path_length, plan.steps[0].metrics.seed_path_length);
-  EXPECT_GT(alone.metrics.mean_clearance_m, alone.metrics.min_clearance_m);
+  // Between the pillars the clearance to the scene varies along the path.
+  EXPECT_GT(alone.metrics.mean_obstacle_clearance_m, alone.metrics.min_obstacle_clearance_m);
+  EXPECT_GT(alone.metrics.min_obstacle_clearance_m, 0.0);
+  EXPECT_LE(alone.metrics.mean_obstacle_clearance_m, kObstacleClearanceCap);
   EXPECT_GE(alone.metrics.sampled_segments, 1);
   EXPECT_GT(alone.metrics.valid_motions, 0);
 

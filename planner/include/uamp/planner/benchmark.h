@@ -132,8 +132,9 @@ struct BenchmarkNumbers {
   double smoothness = 0.0;
   double base_length_m = 0.0;
   double arm_length_rad = 0.0;
-  double min_clearance_m = 0.0;
-  double mean_clearance_m = 0.0;
+  double min_clearance_m = 0.0;   ///< To the scene (StepMetrics::min_obstacle_clearance_m) [m].
+  double mean_clearance_m = 0.0;  ///< To the scene, mean over waypoints [m].
+  double min_any_clearance_m = 0.0;  ///< Over every checked pair, self pairs included [m].
   double max_chain_error = 0.0;
   double goal_error = 0.0;
   double duration_s = 0.0;           ///< Of the timed trajectory [s].

@@ -47,6 +47,8 @@ struct StepEvent {
 /// "gripper_close", "attach", "gripper_open", "detach".
 const char* StepEventName(StepEvent::Kind kind);
 
+inline constexpr double kObstacleClearanceCap = 2.0;  ///< [m]
+
 struct StepMetrics {
   double sampling_time_s = 0.0;      ///< IK goals + OMPL, all segments and retries.
   double optimization_time_s = 0.0;  ///< NLopt, all segments and retries.
@@ -57,7 +59,11 @@ struct StepMetrics {
   double arm_path_length_rad = 0.0;  ///< Σ‖Δq_arm‖₁ (arm joints, gripper excluded).
   double smoothness = 0.0;           ///< Σ‖Δ²x‖² over waypoints.
   double min_clearance_m = 0.0;      ///< Smallest signed distance along the densely checked path.
-  double mean_clearance_m = 0.0;     ///< Mean signed distance over the waypoints of every segment.
+  double mean_clearance_m = 0.0;     ///< Mean of the above over the waypoints of every segment.
+  /// The same over robot–scene pairs only (held objects count as the robot; self pairs, which
+  /// dominate the above when the arm is folded, excluded), capped at kObstacleClearanceCap.
+  double min_obstacle_clearance_m = 0.0;
+  double mean_obstacle_clearance_m = 0.0;
   /// Length and smoothness (as above) of the path before the optimisation stage: the sampling
   /// stage's simplified path and the straight segments. Equal to the above without optimisation.
   double seed_path_length = 0.0;

@@ -17,7 +17,8 @@
 ///   smoothness REAL (the sampled path after OMPL's simplifier, before optimisation), solution
 ///   clearance REAL (mean over waypoints of the returned path [m]), solution segments INTEGER,
 ///   optimized solution length REAL, optimized solution smoothness REAL (the returned path),
-///   min clearance REAL [m], mean clearance REAL [m], max chain error REAL, goal error REAL,
+///   min clearance REAL [m], mean clearance REAL [m] (robot and held object to the scene, capped at
+///   2 m), min any pair clearance REAL [m] (self pairs included), max chain error REAL, goal error REAL,
 ///   sampling time REAL [s], optimization time REAL [s], base path length REAL [m], arm path
 ///   length REAL [rad], trajectory duration REAL [s], retries INTEGER, optimized BOOLEAN (the
 ///   NLopt answer was kept), plan status STRING (planner/plan.h PlanStatusName, or "crash").
