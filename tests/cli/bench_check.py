@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs a tiny `uamp bench` suite twice with the same seed and checks its documents:
+"""Runs a tiny `uamp bench` suite (one problem, every configuration) twice with the same seed and checks its documents:
 the OMPL logs parse with ompl_benchmark_statistics into a database holding every configuration
 and every run, summary.json lists the same configurations, the plots exist, and the second run
 has the same problems and, for the deterministic configurations, the same results."""
@@ -30,8 +30,12 @@ def check(condition, message):
 
 
 def bench(out):
-    command = [UAMP, "bench", "--suite", "clutter", "--runs", str(RUNS), "--seed", "7",
-               "--time", "1.0", "--jobs", "2", "--max-problems", "1", "--out", out]
+    # The first step of the cabinet task (RRTConnect needs ~30 ms of CPU for it, far within the
+    # budget even on a loaded machine), every configuration of the cross product.
+    command = [UAMP, "bench", "--suite", "paper", "--runs", str(RUNS), "--seed", "7",
+               "--time", "0.5", "--jobs", "2", "--max-problems", "1",
+               "--samplers", ",".join(SAMPLERS), "--refinements", "simplifier,nlopt",
+               "--models", "vkc,decoupled", "--out", out]
     done = subprocess.run(command, capture_output=True, text=True, timeout=900)
     print(done.stdout)
     check(done.returncode == 0, f"uamp bench exited {done.returncode}: {done.stderr}")
@@ -73,9 +77,14 @@ try:
                    "sampling_time", "optimization_time"]:
         check(column in columns, f"no column {column} in runs: {columns}")
     solved = db.execute("SELECT COUNT(*) FROM runs JOIN plannerConfigs ON runs.plannerid = "
-                        "plannerConfigs.id WHERE plannerConfigs.name = 'vkc_RRTConnect_nlopt' "
+                        "plannerConfigs.id WHERE plannerConfigs.name = 'vkc_RRTConnect_simplifier' "
                         "AND solved = 1").fetchone()[0]
-    check(solved == RUNS, f"vkc_RRTConnect_nlopt solved {solved}/{RUNS} of the window flight")
+    check(solved == RUNS, f"vkc_RRTConnect_simplifier solved {solved}/{RUNS} of cabinet/00_pick")
+    # A configuration the planner cannot run is recorded as failed runs, never as solved ones
+    # without a plan: a solved run has a length.
+    unsolved_lengths = db.execute("SELECT COUNT(*) FROM runs WHERE solved = 1 AND "
+                                  "optimized_solution_length IS NULL").fetchone()[0]
+    check(unsolved_lengths == 0, f"{unsolved_lengths} solved runs without a length")
     check(db.execute("SELECT COUNT(*) FROM experiments").fetchone()[0] == 1, "one experiment")
     check(sorted(c["name"] for c in summary["configurations"]) == CONFIGURATIONS,
           "summary.json configurations")
