@@ -10,5 +10,6 @@ uamp_add_module(proto
     src/plan_json.cpp
     src/task_writer.cpp
     src/benchmark_report.cpp
-  PUBLIC_DEPS uamp::planner
+    src/sim_json.cpp
+  PUBLIC_DEPS uamp::planner uamp::sim
   PRIVATE_DEPS uamp::dep::json)
