@@ -6,7 +6,7 @@ uamp_add_module(server
     src/methods.cpp
     src/worker_pool.cpp
     src/ompl_seeds.cpp
-  PUBLIC_DEPS uamp::proto uamp::planner
+  PUBLIC_DEPS uamp::proto uamp::sim uamp::planner
   PRIVATE_DEPS uamp::dep::asio uamp::dep::json uamp::dep::ompl)
 target_compile_definitions(uamp_server PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
 # ompl_seeds.cpp defines ompl::RNG::RNG() for the whole executable (ompl_seeds.h); libompl must

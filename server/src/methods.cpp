@@ -7,6 +7,8 @@
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/problem.h"
+#include "uamp/proto/sim_json.h"
+#include "uamp/sim/simulate.h"
 
 namespace uamp::server {
 namespace {
@@ -42,11 +44,12 @@ std::vector<std::string> ParamKeys(const std::string& method) {
 }  // namespace
 
 bool IsPoolMethod(const std::string& method) {
-  return method == "task.validate" || method == "plan";
+  return method == "task.validate" || method == "plan" || method == "simulate" ||
+         method == "plan_and_simulate";
 }
 
 std::vector<std::string> MethodNames() {
-  return {"ping", "server.info", "task.validate", "plan", "cancel"};
+  return {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "cancel"};
 }
 
 Methods::Methods(const ServerOptions& options)
@@ -88,6 +91,8 @@ Reply Methods::Run(const std::string& method, const json& params,
   try {
     if (method == "task.validate") return Validate(params, task_problems);
     if (method == "plan") return Plan(params, task_problems, cancel);
+    if (method == "simulate") return Simulate(params, task_problems, cancel);
+    if (method == "plan_and_simulate") return PlanAndSimulate(params, task_problems, cancel);
     return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
   } catch (const std::exception& e) {
     return Reply::Error(error::kInternalError, std::string("internal error: ") + e.what());
@@ -103,34 +108,102 @@ Reply Methods::Validate(const json& params, const std::vector<proto::Problem>& t
   return Reply::Result(result);
 }
 
-Reply Methods::Plan(const json& params, const std::vector<proto::Problem>& task_problems,
-                    const std::atomic<bool>& cancel) const {
+std::optional<planner::Task> Methods::ParseTaskParam(const json& params,
+                                                     const std::vector<proto::Problem>& task_problems,
+                                                     Reply* problems) const {
   proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
   parsed.problems.insert(parsed.problems.begin(), task_problems.begin(), task_problems.end());
-  if (!parsed.problems.empty()) {
-    const std::size_t n = parsed.problems.size();
-    return Reply::Error(error::kInvalidParams,
-                        "the task document has " + std::to_string(n) + " problem" +
-                            (n == 1 ? "" : "s") + ", first: " +
-                            proto::FormatProblem({"/task" + parsed.problems[0].pointer,
-                                                  parsed.problems[0].message}),
-                        {{"problems", ProblemsJson(parsed.problems, "/task")},
-                         {"warnings", ProblemsJson(parsed.warnings, "/task")}});
-  }
-  const planner::Task& task = *parsed.task;
+  if (parsed.problems.empty()) return std::move(parsed.task);
+  const std::size_t n = parsed.problems.size();
+  *problems = Reply::Error(error::kInvalidParams,
+                           "the task document has " + std::to_string(n) + " problem" +
+                               (n == 1 ? "" : "s") + ", first: " +
+                               proto::FormatProblem({"/task" + parsed.problems[0].pointer,
+                                                     parsed.problems[0].message}),
+                           {{"problems", ProblemsJson(parsed.problems, "/task")},
+                            {"warnings", ProblemsJson(parsed.warnings, "/task")}});
+  return std::nullopt;
+}
+
+namespace {
+
+std::string OneLine(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  return text;
+}
+
+// Plans `task` on this thread: the plan document (one line), or nullopt when cancelled.
+std::optional<std::string> PlanText(const planner::Task& task, const std::atomic<bool>& cancel,
+                                    planner::PlanResult* plan) {
   // OMPL's random numbers for this plan: the ones a fresh `uamp plan` process draws (ompl_seeds.h).
   const ThreadOmplSeeds seeds(task.planner.seed);
   planner::PlanningContext context;
   context.cancel = &cancel;
-  const planner::PlanResult plan = planner::PlanTask(task, context);
-  if (plan.status == planner::PlanStatus::kCancelled) {
-    return Reply::Error(error::kCancelled, "cancelled");
-  }
+  *plan = planner::PlanTask(task, context);
+  if (plan->status == planner::PlanStatus::kCancelled) return std::nullopt;
   proto::PlanJsonOptions options;
   options.indent = -1;
-  std::string text = proto::PlanToJson(plan, task.name, options);
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();  // one line
-  return Reply::Raw(std::move(text));
+  return OneLine(proto::PlanToJson(*plan, task.name, options));
+}
+
+// Simulates `plan`: the simulation document (one line), or nullopt when cancelled.
+std::optional<std::string> SimulationText(const planner::Task& task, const planner::PlanResult& plan,
+                                          const std::atomic<bool>& cancel) {
+  sim::SimulationContext context;
+  context.cancel = &cancel;
+  const sim::SimulationResult result = sim::Simulate(task, plan, context);
+  if (result.status == sim::SimulationStatus::kCancelled) return std::nullopt;
+  proto::SimulationJsonOptions options;
+  options.indent = -1;
+  return OneLine(proto::SimulationToJson(result, task.name, options));
+}
+
+}  // namespace
+
+Reply Methods::Plan(const json& params, const std::vector<proto::Problem>& task_problems,
+                    const std::atomic<bool>& cancel) const {
+  Reply problems;
+  const std::optional<planner::Task> task = ParseTaskParam(params, task_problems, &problems);
+  if (!task) return problems;
+  planner::PlanResult plan;
+  std::optional<std::string> text = PlanText(*task, cancel, &plan);
+  if (!text) return Reply::Error(error::kCancelled, "cancelled");
+  return Reply::Raw(std::move(*text));
+}
+
+Reply Methods::Simulate(const json& params, const std::vector<proto::Problem>& task_problems,
+                        const std::atomic<bool>& cancel) const {
+  Reply problems;
+  const std::optional<planner::Task> task = ParseTaskParam(params, task_problems, &problems);
+  if (!task) return problems;
+  planner::PlanResult plan;
+  try {
+    plan = proto::PlanFromJson(params.at("plan").dump());
+  } catch (const std::invalid_argument& e) {
+    // PlanFromJson says "pointer: message".
+    const std::string what = e.what();
+    const std::size_t colon = what.find(": ");
+    const std::string pointer = colon == std::string::npos ? "" : what.substr(0, colon);
+    const std::string message = colon == std::string::npos ? what : what.substr(colon + 2);
+    return InvalidParams("/plan" + pointer, "not a plan document: " + message);
+  }
+  std::optional<std::string> text = SimulationText(*task, plan, cancel);
+  if (!text) return Reply::Error(error::kCancelled, "cancelled");
+  return Reply::Raw(std::move(*text));
+}
+
+Reply Methods::PlanAndSimulate(const json& params, const std::vector<proto::Problem>& task_problems,
+                               const std::atomic<bool>& cancel) const {
+  Reply problems;
+  const std::optional<planner::Task> task = ParseTaskParam(params, task_problems, &problems);
+  if (!task) return problems;
+  planner::PlanResult plan;
+  std::optional<std::string> plan_text = PlanText(*task, cancel, &plan);
+  if (!plan_text) return Reply::Error(error::kCancelled, "cancelled");
+  // A failed plan is simulated too: the steps before the failure (status "incomplete_plan").
+  std::optional<std::string> sim_text = SimulationText(*task, plan, cancel);
+  if (!sim_text) return Reply::Error(error::kCancelled, "cancelled");
+  return Reply::Raw(R"({"plan":)" + *plan_text + R"(,"simulation":)" + *sim_text + "}");
 }
 
 json Methods::Info(int running, int queued) const {
@@ -147,6 +220,7 @@ json Methods::Info(int running, int queued) const {
           {"protocol_version", kProtocolVersion},
           {"task_format", proto::kTaskFormat},
           {"plan_format", proto::kPlanFormat},
+          {"simulation_format", proto::kSimulationFormat},
           {"methods", MethodNames()},
           {"robots", robots},
           {"samplers", samplers},

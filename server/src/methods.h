@@ -4,6 +4,7 @@
 // worker thread).
 
 #include <atomic>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -42,6 +43,14 @@ class Methods {
   Reply Validate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems) const;
   Reply Plan(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
              const std::atomic<bool>& cancel) const;
+  Reply Simulate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
+                 const std::atomic<bool>& cancel) const;
+  Reply PlanAndSimulate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
+                        const std::atomic<bool>& cancel) const;
+  // The parsed task, or the -32602 reply listing its problems (pointers under /task).
+  std::optional<planner::Task> ParseTaskParam(const nlohmann::json& params,
+                                              const std::vector<proto::Problem>& task_problems,
+                                              Reply* problems) const;
 
   ServerOptions options_;
   proto::TaskContext context_;

@@ -490,12 +490,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
     if (!IsPoolMethod(method)) {
       std::string names;
       for (const std::string& m : MethodNames()) names += (names.empty() ? "" : ", ") + m;
-      const bool simulation = method == "simulate" || method == "plan_and_simulate";
       return Finish(r, Reply::Error(error::kMethodNotFound,
-                                    simulation ? "method \"" + method +
-                                                     "\" is not available: this build has no simulator (methods: " +
-                                                     names + ")"
-                                               : "method not found: \"" + method + "\" (methods: " + names + ")"));
+                                    "method not found: \"" + method + "\" (methods: " + names + ")"));
     }
     double timeout_s = 0.0;
     Reply bad = server_.methods().CheckParams(method, params, &timeout_s);

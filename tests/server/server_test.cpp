@@ -138,7 +138,8 @@ TEST(Server, PingAndServerInfo) {
   EXPECT_EQ(r["limits"]["timeout_s"], 42.0);
   EXPECT_EQ(r["limits"]["max_line_bytes"], 64 * 1024);
   EXPECT_EQ(r["load"], json({{"running", 0}, {"queued", 0}}));
-  for (const char* m : {"ping", "server.info", "task.validate", "plan", "cancel"}) {
+  EXPECT_EQ(r["simulation_format"], "uamp.sim/1");
+  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "cancel"}) {
     EXPECT_NE(std::find(r["methods"].begin(), r["methods"].end(), m), r["methods"].end()) << m;
   }
 }
@@ -188,13 +189,71 @@ TEST(Server, PlanReturnsThePlanDocument) {
   EXPECT_FALSE(failed["result"]["message"].get<std::string>().empty());
 }
 
-TEST(Server, SimulationMethodsAreNotFakedWithoutASimulator) {
+json WithoutTiming(json document) {
+  document.erase("timing");
+  if (document.contains("steps")) {
+    for (json& step : document["steps"]) step.erase("timing");
+  }
+  return document;
+}
+
+TEST(Server, SimulateAndPlanAndSimulate) {
   TestServer server(Options());
   RpcClient client(server.port());
-  for (const char* method : {"simulate", "plan_and_simulate"}) {
-    const json r = client.Call(method, {{"task", test::SmallTask()}}, method);
-    EXPECT_TRUE(IsError(r, error::kMethodNotFound, method));
+  json task = test::SmallTask();
+  task["simulation"] = {{"duration_margin_s", 0.5}};
+  const json both = client.Call("plan_and_simulate", {{"task", task}}, 1, 600.0);
+  ASSERT_TRUE(IsResult(both, 1));
+  const json& plan = both["result"]["plan"];
+  const json& simulation = both["result"]["simulation"];
+  EXPECT_EQ(plan["format"], "uamp.plan/1");
+  EXPECT_EQ(plan["status"], "success") << plan["message"];
+  EXPECT_EQ(simulation["format"], "uamp.sim/1");
+  EXPECT_EQ(simulation["task"], "hop");
+  ASSERT_EQ(simulation["steps"].size(), 1u) << simulation.dump().substr(0, 2000);
+  EXPECT_GT(simulation["timeseries"]["data"].size(), 100u);  // >= 100 Hz over > 1 s
+  EXPECT_EQ(simulation["timeseries"]["rate_hz"], 100);
+
+  // `simulate` of the same plan gives the same simulation (deterministic, timing aside).
+  const json again = client.Call("simulate", {{"task", task}, {"plan", plan}}, 2, 600.0);
+  ASSERT_TRUE(IsResult(again, 2));
+  EXPECT_EQ(WithoutTiming(again["result"]).dump(), WithoutTiming(simulation).dump());
+
+  // A broken plan document is invalid params, with a pointer into it.
+  json broken = plan;
+  broken["format"] = "uamp.plan/0";
+  const json bad = client.Call("simulate", {{"task", task}, {"plan", broken}}, 3);
+  ASSERT_TRUE(IsError(bad, error::kInvalidParams, 3));
+  EXPECT_EQ(bad["error"]["data"]["problems"][0]["pointer"], "/plan/format") << bad;
+  const json missing = client.Call("simulate", {{"task", task}}, 4);
+  ASSERT_TRUE(IsError(missing, error::kInvalidParams, 4));
+  EXPECT_EQ(missing["error"]["data"]["problems"][0]["pointer"], "/plan") << missing;
+}
+
+TEST(Server, CancelMidSimulationAnswersWithinOneSecond) {
+  TestServer server(Options(1, 4));
+  RpcClient client(server.port());
+  json task = test::SmallTask();
+  task["planner"]["optimizer"] = "none";
+  task["simulation"] = {{"duration_margin_s", 600.0}};  // minutes of simulated hovering
+  const json plan = client.Call("plan", {{"task", task}}, "p", 600.0);
+  ASSERT_TRUE(IsResult(plan, "p"));
+  client.Send(test::Request("simulate", {{"task", task}, {"plan", plan["result"]}}, "s"));
+  WaitUntilRunning(server.port(), 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  const Clock::time_point t = Clock::now();
+  client.Send(test::Request("cancel", {{"id", "s"}}, "c"));
+  std::map<std::string, json> answers;
+  double seconds = -1.0;
+  for (int i = 0; i < 2; ++i) {
+    const json r = client.Receive(60.0);
+    if (r["id"] == "s") seconds = SecondsSince(t);
+    answers[r["id"].get<std::string>()] = r;
   }
+  std::printf("cancel during the simulation answered after %.3f s\n", seconds);
+  EXPECT_TRUE(IsError(answers["s"], error::kCancelled, "s"));
+  EXPECT_EQ(answers["c"]["result"]["cancelled"], true);
+  EXPECT_LE(seconds, kCancelBound);
 }
 
 TEST(Server, ParseErrors) {
