@@ -6,6 +6,7 @@ add_executable(uamp
   src/task_input.cpp
   src/validate_command.cpp
   src/plan_command.cpp
+  src/bench_command.cpp
   src/plan_summary.cpp
   src/sim_summary.cpp
   src/simulate_command.cpp

@@ -6,3 +6,14 @@ uamp_add_test(cli_contract_test SOURCES cli_contract_test.cpp LIBS uamp::dep::js
 target_compile_definitions(cli_contract_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
 add_dependencies(cli_contract_test uamp)
+
+# A tiny `uamp bench` suite, twice: its OMPL logs parse with OMPL's own ompl_benchmark_statistics
+# into a database holding every configuration, and the same seed gives the same results.
+find_program(UAMP_OMPL_BENCHMARK_STATISTICS ompl_benchmark_statistics)
+find_package(Python3 COMPONENTS Interpreter)
+if(UAMP_OMPL_BENCHMARK_STATISTICS AND Python3_Interpreter_FOUND)
+  add_test(NAME cli_bench_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_check.py
+                   $<TARGET_FILE:uamp> ${UAMP_OMPL_BENCHMARK_STATISTICS})
+  set_tests_properties(cli_bench_test PROPERTIES LABELS cli TIMEOUT 1200)
+endif()

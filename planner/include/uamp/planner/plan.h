@@ -11,6 +11,7 @@
 /// object's own convention (the door angle, not its inverted value).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,6 +47,8 @@ struct StepEvent {
 /// "gripper_close", "attach", "gripper_open", "detach".
 const char* StepEventName(StepEvent::Kind kind);
 
+inline constexpr double kObstacleClearanceCap = 2.0;  ///< [m]
+
 struct StepMetrics {
   double sampling_time_s = 0.0;      ///< IK goals + OMPL, all segments and retries.
   double optimization_time_s = 0.0;  ///< NLopt, all segments and retries.
@@ -56,6 +59,18 @@ struct StepMetrics {
   double arm_path_length_rad = 0.0;  ///< Σ‖Δq_arm‖₁ (arm joints, gripper excluded).
   double smoothness = 0.0;           ///< Σ‖Δ²x‖² over waypoints.
   double min_clearance_m = 0.0;      ///< Smallest signed distance along the densely checked path.
+  double mean_clearance_m = 0.0;     ///< Mean of the above over the waypoints of every segment.
+  /// The same over robot–scene pairs only (held objects count as the robot; self pairs, which
+  /// dominate the above when the arm is folded, excluded), capped at kObstacleClearanceCap.
+  double min_obstacle_clearance_m = 0.0;
+  double mean_obstacle_clearance_m = 0.0;
+  /// Length and smoothness (as above) of the path before the optimisation stage: the sampling
+  /// stage's simplified path and the straight segments. Equal to the above without optimisation.
+  double seed_path_length = 0.0;
+  double seed_smoothness = 0.0;
+  int sampled_segments = 0;          ///< Segments planned by the sampler (not straight lines).
+  std::int64_t valid_motions = 0;    ///< OMPL motion-validator checks that passed, all attempts.
+  std::int64_t invalid_motions = 0;  ///< And that failed.
   double max_chain_error = 0.0;      ///< Largest closed-chain residual at a waypoint [m or rad].
   double goal_error = 0.0;           ///< Largest goal error at the end [m or rad].
   int waypoints = 0;
