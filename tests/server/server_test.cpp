@@ -549,11 +549,12 @@ double CancelAfter(std::uint16_t port, const json& task, double delay_s) {
     answers[r["id"].get<std::string>()] = r;
     if (r["id"] == "p") {
       const double seconds = SecondsSince(t);
-      EXPECT_TRUE(IsError(r, error::kCancelled, "p"));
-      if (answers.size() == 1) {  // the plan finished before the cancel arrived: not a mid-plan cancel
+      if (answers.size() == 1 && r.contains("result")) {
+        // The plan finished before the cancel arrived: not a mid-plan cancel.
         EXPECT_EQ(client.Receive()["result"]["cancelled"], false);
         return -1.0;
       }
+      EXPECT_TRUE(IsError(r, error::kCancelled, "p"));
       EXPECT_EQ(answers["c"]["result"]["cancelled"], true);
       return seconds;
     }
