@@ -529,7 +529,7 @@ class TaskPlanner {
     base.decoupled_phase = true;
     base.goal = StepGoal{};
     for (int v = 0; v < 6; ++v) base.goal.variable_targets.push_back({v, x_goal[v]});
-    base.goal.variable_tolerance = 1e-3;
+    base.goal.variable_tolerance = 1e-6;
     for (const std::string& joint : robot_.arm_joints) base.chain.frozen_robot_joints.push_back(joint);
     if (!robot_.gripper_joint.empty()) base.chain.frozen_robot_joints.push_back(robot_.gripper_joint);
     PlanSegment(std::move(base), step);
@@ -539,6 +539,10 @@ class TaskPlanner {
     const Eigen::VectorXd here = CurrentConfiguration(world_, BuildVkc(world_, robot_, arm.chain));
     arm.chain.base_limits.lower = here.head<6>();
     arm.chain.base_limits.upper = here.head<6>();
+    // A goal that names base variables (an exact configuration) takes the base where it is now.
+    for (auto& [variable, value] : arm.goal.variable_targets) {
+      if (variable < 6) value = here[variable];
+    }
     return PlanSegment(std::move(arm), step);
   }
 
