@@ -539,10 +539,14 @@ class TaskPlanner {
     const Eigen::VectorXd here = CurrentConfiguration(world_, BuildVkc(world_, robot_, arm.chain));
     arm.chain.base_limits.lower = here.head<6>();
     arm.chain.base_limits.upper = here.head<6>();
-    // A goal that names base variables (an exact configuration) takes the base where it is now.
-    for (auto& [variable, value] : arm.goal.variable_targets) {
-      if (variable < 6) value = here[variable];
+    // The arm goes to the sampled goal configuration's arm values (a pose target could not be met
+    // exactly with the base frozen a hair off that configuration's base pose).
+    arm.goal.pose_targets.clear();
+    arm.goal.variable_targets.clear();
+    for (int v = 0; v < vkc->num_positions(); ++v) {
+      arm.goal.variable_targets.push_back({v, v < 6 ? here[v] : x_goal[v]});
     }
+    arm.goal.variable_tolerance = 1e-3;
     return PlanSegment(std::move(arm), step);
   }
 
