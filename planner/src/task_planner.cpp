@@ -596,12 +596,7 @@ class TaskPlanner {
     std::unique_ptr<ConfigurationChecker> checker = MakeChecker(vkc, segment.allowed);
     const Eigen::VectorXd start = CurrentConfiguration(world_, *vkc);
     SegmentPlan plan{vkc, {}};
-    std::vector<int> arm_variables;
-    for (int v : vkc->robot_variables()) {
-      if (vkc->model().joint(vkc->model().position_joint(v)).name != robot_.gripper_joint) {
-        arm_variables.push_back(v);
-      }
-    }
+    const std::vector<int> arm_variables = ArmVariables(*vkc);
 
     std::vector<Eigen::VectorXd> seed_path;
     if (segment.straight && !segment.traced.empty()) {
