@@ -14,3 +14,13 @@ if(UAMP_SANITIZE)
   add_compile_options(-fsanitize=${UAMP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${UAMP_SANITIZE})
 endif()
+
+# Fuzzers: -DUAMP_FUZZ=ON (clang only) instruments every target for libFuzzer's coverage feedback
+# and builds the tests/fuzz/ fuzzers (scripts/fuzz.sh). Combine with UAMP_SANITIZE=address,undefined.
+option(UAMP_FUZZ "Build the libFuzzer fuzzers of tests/fuzz (clang only)" OFF)
+if(UAMP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "UAMP_FUZZ needs clang (CC=clang CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()

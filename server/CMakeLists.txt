@@ -3,6 +3,7 @@
 uamp_add_module(server
   SOURCES
     src/server.cpp
+    src/envelope.cpp
     src/methods.cpp
     src/worker_pool.cpp
     src/ompl_seeds.cpp

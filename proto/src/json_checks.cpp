@@ -261,6 +261,34 @@ std::optional<double> Checker::NumberIn(const Json& value, const std::string& po
   return number;
 }
 
+std::optional<double> Checker::NumberAtMost(const Json& value, const std::string& pointer, Bound bound,
+                                            double upper, std::string_view unit) {
+  const std::optional<double> number = Number(value, pointer, bound);
+  if (!number) return std::nullopt;
+  if (*number > upper) {
+    Report(pointer, "must be at most " + FormatNumber(upper) + std::string(unit) + ", got " +
+                        FormatNumber(*number));
+    return std::nullopt;
+  }
+  return number;
+}
+
+std::optional<Eigen::Vector3d> Checker::Vector3AtMost(const Json& value, const std::string& pointer,
+                                                      Bound bound, double upper, std::string_view unit) {
+  const std::optional<Eigen::Vector3d> v = Vector3(value, pointer, bound);
+  if (!v) return std::nullopt;
+  bool ok = true;
+  for (int i = 0; i < 3; ++i) {
+    if ((*v)(i) > upper) {
+      Report(PointerAppend(pointer, static_cast<std::size_t>(i)),
+             "must be at most " + FormatNumber(upper) + std::string(unit) + ", got " + FormatNumber((*v)(i)));
+      ok = false;
+    }
+  }
+  if (!ok) return std::nullopt;
+  return v;
+}
+
 std::optional<bool> Checker::Bool(const Json& value, const std::string& pointer) {
   if (!value.is_boolean()) {
     Report(pointer, "expected true or false, got " + Describe(value));

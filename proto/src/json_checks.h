@@ -64,6 +64,12 @@ class Checker {
   /// A number in [lower, upper] (`unit` is appended to the bounds in the message, e.g. " s").
   std::optional<double> NumberIn(const Json& value, const std::string& pointer, double lower,
                                  double upper, std::string_view unit = "");
+  /// Number(value, pointer, bound) that is also at most `upper`.
+  std::optional<double> NumberAtMost(const Json& value, const std::string& pointer, Bound bound,
+                                     double upper, std::string_view unit = "");
+  /// Vector3(value, pointer, bound) whose every component is at most `upper` (reported per component).
+  std::optional<Eigen::Vector3d> Vector3AtMost(const Json& value, const std::string& pointer, Bound bound,
+                                               double upper, std::string_view unit = "");
   std::optional<bool> Bool(const Json& value, const std::string& pointer);
   /// An integer (a number with an integral value) in [lower, upper].
   std::optional<std::int64_t> Integer(const Json& value, const std::string& pointer,

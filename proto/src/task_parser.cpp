@@ -355,7 +355,7 @@ class TaskParser {
         const Json& box = *Checker::Member(value, "box");
         if (!check_.Object(box, p, kBoxKeys, R"(a box ({"size": [x, y, z]}))")) break;
         if (const Json* size = check_.Required(box, p, "size", " (full extents [x, y, z] in metres)")) {
-          if (auto s = check_.Vector3(*size, p + "/size", Bound::kPositive)) object.box_size = *s;
+          if (auto s = check_.Vector3AtMost(*size, p + "/size", Bound::kPositive, planner::kMaxObjectSize, " m")) object.box_size = *s;
         }
         break;
       }
@@ -366,10 +366,10 @@ class TaskParser {
           break;
         }
         if (const Json* r = check_.Required(cylinder, p, "radius", " (metres)")) {
-          if (auto x = check_.Number(*r, p + "/radius", Bound::kPositive)) object.radius = *x;
+          if (auto x = check_.NumberAtMost(*r, p + "/radius", Bound::kPositive, planner::kMaxObjectSize, " m")) object.radius = *x;
         }
         if (const Json* l = check_.Required(cylinder, p, "length", " (metres, along the object's z axis)")) {
-          if (auto x = check_.Number(*l, p + "/length", Bound::kPositive)) object.length = *x;
+          if (auto x = check_.NumberAtMost(*l, p + "/length", Bound::kPositive, planner::kMaxObjectSize, " m")) object.length = *x;
         }
         break;
       }
@@ -378,7 +378,7 @@ class TaskParser {
         const Json& sphere = *Checker::Member(value, "sphere");
         if (!check_.Object(sphere, p, kSphereKeys, R"(a sphere ({"radius": r}))")) break;
         if (const Json* r = check_.Required(sphere, p, "radius", " (metres)")) {
-          if (auto x = check_.Number(*r, p + "/radius", Bound::kPositive)) object.radius = *x;
+          if (auto x = check_.NumberAtMost(*r, p + "/radius", Bound::kPositive, planner::kMaxObjectSize, " m")) object.radius = *x;
         }
         break;
       }
@@ -391,7 +391,7 @@ class TaskParser {
           if (auto path = check_.String(*file, draft->path_pointer)) draft->written_path = *path;
         }
         if (const Json* scale = Checker::Member(mesh, "scale")) {
-          if (auto s = check_.Vector3(*scale, p + "/scale", Bound::kPositive)) object.mesh_scale = *s;
+          if (auto s = check_.Vector3AtMost(*scale, p + "/scale", Bound::kPositive, planner::kMaxMeshScale)) object.mesh_scale = *s;
         }
         break;
       }
@@ -544,7 +544,7 @@ class TaskParser {
       }
     }
     if (const Json* x = Checker::Member(value, "sampling_time_s")) {
-      if (auto t = check_.Number(*x, "/planner/sampling_time_s", Bound::kPositive)) options.sampling_time_s = *t;
+      if (auto t = check_.NumberAtMost(*x, "/planner/sampling_time_s", Bound::kPositive, planner::kMaxSamplingTime, " s")) options.sampling_time_s = *t;
     }
     if (const Json* x = Checker::Member(value, "optimizer")) {
       if (auto name = check_.Enum(*x, "/planner/optimizer", planner::kOptimizerNames, "optimizer",
@@ -558,20 +558,20 @@ class TaskParser {
       }
     }
     if (const Json* x = Checker::Member(value, "time_limit_s")) {
-      if (auto t = check_.Number(*x, "/planner/time_limit_s", Bound::kPositive)) options.time_limit_s = *t;
+      if (auto t = check_.NumberAtMost(*x, "/planner/time_limit_s", Bound::kPositive, planner::kMaxTimeLimit, " s")) options.time_limit_s = *t;
     }
     if (const Json* x = Checker::Member(value, "safety_distance")) {
-      if (auto d = check_.Number(*x, "/planner/safety_distance", Bound::kNonNegative)) {
+      if (auto d = check_.NumberAtMost(*x, "/planner/safety_distance", Bound::kNonNegative, planner::kMaxSafetyDistance, " m")) {
         options.safety_distance = *d;
       }
     }
     if (const Json* x = Checker::Member(value, "velocity_weight")) {
-      if (auto w = check_.Number(*x, "/planner/velocity_weight", Bound::kNonNegative)) {
+      if (auto w = check_.NumberAtMost(*x, "/planner/velocity_weight", Bound::kNonNegative, planner::kMaxCostWeight)) {
         options.velocity_weight = *w;
       }
     }
     if (const Json* x = Checker::Member(value, "acceleration_weight")) {
-      if (auto w = check_.Number(*x, "/planner/acceleration_weight", Bound::kNonNegative)) {
+      if (auto w = check_.NumberAtMost(*x, "/planner/acceleration_weight", Bound::kNonNegative, planner::kMaxCostWeight)) {
         options.acceleration_weight = *w;
       }
     }
@@ -600,10 +600,22 @@ class TaskParser {
       if (auto flag = check_.Bool(*x, "/simulation/noise")) options.noise = *flag;
     }
     if (const Json* x = Checker::Member(value, "delay_s")) {
-      if (auto t = check_.Number(*x, "/simulation/delay_s", Bound::kNonNegative)) options.delay_s = *t;
+      if (auto t = check_.NumberAtMost(*x, "/simulation/delay_s", Bound::kNonNegative, planner::kMaxDelay, " s")) options.delay_s = *t;
     }
     if (const Json* x = Checker::Member(value, "wind")) {
-      if (auto f = check_.Vector3(*x, "/simulation/wind")) options.wind_W = *f;
+      if (auto f = check_.Vector3AtMost(*x, "/simulation/wind", Bound::kAny, planner::kMaxWind, " N")) {
+        if ((-*f).maxCoeff() > planner::kMaxWind) {
+          for (int i = 0; i < 3; ++i) {
+            if (-(*f)(i) > planner::kMaxWind) {
+              check_.Report(PointerAppend("/simulation/wind", static_cast<std::size_t>(i)),
+                            "must be at least -" + FormatNumber(planner::kMaxWind) + " N, got " +
+                                FormatNumber((*f)(i)));
+            }
+          }
+        } else {
+          options.wind_W = *f;
+        }
+      }
     }
     if (const Json* x = Checker::Member(value, "physics_step_s")) {
       if (auto t = check_.NumberIn(*x, "/simulation/physics_step_s", planner::kMinPhysicsStep,

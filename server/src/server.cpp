@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "envelope.h"
 #include "methods.h"
 #include "uamp/proto/problem.h"
 #include "reply.h"
@@ -30,8 +31,6 @@ using json = nlohmann::json;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
-/// Nesting deeper than this is refused before parsing (the task format allows 128 levels).
-constexpr int kMaxEnvelopeDepth = 256;
 /// Reading pauses while this many response bytes wait to be written to a slow reader.
 constexpr std::size_t kMaxPendingWriteBytes = std::size_t{64} << 20;
 constexpr std::size_t kReadChunk = 64 * 1024;
@@ -49,108 +48,21 @@ std::string UtcNow() {
   return buffer;
 }
 
-// Deepest nesting of arrays and objects in `text`, outside strings; stops counting past `limit`.
-int NestingDepth(const std::string& text, int limit) {
-  int depth = 0;
-  int deepest = 0;
-  bool in_string = false;
-  bool escape = false;
-  for (const char c : text) {
-    if (in_string) {
-      if (escape) {
-        escape = false;
-      } else if (c == '\\') {
-        escape = true;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-      if (deepest > limit) return deepest;
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
-
-// nlohmann's messages start with "[json.exception.parse_error.101] ".
-std::string CleanParseMessage(const std::string& what) {
-  const std::size_t end = what.find("] ");
-  return what.rfind("[json.exception", 0) == 0 && end != std::string::npos ? what.substr(end + 2)
-                                                                           : what;
-}
-
-// A key repeated within one object: JSON parsers keep only the last one, so it is reported
-// (as the task parser does for task files). `pointer` is relative to the line's value.
-struct RepeatedKey {
-  std::string pointer;
-  std::string key;
-};
-
-// json::parse with the repeated keys of every object collected.
-json ParseLine(const std::string& line, std::vector<RepeatedKey>* repeated) {
-  struct Frame {
-    bool is_object = false;
-    long index = -1;
-    std::string key;
-    std::set<std::string> keys;
-  };
-  std::vector<Frame> frames;
-  auto pointer = [&frames] {
-    std::string p;
-    for (const Frame& f : frames) {
-      p = f.is_object ? proto::PointerAppend(p, f.key)
-                      : proto::PointerAppend(p, static_cast<std::size_t>(f.index));
-    }
-    return p;
-  };
-  auto element = [&frames] {
-    if (!frames.empty() && !frames.back().is_object) ++frames.back().index;
-  };
-  const json::parser_callback_t callback = [&](int, json::parse_event_t event, json& parsed) {
-    using Event = json::parse_event_t;
-    switch (event) {
-      case Event::object_start:
-      case Event::array_start:
-        element();
-        frames.push_back(Frame{event == Event::object_start, -1, {}, {}});
-        break;
-      case Event::object_end:
-      case Event::array_end:
-        if (!frames.empty()) frames.pop_back();
-        break;
-      case Event::key:
-        frames.back().key = parsed.get<std::string>();
-        if (!frames.back().keys.insert(frames.back().key).second) {
-          repeated->push_back({pointer(), frames.back().key});
-        }
-        break;
-      case Event::value:
-        element();
-        break;
-    }
-    return true;
-  };
-  return json::parse(line, callback);
-}
-
-bool IsBlank(const std::string& line) {
-  return line.find_first_not_of(" \t\r") == std::string::npos;
-}
-
 }  // namespace
 
 std::string CheckOptions(const ServerOptions& o) {
   if (o.port < 0 || o.port > 65535) return "the port must be within 0 … 65535";
   if (o.workers < 1 || o.workers > 256) return "the worker count must be within 1 … 256";
   if (o.queue < 0 || o.queue > 100000) return "the queue length must be within 0 … 100000";
-  if (!(o.timeout_s > 0.0) || !std::isfinite(o.timeout_s)) return "the timeout must be > 0 s";
+  // Bounded so that arrival + timeout stays far inside the steady clock's range (int64 ns).
+  if (!(o.timeout_s > 0.0) || !(o.timeout_s <= kMaxTimeoutS)) {
+    return "the timeout must be > 0 s and at most " + std::to_string(static_cast<long>(kMaxTimeoutS)) +
+           " s (a week)";
+  }
   if (o.max_line_bytes < 1024) return "the line limit must be at least 1024 bytes";
-  if (!(o.shutdown_grace_s >= 0.0) || !std::isfinite(o.shutdown_grace_s)) {
-    return "the shutdown grace must be >= 0 s";
+  if (!(o.shutdown_grace_s >= 0.0) || !(o.shutdown_grace_s <= kMaxTimeoutS)) {
+    return "the shutdown grace must be >= 0 s and at most " +
+           std::to_string(static_cast<long>(kMaxTimeoutS)) + " s";
   }
   return "";
 }
@@ -374,46 +286,15 @@ class Connection : public std::enable_shared_from_this<Connection> {
   }
 
   void HandleLine(std::string& line) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (IsBlank(line)) return;
-    json message;
-    if (NestingDepth(line, kMaxEnvelopeDepth) > kMaxEnvelopeDepth) {
-      auto r = NewRequest(nullptr, 0);
-      Finish(r, Reply::Error(error::kInvalidRequest, "the request nests arrays and objects deeper than " +
-                                                         std::to_string(kMaxEnvelopeDepth) + " levels"));
-      return;
-    }
-    std::vector<RepeatedKey> repeated;
-    try {
-      message = ParseLine(line, &repeated);
-    } catch (const json::parse_error& e) {
-      auto r = NewRequest(nullptr, 0);
-      r->method = "(parse error)";
-      Finish(r, Reply::Error(error::kParseError, "parse error: " + CleanParseMessage(e.what())));
-      return;
-    }
-    line.clear();
-    line.shrink_to_fit();
-    if (message.is_array()) {
-      if (message.empty()) {
-        Finish(NewRequest(nullptr, 0),
-               Reply::Error(error::kInvalidRequest, "invalid request: an empty batch"));
-        return;
-      }
-      auto batch = std::make_shared<Batch>();
-      batch->lines.resize(message.size());
-      batch->pending = message.size();
-      for (std::size_t i = 0; i < message.size(); ++i) {
-        // The repeated keys of member i, with pointers relative to it.
-        const std::string prefix = "/" + std::to_string(i);
-        std::vector<RepeatedKey> own;
-        for (const RepeatedKey& k : repeated) {
-          if (k.pointer.rfind(prefix + "/", 0) == 0) own.push_back({k.pointer.substr(prefix.size()), k.key});
-        }
-        Dispatch(std::move(message[i]), own, batch, i);
-      }
-    } else {
-      Dispatch(std::move(message), repeated, nullptr, 0);
+    ParsedLine parsed =
+        ParseRequestLine(line, server_.methods(), server_.pool().running(), server_.pool().queued());
+    if (parsed.blank) return;
+    if (!parsed.batch) return Dispatch(std::move(parsed.requests.front()), nullptr, 0);
+    auto batch = std::make_shared<Batch>();
+    batch->lines.resize(parsed.requests.size());
+    batch->pending = parsed.requests.size();
+    for (std::size_t i = 0; i < parsed.requests.size(); ++i) {
+      Dispatch(std::move(parsed.requests[i]), batch, i);
     }
   }
 
@@ -425,81 +306,14 @@ class Connection : public std::enable_shared_from_this<Connection> {
     return r;
   }
 
-  void Dispatch(json message, const std::vector<RepeatedKey>& repeated, std::shared_ptr<Batch> batch,
-                std::size_t slot) {
+  void Dispatch(Envelope e, std::shared_ptr<Batch> batch, std::size_t slot) {
     auto r = NewRequest(std::move(batch), slot);
-    auto invalid = [&](const std::string& why) {
-      Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: " + why));
-    };
-    if (!message.is_object()) return invalid("a request must be a JSON object");
-    // Invalid requests are answered even without an id (JSON-RPC 2.0, section 5).
-    const bool notification = !message.contains("id");
-    if (!notification) {
-      const json& id = message["id"];
-      if (!id.is_string() && !id.is_number() && !id.is_null()) {
-        return invalid("\"id\" must be a string, a number or null");
-      }
-      r->id = id;
-    }
-    for (const auto& [key, value] : message.items()) {
-      if (key != "jsonrpc" && key != "method" && key != "params" && key != "id") {
-        return invalid("unknown member \"" + key + "\" (members: jsonrpc, method, params, id)");
-      }
-    }
-    if (!message.contains("jsonrpc") || message["jsonrpc"] != "2.0") {
-      return invalid("\"jsonrpc\" must be \"2.0\"");
-    }
-    if (!message.contains("method")) return invalid("missing member \"method\"");
-    if (!message["method"].is_string()) return invalid("\"method\" must be a string");
-    json* params = nullptr;
-    if (message.contains("params")) {
-      params = &message["params"];
-      if (!params->is_object() && !params->is_array()) {
-        return invalid("\"params\" must be an object or an array");
-      }
-    }
-    // Repeated keys inside params.task are problems of the task document (as in a task file);
-    // anywhere else the request is ambiguous.
-    std::vector<proto::Problem> task_problems;
-    for (const RepeatedKey& k : repeated) {
-      if (k.pointer.rfind("/params/task/", 0) == 0) {
-        task_problems.push_back({k.pointer.substr(std::string("/params/task").size()),
-                                 "key \"" + k.key +
-                                     "\" appears more than once in this object (JSON keeps only the last; "
-                                     "remove the others)"});
-      } else {
-        return invalid("key \"" + k.key + "\" appears more than once at " + k.pointer);
-      }
-    }
-    r->method = message["method"].get<std::string>();
-    r->notification = notification;
+    r->id = e.id;
+    r->method = e.method;
+    r->notification = e.notification;
     r->id_key = r->id.dump();
-
-    const std::string& method = r->method;
-    if (method == "ping" || method == "server.info") {
-      if (params && !params->empty()) {
-        return Finish(r, Reply::Error(error::kInvalidParams, "invalid params: " + method + " takes none",
-                                      {{"problems", json::array({{{"pointer", ""},
-                                                                  {"message", method + " takes no params"}}})}}));
-      }
-      if (method == "ping") return Finish(r, Reply::Result({{"pong", true}}));
-      return Finish(r, Reply::Result(server_.methods().Info(server_.pool().running(),
-                                                             server_.pool().queued())));
-    }
-    if (method == "cancel") return Cancel(r, params);
-    if (!IsPoolMethod(method)) {
-      std::string names;
-      for (const std::string& m : MethodNames()) names += (names.empty() ? "" : ", ") + m;
-      return Finish(r, Reply::Error(error::kMethodNotFound,
-                                    "method not found: \"" + method + "\" (methods: " + names + ")"));
-    }
-    double timeout_s = 0.0;
-    Reply bad = server_.methods().CheckParams(method, params, &timeout_s);
-    if (bad.is_error) return Finish(r, std::move(bad));
-    if (r->notification) {
-      // Nobody would receive the outcome of this work, and it cannot be cancelled by id.
-      return Finish(r, Reply::Error(error::kInvalidRequest, "not run: a notification gets no answer"));
-    }
+    if (e.kind == Envelope::Kind::kReply) return Finish(r, std::move(e.reply));
+    if (e.kind == Envelope::Kind::kCancel) return Cancel(r, e.has_params ? &e.params : nullptr);
     if (server_.stopping()) {
       return Finish(r, Reply::Error(error::kCancelled, "cancelled: the server is shutting down"));
     }
@@ -507,13 +321,14 @@ class Connection : public std::enable_shared_from_this<Connection> {
       return Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: a request with id " + r->id_key +
                                                                 " is already in flight on this connection"));
     }
+    const double timeout_s = e.timeout_s;
     auto job = std::make_shared<Job>();
     r->job = job;
     std::weak_ptr<Request> weak_request = r;
     std::weak_ptr<Connection> weak_connection = shared_from_this();
     Server::Impl* server = &server_;
-    job->run = [server, weak_request, weak_connection, method, params = std::move(*params),
-                task_problems = std::move(task_problems)](const std::atomic<bool>& cancel) {
+    job->run = [server, weak_request, weak_connection, method = r->method, params = std::move(e.params),
+                task_problems = std::move(e.task_problems)](const std::atomic<bool>& cancel) {
       Reply reply = server->methods().Run(method, params, task_problems, cancel);
       asio::post(server->io(), [weak_request, weak_connection, reply = std::move(reply)]() mutable {
         auto connection = weak_connection.lock();
@@ -559,7 +374,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
  public:
   // Cancels the work of `r` because of `code` (kCancelled or kTimeout). A queued job is answered at
   // once; a running one when its worker returns (the planner checks the flag).
-  void Interrupt(const std::shared_ptr<Request>& r, int code, double timeout_s) {
+  // `r` by value: it may be the in-flight map's own pointer, which Finish erases.
+  void Interrupt(std::shared_ptr<Request> r, int code, double timeout_s) {
     if (r->done || r->forced_error != 0) return;
     r->forced_error = code;
     if (!r->job) return;
@@ -568,7 +384,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
     (void)timeout_s;
   }
 
-  void Finish(const std::shared_ptr<Request>& r, Reply reply) {
+  // `r` by value: it may be the in-flight map's own pointer, which this erases.
+  void Finish(std::shared_ptr<Request> r, Reply reply) {
     if (r->done) return;
     r->done = true;
     if (r->timer) r->timer->cancel();

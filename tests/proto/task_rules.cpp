@@ -255,6 +255,14 @@ std::vector<RuleCase> MakeCases() {
                {"/planner/sampling_time_s: must be positive, got 0"}});
   c.push_back({"time_limit_not_positive", Set("/planner/time_limit_s", -5),
                {"/planner/time_limit_s: must be positive, got -5"}});
+  c.push_back({"sampling_time_too_long", Set("/planner/sampling_time_s", 1e300),
+               {"/planner/sampling_time_s: must be at most 3600 s, got 1e+300"}});
+  c.push_back({"time_limit_too_long", Set("/planner/time_limit_s", 1e6),
+               {"/planner/time_limit_s: must be at most 86400 s, got 1e+06"}});
+  c.push_back({"safety_distance_too_large", Set("/planner/safety_distance", 2),
+               {"/planner/safety_distance: must be at most 1 m, got 2"}});
+  c.push_back({"velocity_weight_too_large", Set("/planner/velocity_weight", 1e300),
+               {"/planner/velocity_weight: must be at most 1e+06, got 1e+300"}});
   c.push_back({"safety_distance_negative", Set("/planner/safety_distance", -0.01),
                {"/planner/safety_distance: must be zero or positive, got -0.01"}});
   c.push_back({"velocity_weight_negative", Set("/planner/velocity_weight", -1),

@@ -2,3 +2,7 @@ uamp_add_test(system_tasks_test SOURCES tasks_test.cpp LIBS uamp::proto uamp::pl
 target_compile_definitions(system_tasks_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
 add_dependencies(system_tasks_test uamp)
+uamp_add_test(system_determinism_test SOURCES determinism_test.cpp LIBS uamp::dep::json Eigen3::Eigen LABELS system)
+target_compile_definitions(system_determinism_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
+add_dependencies(system_determinism_test uamp)

@@ -79,6 +79,16 @@ inline constexpr int kMaxWaypoints = 1000;               ///< Per step.
 inline constexpr double kMinPhysicsStep = 1e-5;          ///< [s]
 inline constexpr double kMaxPhysicsStep = 0.01;          ///< [s]
 inline constexpr double kMaxDurationMargin = 600.0;      ///< [s]
+inline constexpr double kMaxSamplingTime = 3600.0;       ///< [s] per step.
+inline constexpr double kMaxTimeLimit = 86400.0;         ///< [s] for the whole task.
+/// Bounds that keep numbers where the planner's and the simulator's arithmetic stays meaningful
+/// (a 1e300 s budget overflows a clock; a 1e300 m box is no obstacle anyone means).
+inline constexpr double kMaxSafetyDistance = 1.0;        ///< [m]
+inline constexpr double kMaxCostWeight = 1e6;            ///< velocity and acceleration weights.
+inline constexpr double kMaxDelay = 1.0;                 ///< [s] simulated sensing delay.
+inline constexpr double kMaxWind = 100.0;                ///< [N] each world-frame component.
+inline constexpr double kMaxObjectSize = 100.0;          ///< [m] box extents, radii, lengths.
+inline constexpr double kMaxMeshScale = 1000.0;          ///< each component.
 
 /// Tolerance of a pose goal: the goal is reached when the position error is at most `position` and the
 /// rotation angle between the reached and the target orientation is at most `orientation`.

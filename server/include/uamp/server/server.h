@@ -38,6 +38,9 @@ inline constexpr int kBusy = -32002;            ///< The work queue is full.
 inline constexpr int kTooLarge = -32003;        ///< A line longer than max_line_bytes.
 }  // namespace error
 
+/// Largest ServerOptions::timeout_s and shutdown_grace_s [s]: a week.
+inline constexpr double kMaxTimeoutS = 7 * 86400.0;
+
 struct ServerOptions {
   std::string host = "127.0.0.1";  ///< Address to listen on.
   int port = 7700;                 ///< TCP port; 0 picks a free one (see Server::port()).
@@ -47,7 +50,8 @@ struct ServerOptions {
   std::string models_dir;
   int workers = 2;      ///< Worker threads, >= 1.
   int queue = 64;       ///< Jobs waiting for a worker beyond which requests get kBusy, >= 0.
-  /// Default and upper bound of a request's `timeout_s` [s], counted from its arrival, > 0.
+  /// Default and upper bound of a request's `timeout_s` [s], counted from its arrival, > 0 and
+  /// at most kMaxTimeoutS.
   double timeout_s = 600.0;
   std::size_t max_line_bytes = std::size_t{16} << 20;  ///< Longest request line, newline excluded.
   /// How long a shutdown waits for cancelled work to stop and answers to be written [s].

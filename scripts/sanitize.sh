@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Builds and runs tests under sanitizers; exits non-zero on any sanitizer report or test failure.
+#
+#   bash scripts/sanitize.sh asan   # ASan + UBSan (gcc): the whole test suite, in build-asan/
+#   bash scripts/sanitize.sh tsan   # TSan (gcc): the server tests and the parallel-collision test, in build-tsan/
+#
+# Every report aborts the test that made it (-fno-sanitize-recover=all, halt_on_error), so a report
+# is a failed test. Debian's libraries (OMPL, FCL, ODE, urdfdom, Assimp, …) are not instrumented;
+# the suppressions in scripts/sanitizers/ say, entry by entry, why each one is not ours.
+# UAMP_JOBS (default nproc) bounds the build and the test run; CCACHE_DISABLE=1 measures a cold build.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind="${1:?usage: scripts/sanitize.sh asan|tsan}"
+jobs="${UAMP_JOBS:-$(nproc)}"
+supp="$PWD/scripts/sanitizers"
+export UAMP_SOURCE_DIR="$PWD"
+
+case "$kind" in
+  asan)
+    build_dir="${UAMP_ASAN_BUILD_DIR:-build-asan}"
+    sanitize="address,undefined"
+    targets=()            # everything
+    ctest_args=()         # the whole suite
+    export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+    export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+    export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp"
+    ;;
+  tsan)
+    build_dir="${UAMP_TSAN_BUILD_DIR:-build-tsan}"
+    sanitize="thread"
+    targets=(uamp server_test serve_process_test server_ompl_seeds_test planner_collision_test
+             fuzz_bad_input_test)
+    ctest_args=(-R "^(Server|ServeProcess|ThreadOmplSeeds|CollisionThreads|BadInput|Soak)\.")
+    export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+    ;;
+  *)
+    echo "usage: scripts/sanitize.sh asan|tsan" >&2
+    exit 2
+    ;;
+esac
+
+start=$(date +%s)
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAMP_SANITIZE="$sanitize" \
+  -DUAMP_WARNINGS_AS_ERRORS=ON -DUAMP_BUILD_BENCHMARKS=OFF >/dev/null
+if ((${#targets[@]})); then
+  cmake --build "$build_dir" -j "$jobs" --target "${targets[@]}"
+else
+  cmake --build "$build_dir" -j "$jobs"
+fi
+built=$(date +%s)
+echo "sanitize $kind: built in $((built - start)) s"
+status=0
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1800 "${ctest_args[@]}" || status=$?
+end=$(date +%s)
+echo "sanitize $kind: tests ran in $((end - built)) s (exit $status)"
+# A report that did not fail its test (it should always do) still counts.
+if grep -rlE "ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:|WARNING: ThreadSanitizer" \
+     "$build_dir/Testing/Temporary/" >/dev/null 2>&1; then
+  echo "sanitize $kind: a sanitizer report is in $build_dir/Testing/Temporary/LastTest.log"
+  status=1
+fi
+exit "$status"

@@ -1,0 +1,99 @@
+// Fuzzes the server's request handling without a socket: the input is what a client sends, split
+// into lines as the connection splits it; each line goes through ParseRequestLine (JSON parsing,
+// repeated keys, the JSON-RPC envelope, params checks, ping and server.info), and the work a pool
+// method would do is run as far as validating its task (and reading the plan of `simulate`),
+// never planning. Properties: nothing throws; every answer is one line of valid JSON-RPC 2.0 with
+// the request's id; no answer is an internal error (-32603: something threw where it should not).
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "envelope.h"
+#include "fuzz_util.h"
+#include "reply.h"
+#include "uamp/proto/plan.h"
+
+namespace {
+
+using json = nlohmann::json;
+using uamp::fuzz::Require;
+using uamp::server::Envelope;
+using uamp::server::Reply;
+
+const uamp::server::Methods& ServerMethods() {
+  static const uamp::server::Methods methods = [] {
+    uamp::server::ServerOptions options;
+    options.models_dir = uamp::fuzz::SourceDir() + "/models";
+    return uamp::server::Methods(options);
+  }();
+  return methods;
+}
+
+void CheckAnswer(const json& id, const Reply& reply) {
+  Require(!reply.is_error || reply.code != uamp::server::error::kInternalError,
+          "internal error: " + reply.message);
+  const std::string line = uamp::server::ResponseLine(id, reply);
+  Require(line.find('\n') == std::string::npos, "an answer is one line");
+  json answer;
+  try {
+    answer = json::parse(line);
+  } catch (const json::exception& e) {
+    Require(false, std::string("an answer is not JSON: ") + e.what() + ": " + line);
+  }
+  Require(answer.is_object() && answer.value("jsonrpc", "") == "2.0", "not JSON-RPC 2.0: " + line);
+  Require(answer.at("id") == id, "the answer carries the request's id: " + line);
+  Require(answer.contains("result") != answer.contains("error"), "result xor error: " + line);
+}
+
+void HandleLine(std::string line) {
+  const uamp::server::Methods& methods = ServerMethods();
+  uamp::server::ParsedLine parsed = uamp::server::ParseRequestLine(line, methods, 0, 0);
+  Require(parsed.blank || !parsed.requests.empty(), "a line that is not blank is answered");
+  Require(parsed.batch || parsed.requests.size() <= 1, "a single request has one answer");
+  const std::atomic<bool> cancel{false};
+  for (Envelope& e : parsed.requests) {
+    switch (e.kind) {
+      case Envelope::Kind::kReply:
+        CheckAnswer(e.id, e.reply);
+        break;
+      case Envelope::Kind::kCancel:
+        break;  // the connection's state
+      case Envelope::Kind::kWork: {
+        Require(e.has_params && e.params.is_object() && e.params.contains("task"), "work has a task");
+        Require(e.timeout_s > 0.0, "work has a timeout");
+        const json params = {{"task", e.params.at("task")}};
+        CheckAnswer(e.id, methods.Run("task.validate", params, e.task_problems, cancel));
+        if (e.method == "simulate") {
+          try {
+            uamp::proto::PlanFromJson(e.params.at("plan").dump());
+          } catch (const std::invalid_argument&) {
+          }
+        }
+        break;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string input(reinterpret_cast<const char*>(data), size);
+  std::size_t begin = 0;
+  while (begin <= input.size()) {
+    const std::size_t end = input.find('\n', begin);
+    if (end == std::string::npos) {
+      // An unterminated last line is handled once the peer closes (as by the connection at EOF:
+      // it is not; but the parser must cope with any bytes, so it is checked too).
+      if (begin < input.size()) HandleLine(input.substr(begin));
+      break;
+    }
+    HandleLine(input.substr(begin, end - begin));
+    begin = end + 1;
+  }
+  return 0;
+}
