@@ -11,6 +11,9 @@ function(uamp_add_module name)
   target_compile_features(uamp_${name} PUBLIC cxx_std_20)
   target_link_libraries(uamp_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE uamp::warnings ${ARG_PRIVATE_DEPS})
   set_target_properties(uamp_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(UAMP_FUZZ)
+    target_compile_options(uamp_${name} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()
 
 # uamp_add_test(NAME SOURCES... LIBS ...): a GoogleTest executable registered with CTest.

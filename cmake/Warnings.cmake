@@ -15,12 +15,11 @@ if(UAMP_SANITIZE)
   add_link_options(-fsanitize=${UAMP_SANITIZE})
 endif()
 
-# Fuzzers: -DUAMP_FUZZ=ON (clang only) instruments every target for libFuzzer's coverage feedback
-# and builds the tests/fuzz/ fuzzers (scripts/fuzz.sh). Combine with UAMP_SANITIZE=address,undefined.
+# Fuzzers: -DUAMP_FUZZ=ON (clang only) builds the tests/fuzz/ fuzzers (scripts/fuzz.sh) and gives
+# the module libraries (uamp_add_module) and the fuzzers libFuzzer's coverage instrumentation; the
+# tests are not instrumented (they need no coverage feedback, and it would slow their build).
+# Combine with UAMP_SANITIZE=address,undefined.
 option(UAMP_FUZZ "Build the libFuzzer fuzzers of tests/fuzz (clang only)" OFF)
-if(UAMP_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "UAMP_FUZZ needs clang (CC=clang CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
-  endif()
-  add_compile_options(-fsanitize=fuzzer-no-link)
+if(UAMP_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "UAMP_FUZZ needs clang (CC=clang CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
 endif()

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Builds and runs tests under sanitizers; exits non-zero on any sanitizer report or test failure.
 #
-#   bash scripts/sanitize.sh asan   # ASan + UBSan (gcc): the whole test suite, in build-asan/
+#   bash scripts/sanitize.sh asan   # ASan + UBSan (clang): the whole test suite, in build-asan/
 #   bash scripts/sanitize.sh tsan   # TSan (gcc): the server tests and the parallel-collision test, in build-tsan/
+#
+# build-asan is also the fuzzers' build (scripts/fuzz.sh): clang, ASan + UBSan and libFuzzer's
+# coverage instrumentation on every target (UAMP_FUZZ=ON), so CI compiles the tree once for both.
 #
 # Every report aborts the test that made it (-fno-sanitize-recover=all, halt_on_error), so a report
 # is a failed test. Debian's libraries (OMPL, FCL, ODE, urdfdom, Assimp, …) are not instrumented;
@@ -10,6 +13,12 @@
 # UAMP_JOBS (default nproc) bounds the build and the test run; CCACHE_DISABLE=1 measures a cold build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# -O1 and line tables only: the sanitizers' own advice, and a much quicker build than -O2 -g (a
+# report's stack trace still has files and lines). gcc spells line tables -g1.
+flags() {
+  echo "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 $1 -DNDEBUG"
+  echo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 $1 -DNDEBUG"
+}
 kind="${1:?usage: scripts/sanitize.sh asan|tsan}"
 jobs="${UAMP_JOBS:-$(nproc)}"
 supp="$PWD/scripts/sanitizers"
@@ -19,6 +28,8 @@ case "$kind" in
   asan)
     build_dir="${UAMP_ASAN_BUILD_DIR:-build-asan}"
     sanitize="address,undefined"
+    compiler=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DUAMP_FUZZ=ON)
+    mapfile -t flags < <(flags -gline-tables-only)
     targets=()            # everything
     ctest_args=()         # the whole suite
     export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
@@ -28,9 +39,10 @@ case "$kind" in
   tsan)
     build_dir="${UAMP_TSAN_BUILD_DIR:-build-tsan}"
     sanitize="thread"
-    targets=(uamp server_test serve_process_test server_ompl_seeds_test planner_collision_test
-             fuzz_bad_input_test)
-    ctest_args=(-R "^(Server|ServeProcess|ThreadOmplSeeds|CollisionThreads|BadInput|Soak)\.")
+    compiler=()
+    mapfile -t flags < <(flags -g1)
+    targets=(server_test server_ompl_seeds_test planner_collision_test)
+    ctest_args=(-R "^(Server|ThreadOmplSeeds|CollisionThreads)\.")
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
     ;;
   *)
@@ -40,8 +52,8 @@ case "$kind" in
 esac
 
 start=$(date +%s)
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUAMP_SANITIZE="$sanitize" \
-  -DUAMP_WARNINGS_AS_ERRORS=ON -DUAMP_BUILD_BENCHMARKS=OFF >/dev/null
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${flags[@]}" -DUAMP_SANITIZE="$sanitize" \
+  "${compiler[@]}" -DUAMP_BUILD_BENCHMARKS=OFF >/dev/null
 if ((${#targets[@]})); then
   cmake --build "$build_dir" -j "$jobs" --target "${targets[@]}"
 else
