@@ -386,6 +386,14 @@ TEST(Server, RepeatedKeysAreReported) {
   EXPECT_TRUE(IsError(envelope, error::kInvalidRequest, 4));
   EXPECT_NE(envelope["error"]["message"].get<std::string>().find("\"method\" appears more than once"),
             std::string::npos) << envelope;
+  // The same inside a batch member (its own top level), as for a single request.
+  client.SendRaw(R"([{"jsonrpc": "2.0", "id": 5, "method": "ping", "method": "plan"}, {"jsonrpc": "2.0", "id": 6, "method": "ping"}])" "\n");
+  const json members = client.Receive();
+  ASSERT_TRUE(members.is_array() && members.size() == 2) << members;
+  const json& repeated = members[0]["id"] == 5 ? members[0] : members[1];
+  EXPECT_TRUE(IsError(repeated, error::kInvalidRequest, 5));
+  EXPECT_NE(repeated["error"]["message"].get<std::string>().find("\"method\" appears more than once"),
+            std::string::npos) << members;
 }
 
 TEST(Server, ModelPathsStayInsideTheModelRoot) {

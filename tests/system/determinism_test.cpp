@@ -11,8 +11,11 @@
 // round-trip form, so parse + dump is the identity on numbers). A difference in any bit of any
 // number, any key or its order shows.
 //
-// The bundled tasks run with their default optimiser (AUGLAG): its 1 s wall-clock budget per
-// segment is far from reached on these tasks (bench/RESULTS.md), so the plans are reproducible.
+// The plans depend on wall-clock budgets only when a budget runs out: OMPL's sampling time per step
+// (2 s by default) and the optimiser's 1 s per segment. On a loaded 2-core machine (or under ASan)
+// the drawer's sampling can run out of its 2 s, so both front ends get the bundled tasks with
+// "sampling_time_s": 60 (the same document to both); the optimiser keeps its default (AUGLAG),
+// whose segments end far inside their budget on these tasks (bench/RESULTS.md).
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -111,10 +114,13 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
   test::RpcClient client(serve.port());
   int id = 0;
   for (const std::string name : {"cabinet", "drawer", "bulb"}) {
-    const std::string task_path = test::SourceDir() + "/examples/" + name + ".json";
+    nlohmann::json task = nlohmann::json::parse(ReadFile(test::SourceDir() + "/examples/" + name + ".json"));
+    task["planner"]["sampling_time_s"] = 60;
+    // Beside the bundled file, so that its package:// and relative paths mean the same.
+    const std::string task_path = (dir / (name + ".json")).string();
+    std::ofstream(task_path) << task.dump(2);
     const std::string expected = CliPlan(task_path, dir / (name + ".plan.json"));
     ASSERT_FALSE(expected.empty()) << name;
-    const nlohmann::json task = nlohmann::json::parse(ReadFile(task_path));
     // Twice: the second plan runs after others in the same server process.
     for (int round = 0; round < 2; ++round) {
       client.Send(test::Request("plan", {{"task", task}}, ++id));
@@ -128,7 +134,7 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
     }
   }
   // And the CLI with itself: a second run writes the same bytes.
-  EXPECT_EQ(CliPlan(test::SourceDir() + "/examples/cabinet.json", dir / "again.plan.json"),
+  EXPECT_EQ(CliPlan((dir / "cabinet.json").string(), dir / "again.plan.json"),
             ReadFile(dir / "cabinet.plan.json"));
   fs::remove_all(dir);
 }
