@@ -28,8 +28,11 @@
 #include "command.h"
 #include "task_input.h"
 #include "uamp/planner/benchmark.h"
+#include "uamp/planner/sampling.h"
+#include "uamp/planner/task_planner.h"
 #include "uamp/proto/benchmark_report.h"
 #include "uamp/proto/paths.h"
+#include "uamp/sim/simulate.h"
 
 namespace uamp::cli {
 namespace {
@@ -39,6 +42,7 @@ using planner::BenchmarkConfiguration;
 using planner::BenchmarkProblem;
 using planner::BenchmarkResults;
 using planner::BenchmarkRun;
+using planner::TaskRun;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kBundledTasks[] = {"cabinet", "drawer", "bulb"};
@@ -102,8 +106,12 @@ void WriteString(int fd, std::string text) {
   WriteAll(fd, text.data(), text.size());
 }
 
-// Decodes what a child wrote: numbers, plan status, message. False when incomplete.
-bool Decode(const std::string& bytes, BenchmarkRun* run) {
+std::string* StatusOf(BenchmarkRun* run) { return &run->plan_status; }
+std::string* StatusOf(TaskRun* run) { return &run->status; }
+
+// Decodes what a child wrote: numbers, status, message. False when incomplete.
+template <typename Run>
+bool Decode(const std::string& bytes, Run* run) {
   std::size_t at = 0;
   auto take = [&](void* out, std::size_t size) {
     if (at + size > bytes.size()) return false;
@@ -118,11 +126,67 @@ bool Decode(const std::string& bytes, BenchmarkRun* run) {
     at += size;
     return true;
   };
-  return take(&run->numbers, sizeof run->numbers) && take_string(&run->plan_status) &&
+  return take(&run->numbers, sizeof run->numbers) && take_string(StatusOf(run)) &&
          take_string(&run->message);
 }
 
+
+// A bundled task planned whole with `configuration` (and the task's own sampling budget) and
+// flown in the closed-loop simulation (noise and delay as the task says, its simulation seeded
+// with `seed` as well).
+TaskRun RunWholeTask(const planner::Task& task, const BenchmarkConfiguration& configuration,
+                     std::uint32_t seed) {
+  TaskRun run;
+  planner::TaskRunNumbers& n = run.numbers;
+  const std::clock_t cpu_start = std::clock();
+  try {
+    // The task's own sampling budget, as `uamp plan` would use it.
+    planner::Task configured = planner::ConfigureTaskRun(task, configuration, seed, 0.0);
+    configured.simulation.seed = seed;
+    planner::ReseedOmpl(seed);
+    const planner::PlanResult plan = planner::PlanTask(configured);
+    n.planned = plan.status == planner::PlanStatus::kSuccess;
+    n.planning_time_s = plan.planning_time_s;
+    n.steps = static_cast<int>(plan.steps.size());
+    run.status = planner::PlanStatusName(plan.status);
+    if (!n.planned) {
+      run.message = plan.message;
+    } else {
+      n.duration_s = plan.duration_s;
+      n.path_length = 0.0;
+      for (const planner::StepPlan& step : plan.steps) n.path_length += step.metrics.path_length;
+      const sim::SimulationResult sim = sim::Simulate(configured, plan);
+      run.status = sim::SimulationStatusName(sim.status);
+      n.simulated = sim.status == sim::SimulationStatus::kSuccess ||
+                    sim.status == sim::SimulationStatus::kStepFailed;
+      n.physical_success = sim.status == sim::SimulationStatus::kSuccess;
+      if (!n.physical_success) run.message = sim.message;
+      if (n.simulated) {
+        n.position_rmse_m = sim.tracking.position_rmse_m;
+        n.attitude_rmse_rad = sim.tracking.attitude_rmse_rad;
+        n.worst_step_position_rmse_m = 0.0;
+        n.worst_step_attitude_rmse_rad = 0.0;
+        for (const sim::StepSimulation& step : sim.steps) {
+          n.steps_succeeded += step.success ? 1 : 0;
+          n.worst_step_position_rmse_m =
+              std::max(n.worst_step_position_rmse_m, step.tracking.position_rmse_m);
+          n.worst_step_attitude_rmse_rad =
+              std::max(n.worst_step_attitude_rmse_rad, step.tracking.attitude_rmse_rad);
+        }
+        n.real_time_factor = sim.real_time_factor;
+      }
+    }
+  } catch (const std::exception& e) {
+    n.crashed = true;
+    run.status = "crash";
+    run.message = std::string("exception: ") + e.what();
+  }
+  n.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  return run;
+}
+
 struct Job {
+  bool whole_task = false;  ///< A whole-task closed-loop run (problem = task index) or a step run.
   int problem = 0;
   int configuration = 0;
   int run = 0;
@@ -136,17 +200,25 @@ struct Child {
   std::string bytes;
 };
 
+// The seed of whole-task run `run` of task `task`: distinct from every step run's.
+std::uint32_t TaskRunSeed(std::uint32_t suite_seed, int task, int run) {
+  return planner::RunSeed(suite_seed, 100000 + task, run);
+}
+
 class Runner {
  public:
-  Runner(BenchmarkResults* results, int jobs, double kill_after_s)
-      : results_(results), jobs_(jobs), kill_after_s_(kill_after_s) {}
+  Runner(BenchmarkResults* results, const std::vector<planner::Task>* tasks, int jobs,
+         double kill_after_s)
+      : results_(results), tasks_(tasks), jobs_(jobs), kill_after_s_(kill_after_s) {}
+
+  void set_kill_after(double seconds) { kill_after_s_ = seconds; }
 
   // Starts `job` in a child (waits for a free slot first).
   void Start(const Job& job) {
     while (static_cast<int>(children_.size()) >= jobs_) Reap(true);
     int fds[2];
     if (pipe(fds) != 0) {
-      Record(job, Crashed(std::string("pipe failed: ") + std::strerror(errno)));
+      RecordCrash(job, std::string("pipe failed: ") + std::strerror(errno));
       return;
     }
     std::cout.flush();
@@ -155,18 +227,27 @@ class Runner {
     if (pid < 0) {
       close(fds[0]);
       close(fds[1]);
-      Record(job, Crashed(std::string("fork failed: ") + std::strerror(errno)));
+      RecordCrash(job, std::string("fork failed: ") + std::strerror(errno));
       return;
     }
     if (pid == 0) {
       close(fds[0]);
-      const BenchmarkProblem& problem = results_->problems[job.problem];
-      const BenchmarkRun run = planner::RunBenchmark(
-          problem, results_->configurations[job.configuration],
-          planner::RunSeed(results_->seed, job.problem, job.run), results_->sampling_time_s);
-      WriteAll(fds[1], &run.numbers, sizeof run.numbers);
-      WriteString(fds[1], run.plan_status);
-      WriteString(fds[1], run.message);
+      if (job.whole_task) {
+        const TaskRun run = RunWholeTask(
+            (*tasks_)[job.problem], results_->task_configurations[job.configuration],
+            TaskRunSeed(results_->seed, job.problem, job.run));
+        WriteAll(fds[1], &run.numbers, sizeof run.numbers);
+        WriteString(fds[1], run.status);
+        WriteString(fds[1], run.message);
+      } else {
+        const BenchmarkProblem& problem = results_->problems[job.problem];
+        const BenchmarkRun run = planner::RunBenchmark(
+            problem, results_->configurations[job.configuration],
+            planner::RunSeed(results_->seed, job.problem, job.run), results_->sampling_time_s);
+        WriteAll(fds[1], &run.numbers, sizeof run.numbers);
+        WriteString(fds[1], run.plan_status);
+        WriteString(fds[1], run.message);
+      }
       close(fds[1]);
       _exit(0);
     }
@@ -182,16 +263,32 @@ class Runner {
   std::function<void(const Job&)> on_done;
 
  private:
-  static BenchmarkRun Crashed(const std::string& why) {
+  // A run that did not report: crashed, killed or failed to start.
+  void RecordCrash(const Job& job, const std::string& why, double time_s = 0.0) {
+    if (job.whole_task) {
+      TaskRun run;
+      run.numbers.crashed = true;
+      run.status = "crash";
+      run.message = why;
+      RecordTask(job, std::move(run));
+      return;
+    }
     BenchmarkRun run;
     run.numbers.status = planner::BenchmarkStatus::kCrash;
+    run.numbers.time_s = time_s;
     run.plan_status = "crash";
     run.message = why;
-    return run;
+    Record(job, std::move(run));
   }
 
   void Record(const Job& job, BenchmarkRun run) {
     results_->runs[job.problem][job.configuration][job.run] = std::move(run);
+    ++done_;
+    if (on_done) on_done(job);
+  }
+
+  void RecordTask(const Job& job, TaskRun run) {
+    results_->task_runs[job.problem][job.configuration][job.run] = std::move(run);
     ++done_;
     if (on_done) on_done(job);
   }
@@ -213,24 +310,40 @@ class Runner {
         }
         Drain(&child);
         close(child.fd);
-        BenchmarkRun run;
-        if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && Decode(child.bytes, &run)) {
-          run.numbers.memory_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
-        } else if (WIFSIGNALED(status)) {
-          const double t = Since(child.started);
-          run = Crashed(WTERMSIG(status) == SIGKILL && t > kill_after_s_
-                            ? "killed after " + std::to_string(static_cast<int>(t)) + " s"
-                            : std::string("crashed: signal ") + std::to_string(WTERMSIG(status)) +
-                                  " (" + strsignal(WTERMSIG(status)) + ")");
-          run.numbers.time_s = t;
-        } else {
-          run = Crashed("the run's process exited with status " +
-                        std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1));
-        }
         const Job job = child.job;
+        const std::string bytes = std::move(child.bytes);
+        const double t = Since(child.started);
         children_.erase(children_.begin() + static_cast<std::ptrdiff_t>(i));
-        Record(job, std::move(run));
         any = true;
+        const double memory_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+          if (job.whole_task) {
+            TaskRun run;
+            if (Decode(bytes, &run)) {
+              run.numbers.memory_mb = memory_mb;
+              RecordTask(job, std::move(run));
+              continue;
+            }
+          } else {
+            BenchmarkRun run;
+            if (Decode(bytes, &run)) {
+              run.numbers.memory_mb = memory_mb;
+              Record(job, std::move(run));
+              continue;
+            }
+          }
+        }
+        if (WIFSIGNALED(status)) {
+          RecordCrash(job,
+                      WTERMSIG(status) == SIGKILL && t > kill_after_s_
+                          ? "killed after " + std::to_string(static_cast<int>(t)) + " s"
+                          : std::string("crashed: signal ") + std::to_string(WTERMSIG(status)) +
+                                " (" + strsignal(WTERMSIG(status)) + ")",
+                      t);
+        } else {
+          RecordCrash(job, "the run's process exited with status " +
+                               std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1), t);
+        }
       }
       if (any || !wait || children_.empty()) return;
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -253,6 +366,7 @@ class Runner {
   }
 
   BenchmarkResults* results_;
+  const std::vector<planner::Task>* tasks_;
   int jobs_;
   double kill_after_s_;
   std::vector<Child> children_;
@@ -298,9 +412,17 @@ class BenchCommand : public Command {
     sub->add_option("--max-problems", max_problems_, "Keep only the first N problems (0: all)")
         ->check(CLI::Range(0, 100000));
     sub->add_option("--tasks", tasks_dir_, "Folder of the bundled tasks (default: <data>/examples)");
+    sub->add_option("--task-runs", task_runs_,
+                    "Whole-task closed-loop runs per bundled task and configuration (paper and "
+                    "full suites; default: as --runs; 0: none)")
+        ->check(CLI::Range(0, 1000));
     sub->footer(
         "The paper suite runs every sampler with the simplifier and NLopt after RRTConnect and\n"
         "BIT* (14 configurations); --samplers/--refinements/--models run their cross product.\n"
+        "The paper and full suites then plan each bundled task whole and fly it in the closed-loop\n"
+        "simulation (RRTConnect with the simplifier and with NLopt, every model, the task's own\n"
+        "sampling budget), --task-runs\n"
+        "times: planning success, physical success, tracking RMSE.\n"
         "Writes DIR/logs/<problem>.log (OMPL benchmark logs: ompl_benchmark_statistics\n"
         "DIR/logs/*.log -d DIR/bench.db makes a Planner Arena database), DIR/summary.json,\n"
         "DIR/summary.md and DIR/plots/*.svg. Exits 0 when the suite ran (whatever the runs'\n"
@@ -321,7 +443,8 @@ class BenchCommand : public Command {
     results.command = "uamp bench --suite " + suite_ + " --runs " + std::to_string(runs_) +
                       " --seed " + std::to_string(seed_) + " --time " + std::to_string(time_s_) +
                       " --jobs " + std::to_string(jobs_) +
-                      (max_problems_ > 0 ? " --max-problems " + std::to_string(max_problems_) : "");
+                      (max_problems_ > 0 ? " --max-problems " + std::to_string(max_problems_) : "") +
+                      (task_runs_ >= 0 ? " --task-runs " + std::to_string(task_runs_) : "");
     if (!MakeConfigurations(&results) || !MakeProblems(&results)) return kExitBadInput;
 
     std::error_code ec;
@@ -337,17 +460,31 @@ class BenchCommand : public Command {
     results.runs.assign(problems, std::vector<std::vector<BenchmarkRun>>(
                                       configurations, std::vector<BenchmarkRun>(runs_)));
     results.problem_time_s.assign(problems, 0.0);
-    const int total = problems * configurations * runs_;
+    const int task_runs = suite_ == "clutter" ? 0 : (task_runs_ >= 0 ? task_runs_ : runs_);
+    if (task_runs > 0) MakeTaskConfigurations(&results, task_runs);
+    const int whole = static_cast<int>(results.task_names.size() * results.task_configurations.size()) *
+                      task_runs;
+    const int total = problems * configurations * runs_ + whole;
     std::cout << "uamp bench: " << problems << " problems × " << configurations
-              << " configurations × " << runs_ << " runs = " << total << " runs\n";
+              << " configurations × " << runs_ << " runs";
+    if (whole > 0) {
+      std::cout << " + " << results.task_names.size() << " whole tasks × "
+                << results.task_configurations.size() << " configurations × " << task_runs
+                << " closed-loop runs";
+    }
+    std::cout << " = " << total << " runs\n";
 
     const bool terminal = isatty(STDERR_FILENO) != 0;
     // A run that takes far longer than its budget allows is stuck: its process is killed.
-    Runner runner(&results, jobs_, 60.0 + 40.0 * time_s_);
+    Runner runner(&results, &tasks_, jobs_, 60.0 + 40.0 * time_s_);
     const Clock::time_point runs_start = Clock::now();
     std::vector<int> remaining(problems, configurations * runs_);
     std::vector<Clock::time_point> problem_start(problems, Clock::now());
     runner.on_done = [&](const Job& job) {
+      if (job.whole_task) {
+        if (terminal) Progress(runner.done(), total, Since(runs_start), results, job);
+        return;
+      }
       if (--remaining[job.problem] == 0) {
         results.problem_time_s[job.problem] = Since(problem_start[job.problem]);
         WriteProblemLog(results, job.problem);
@@ -357,7 +494,16 @@ class BenchCommand : public Command {
     for (int p = 0; p < problems; ++p) {
       problem_start[p] = Clock::now();
       for (int r = 0; r < runs_; ++r) {
-        for (int c = 0; c < configurations; ++c) runner.Start(Job{p, c, r});
+        for (int c = 0; c < configurations; ++c) runner.Start(Job{false, p, c, r});
+      }
+    }
+    // Whole tasks: planning plus simulation (tens of seconds of flight) per run.
+    runner.set_kill_after(300.0 + 100.0 * time_s_);
+    for (int t = 0; t < static_cast<int>(results.task_names.size()); ++t) {
+      for (int r = 0; r < task_runs; ++r) {
+        for (int c = 0; c < static_cast<int>(results.task_configurations.size()); ++c) {
+          runner.Start(Job{true, t, c, r});
+        }
       }
     }
     runner.Finish();
@@ -421,9 +567,22 @@ class BenchCommand : public Command {
     return true;
   }
 
+  // RRTConnect with the simplifier and with NLopt, for every model asked for.
+  void MakeTaskConfigurations(BenchmarkResults* results, int task_runs) const {
+    for (const std::string& model : Split(models_)) {
+      for (const char* refinement : {"simplifier", "nlopt"}) {
+        results->task_configurations.push_back({"RRTConnect", refinement, model});
+      }
+    }
+    for (const planner::Task& task : tasks_) results->task_names.push_back(task.name);
+    results->task_runs.assign(
+        tasks_.size(), std::vector<std::vector<TaskRun>>(results->task_configurations.size(),
+                                                         std::vector<TaskRun>(task_runs)));
+  }
+
   bool MakeProblems(BenchmarkResults* results) {
     const std::string dir = tasks_dir_.empty() ? proto::DataDir() + "/examples" : tasks_dir_;
-    std::vector<planner::Task> tasks;
+    std::vector<planner::Task>& tasks = tasks_;
     for (const char* name : kBundledTasks) {
       const std::string path = dir + "/" + name + ".json";
       std::optional<planner::Task> task = LoadTask(path, std::cerr);
@@ -550,15 +709,20 @@ class BenchCommand : public Command {
 
   static void Progress(int done, int total, double elapsed, const BenchmarkResults& results,
                        const Job& job) {
+    const std::string what =
+        job.whole_task ? results.task_names[job.problem] + " (whole, closed loop)"
+                       : results.problems[job.problem].name;
+    const std::string configuration =
+        job.whole_task ? results.task_configurations[job.configuration].Name()
+                       : results.configurations[job.configuration].Name();
     constexpr int kWidth = 30;
     const int filled = total > 0 ? done * kWidth / total : kWidth;
     std::string bar(filled, '#');
     bar.resize(kWidth, '.');
     const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
     std::fprintf(stderr, "\r[%s] %d/%d %s ETA %s  %-28.28s %-28.28s", bar.c_str(), done, total,
-                 Duration(elapsed).c_str(), Duration(eta).c_str(),
-                 results.problems[job.problem].name.c_str(),
-                 results.configurations[job.configuration].Name().c_str());
+                 Duration(elapsed).c_str(), Duration(eta).c_str(), what.c_str(),
+                 configuration.c_str());
     std::fflush(stderr);
   }
 
@@ -585,7 +749,9 @@ class BenchCommand : public Command {
   std::string refinements_ = "simplifier,nlopt";
   std::string models_ = "vkc,decoupled";
   int max_problems_ = 0;
+  int task_runs_ = -1;
   std::string tasks_dir_;
+  std::vector<planner::Task> tasks_;  ///< The bundled tasks, as loaded.
 };
 
 }  // namespace

@@ -294,18 +294,25 @@ const char* BenchmarkStatusName(BenchmarkStatus status) {
   return "Unknown status";
 }
 
+Task ConfigureTaskRun(const Task& task, const BenchmarkConfiguration& configuration,
+                      std::uint32_t seed, double sampling_time_s) {
+  Task configured = task;
+  configured.planner.sampler = configuration.sampler;
+  configured.planner.optimizer =
+      configuration.refinement == "nlopt" ? std::string(kDefaultOptimizer) : "none";
+  configured.planner.mode = configuration.model;
+  configured.planner.seed = seed;
+  if (sampling_time_s > 0.0) configured.planner.sampling_time_s = sampling_time_s;
+  return configured;
+}
+
 BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
                           const BenchmarkConfiguration& configuration, std::uint32_t seed,
                           double sampling_time_s) {
   BenchmarkRun run;
   const std::clock_t cpu_start = std::clock();
   try {
-    Task task = problem.task;
-    task.planner.sampler = configuration.sampler;
-    task.planner.optimizer = configuration.refinement == "nlopt" ? "SLSQP" : "none";
-    task.planner.mode = configuration.model;
-    task.planner.seed = seed;
-    task.planner.sampling_time_s = sampling_time_s;
+    const Task task = ConfigureTaskRun(problem.task, configuration, seed, sampling_time_s);
     ReseedOmpl(seed);
     const StepPlan step = PlanTaskStep(task, problem.start, problem.step);
     BenchmarkNumbers& n = run.numbers;
@@ -394,6 +401,50 @@ double Quantile(std::vector<double> values, double p) {
 }
 
 double Median(std::vector<double> values) { return Quantile(std::move(values), 0.5); }
+
+TaskRunStatistics SummarizeTaskRuns(const std::vector<const TaskRun*>& runs) {
+  TaskRunStatistics s;
+  std::vector<double> planning, length, position, attitude, rtf;
+  std::map<std::string, int> failures;
+  s.max_step_position_rmse_m = kNaN;
+  s.max_step_attitude_rmse_rad = kNaN;
+  for (const TaskRun* run : runs) {
+    const TaskRunNumbers& n = run->numbers;
+    ++s.runs;
+    if (n.crashed) ++s.crashed;
+    if (n.planned) {
+      ++s.planned;
+      planning.push_back(n.planning_time_s);
+      length.push_back(n.path_length);
+    }
+    if (n.physical_success) ++s.physically_succeeded;
+    if (n.simulated) {
+      position.push_back(n.position_rmse_m);
+      attitude.push_back(n.attitude_rmse_rad);
+      rtf.push_back(n.real_time_factor);
+      s.max_step_position_rmse_m = std::isnan(s.max_step_position_rmse_m)
+                                       ? n.worst_step_position_rmse_m
+                                       : std::max(s.max_step_position_rmse_m, n.worst_step_position_rmse_m);
+      s.max_step_attitude_rmse_rad =
+          std::isnan(s.max_step_attitude_rmse_rad)
+              ? n.worst_step_attitude_rmse_rad
+              : std::max(s.max_step_attitude_rmse_rad, n.worst_step_attitude_rmse_rad);
+    }
+    if (!n.physical_success) ++failures[run->status + ": " + run->message];
+  }
+  s.median_planning_time_s = Median(planning);
+  s.median_path_length = Median(length);
+  s.median_position_rmse_m = Median(position);
+  s.median_attitude_rmse_rad = Median(attitude);
+  s.median_real_time_factor = Median(rtf);
+  for (const auto& [message, count] : failures) {
+    if (count > s.top_failure_count) {
+      s.top_failure = message;
+      s.top_failure_count = count;
+    }
+  }
+  return s;
+}
 
 BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
   BenchmarkStatistics s;

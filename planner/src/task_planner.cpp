@@ -598,7 +598,13 @@ class TaskPlanner {
     SegmentPlan plan{vkc, {}};
     const std::vector<int> arm_variables = ArmVariables(*vkc);
 
+    // The path before the optimisation stage, for the seed metrics. When the optimiser ran, its
+    // own measures of the seed resampled to the same waypoints as its answer are used instead, so
+    // that the seed and the optimised path are compared on the same discretisation.
     std::vector<Eigen::VectorXd> seed_path;
+    bool seed_resampled = false;
+    double resampled_seed_length = 0.0;
+    double resampled_seed_smoothness = 0.0;
     if (segment.straight && !segment.traced.empty()) {
       plan.path = segment.traced;
       plan.path.front() = start;
@@ -607,6 +613,7 @@ class TaskPlanner {
         throw StepFailure{PlanStatus::kCollision,
                           "the traced segment is blocked: " + checker->Explain(where)};
       }
+      seed_path = plan.path;
     } else if (segment.straight) {
       const Clock::time_point t0 = Clock::now();
       plan.path = StraightPathPreferRigid(*checker, start, segment.goal);
@@ -643,6 +650,7 @@ class TaskPlanner {
           continue;
         }
         std::vector<Eigen::VectorXd> path = sampled.path;
+        bool optimized = false;
         if (task_.planner.optimizer != "none") {
           const OptimizationResult refined =
               OptimizePath(*checker, path, segment.goal, task_.planner, context_.cancel);
@@ -652,7 +660,12 @@ class TaskPlanner {
           if (refined.status == OptimizationStatus::kCancelled) {
             throw StepFailure{PlanStatus::kCancelled, "cancelled"};
           }
-          if (refined.status != OptimizationStatus::kFailed) path = refined.path;
+          if (refined.status != OptimizationStatus::kFailed) {
+            path = refined.path;
+            optimized = true;
+            resampled_seed_length = refined.seed_length;
+            resampled_seed_smoothness = refined.seed_smoothness;
+          }
         } else {
           step->metrics.optimizer = "none";
         }
@@ -663,6 +676,7 @@ class TaskPlanner {
         }
         plan.path = std::move(path);
         seed_path = sampled.path;
+        seed_resampled = optimized;
       }
       if (plan.path.empty()) throw StepFailure{last_status, last_message};
     }
@@ -703,12 +717,12 @@ class TaskPlanner {
         segments_done_ == 0 ? std::numeric_limits<double>::infinity() : step->metrics.min_clearance_m,
         min_clearance);
     AccumulatePathMetrics(*vkc, plan.path, arm_variables, &step->metrics);
-    for (std::size_t i = 1; i < seed_path.size(); ++i) {
-      step->metrics.seed_path_length += (seed_path[i] - seed_path[i - 1]).norm();
-      if (i + 1 < seed_path.size()) {
-        step->metrics.seed_smoothness +=
-            (seed_path[i + 1] - 2.0 * seed_path[i] + seed_path[i - 1]).squaredNorm();
-      }
+    if (seed_resampled) {
+      step->metrics.seed_path_length += resampled_seed_length;
+      step->metrics.seed_smoothness += resampled_seed_smoothness;
+    } else {
+      step->metrics.seed_path_length += PathLength(seed_path);
+      step->metrics.seed_smoothness += PathSmoothness(seed_path);
     }
     ++segments_done_;
     ++segment_index_;

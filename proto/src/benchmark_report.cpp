@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -47,6 +48,8 @@ std::string MdText(std::string text) {
 }
 
 Json Number(double value) { return std::isfinite(value) ? Json(value) : Json(nullptr); }
+
+constexpr double kNaNValue = std::numeric_limits<double>::quiet_NaN();
 
 const char* kRunProperties[] = {
     "time REAL",
@@ -139,6 +142,58 @@ Json StatisticsJson(const BenchmarkStatistics& s) {
   j["top_failure"] = s.top_failure;
   j["top_failure_count"] = s.top_failure_count;
   return j;
+}
+
+Json TaskStatisticsJson(const planner::TaskRunStatistics& s) {
+  Json j;
+  j["runs"] = s.runs;
+  j["planned"] = s.planned;
+  j["physically_succeeded"] = s.physically_succeeded;
+  j["crashed"] = s.crashed;
+  j["median_planning_time_s"] = Number(s.median_planning_time_s);
+  j["median_path_length"] = Number(s.median_path_length);
+  j["median_position_rmse_m"] = Number(s.median_position_rmse_m);
+  j["median_attitude_rmse_rad"] = Number(s.median_attitude_rmse_rad);
+  j["max_step_position_rmse_m"] = Number(s.max_step_position_rmse_m);
+  j["max_step_attitude_rmse_rad"] = Number(s.max_step_attitude_rmse_rad);
+  j["median_real_time_factor"] = Number(s.median_real_time_factor);
+  j["top_failure"] = s.top_failure;
+  j["top_failure_count"] = s.top_failure_count;
+  return j;
+}
+
+std::vector<const planner::TaskRun*> TaskRuns(const BenchmarkResults& results, std::size_t t,
+                                              std::size_t c) {
+  std::vector<const planner::TaskRun*> runs;
+  for (const planner::TaskRun& run : results.task_runs[t][c]) runs.push_back(&run);
+  return runs;
+}
+
+// NLopt's answer against its own seed (the simplified OMPL path resampled to the optimiser's
+// waypoints), per solved run of one problem and configuration: median ratios.
+struct SeedRatios {
+  int solved = 0;
+  int kept = 0;
+  double length = kNaNValue;
+  double smoothness = kNaNValue;  ///< Over runs whose seed smoothness is > 1e-9.
+  double optimization_time_s = kNaNValue;
+};
+SeedRatios SeedRatiosOf(const std::vector<BenchmarkRun>& runs) {
+  SeedRatios r;
+  std::vector<double> length, smoothness, time;
+  for (const BenchmarkRun& run : runs) {
+    const BenchmarkNumbers& n = run.numbers;
+    if (!n.solved) continue;
+    ++r.solved;
+    if (n.optimized) ++r.kept;
+    if (n.seed_length > 0.0) length.push_back(n.length / n.seed_length);
+    if (n.seed_smoothness > 1e-9) smoothness.push_back(n.smoothness / n.seed_smoothness);
+    time.push_back(n.optimization_time_s);
+  }
+  r.length = planner::Median(length);
+  r.smoothness = planner::Median(smoothness);
+  r.optimization_time_s = planner::Median(time);
+  return r;
 }
 
 int FindConfiguration(const BenchmarkResults& results, const BenchmarkConfiguration& c) {
@@ -419,6 +474,16 @@ std::string BenchmarkSummaryJson(const BenchmarkResults& results) {
     problems.push_back(entry);
   }
   j["problems"] = problems;
+  Json whole = Json::array();
+  for (std::size_t t = 0; t < results.task_names.size(); ++t) {
+    for (std::size_t c = 0; c < results.task_configurations.size(); ++c) {
+      whole.push_back(Json{{"task", results.task_names[t]},
+                           {"configuration", results.task_configurations[c].Name()},
+                           {"statistics", TaskStatisticsJson(planner::SummarizeTaskRuns(
+                                              TaskRuns(results, t, c)))}});
+    }
+  }
+  j["whole_tasks"] = whole;
   return j.dump(1) + "\n";
 }
 
@@ -474,6 +539,68 @@ std::string BenchmarkSummaryMarkdown(const BenchmarkResults& results) {
          << RatioText(r.length) << " | "
          << RatioText(r.smoothness) << " | " << RatioText(r.clearance) << " |\n";
     }
+  }
+  bool any_nlopt = false;
+  for (const BenchmarkConfiguration& c : results.configurations) any_nlopt |= c.refinement == "nlopt";
+  if (any_nlopt) {
+    md << "\n## NLopt against its own seed, per problem\n\n"
+          "Median over solved runs of the returned path's length and smoothness divided by those "
+          "of its seed: the simplified OMPL path of the same run resampled to the optimiser's "
+          "waypoints (1.00 when the re-check rejected NLopt's answer and the seed was returned, "
+          "or when the seed is already a straight line). Smoothness ratios only over seeds with "
+          "Σ‖Δ²x‖² > 1e-9 (a straight seed has none to remove). Optimisation time: median wall "
+          "time of the optimisation stage.\n\n";
+    md << "| problem | configuration | NLopt kept | length ratio | smoothness ratio | "
+          "optimisation [ms] |\n|---|---|---|---|---|---|\n";
+    for (std::size_t p = 0; p < results.problems.size(); ++p) {
+      for (std::size_t c = 0; c < results.configurations.size(); ++c) {
+        if (results.configurations[c].refinement != "nlopt") continue;
+        const SeedRatios r = SeedRatiosOf(results.runs[p][c]);
+        md << "| " << results.problems[p].name << " | " << results.configurations[c].Name() << " | "
+           << r.kept << "/" << r.solved << " | " << Fmt(r.length, "%.2f") << " | "
+           << Fmt(r.smoothness, "%.2f") << " | " << Ms(r.optimization_time_s) << " |\n";
+      }
+    }
+  }
+  if (!results.task_names.empty()) {
+    md << "\n## Whole tasks in closed loop\n\n"
+          "Each bundled task planned from start to end with the configuration (and the task's own "
+          "sampling budget, as `uamp plan` runs it), then flown in the "
+          "closed-loop ODE simulation (noise and the 20 ms delay as the task sets them, the "
+          "simulation seeded with the run's seed). Physical success: every step's check held. "
+          "Tracking RMSE of the true state against the reference over the whole flight (median "
+          "over simulated runs), and of the worst step of any run.\n\n";
+    md << "| task | configuration | planned | physical success | median planning [ms] | median "
+          "length | position RMSE median / worst step [mm] | attitude RMSE median / worst step "
+          "[°] | real-time factor |\n|---|---|---|---|---|---|---|---|---|\n";
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    for (std::size_t t = 0; t < results.task_names.size(); ++t) {
+      for (std::size_t c = 0; c < results.task_configurations.size(); ++c) {
+        const planner::TaskRunStatistics s = planner::SummarizeTaskRuns(TaskRuns(results, t, c));
+        md << "| " << results.task_names[t] << " | " << results.task_configurations[c].Name()
+           << " | " << s.planned << "/" << s.runs
+           << (s.crashed ? " (" + std::to_string(s.crashed) + " crashed)" : "") << " | "
+           << s.physically_succeeded << "/" << s.runs << " | " << Ms(s.median_planning_time_s)
+           << " | " << Fmt(s.median_path_length, "%.2f") << " | "
+           << Fmt(1000 * s.median_position_rmse_m, "%.1f") << " / "
+           << Fmt(1000 * s.max_step_position_rmse_m, "%.1f") << " | "
+           << Fmt(kDeg * s.median_attitude_rmse_rad, "%.2f") << " / "
+           << Fmt(kDeg * s.max_step_attitude_rmse_rad, "%.2f") << " | "
+           << Fmt(s.median_real_time_factor, "%.0f") << "× |\n";
+      }
+    }
+    md << "\nMost frequent failure per task and configuration:\n\n";
+    bool any_failure = false;
+    for (std::size_t t = 0; t < results.task_names.size(); ++t) {
+      for (std::size_t c = 0; c < results.task_configurations.size(); ++c) {
+        const planner::TaskRunStatistics s = planner::SummarizeTaskRuns(TaskRuns(results, t, c));
+        if (s.top_failure_count == 0) continue;
+        any_failure = true;
+        md << "- " << results.task_names[t] << ", " << results.task_configurations[c].Name() << " ("
+           << s.top_failure_count << "×): " << MdText(s.top_failure) << "\n";
+      }
+    }
+    if (!any_failure) md << "- none\n";
   }
   md << "\n## Per problem (success, median time [ms])\n\n| problem |";
   for (const BenchmarkConfiguration& c : results.configurations) md << " " << c.Name() << " |";

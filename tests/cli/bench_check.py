@@ -16,9 +16,11 @@ UAMP, STATISTICS = sys.argv[1], sys.argv[2]
 SAMPLERS = ["RRTConnect", "RRTstar", "BITstar", "PRM", "KPIECE1"]
 CONFIGURATIONS = sorted(f"{m}_{s}_{r}" for m in ["vkc", "decoupled"] for s in SAMPLERS
                         for r in ["simplifier", "nlopt"])
-# RRTConnect stops at its first solution and uses only OMPL's seeded RNG (NLopt's stage has a
-# wall-clock limit, so an NLopt configuration is reproducible only when it converges before it).
-DETERMINISTIC = ["vkc_RRTConnect_simplifier"]
+# RRTConnect stops at its first solution and uses only OMPL's seeded RNG; NLopt's stage ends on
+# its evaluation limit (its wall-clock limit is a safety net far above this step's ~50 ms).
+DETERMINISTIC = ["vkc_RRTConnect_simplifier", "vkc_RRTConnect_nlopt"]
+TASK_CONFIGURATIONS = sorted(f"{m}_RRTConnect_{r}" for m in ["vkc", "decoupled"]
+                             for r in ["simplifier", "nlopt"])
 RUNS = 2
 failures = []
 
@@ -29,13 +31,13 @@ def check(condition, message):
         print("FAIL:", message)
 
 
-def bench(out):
+def bench(out, task_runs):
     # The first step of the cabinet task (RRTConnect needs ~30 ms of CPU for it, far within the
     # budget even on a loaded machine), every configuration of the cross product.
     command = [UAMP, "bench", "--suite", "paper", "--runs", str(RUNS), "--seed", "7",
                "--time", "0.5", "--jobs", "2", "--max-problems", "1",
                "--samplers", ",".join(SAMPLERS), "--refinements", "simplifier,nlopt",
-               "--models", "vkc,decoupled", "--out", out]
+               "--models", "vkc,decoupled", "--task-runs", str(task_runs), "--out", out]
     done = subprocess.run(command, capture_output=True, text=True, timeout=900)
     print(done.stdout)
     check(done.returncode == 0, f"uamp bench exited {done.returncode}: {done.stderr}")
@@ -63,7 +65,7 @@ def lengths(connection, configuration):
 root = tempfile.mkdtemp(prefix="uamp_bench_test_")
 try:
     first, second = os.path.join(root, "a"), os.path.join(root, "b")
-    summary = bench(first)
+    summary = bench(first, 1)
     db = database(first)
     names = sorted(r[0] for r in db.execute("SELECT name FROM plannerConfigs"))
     check(names == CONFIGURATIONS, f"configurations in the database: {names}")
@@ -95,7 +97,25 @@ try:
         check(os.path.exists(path) and open(path).read().startswith("<svg"), f"plot {plot}")
     check(os.path.getsize(os.path.join(first, "summary.md")) > 500, "summary.md")
 
-    again = bench(second)
+    # Whole tasks: every bundled task with every whole-task configuration, planned and simulated.
+    whole = summary["whole_tasks"]
+    check(sorted((w["task"], w["configuration"]) for w in whole) ==
+          sorted((t, c) for t in ["cabinet", "drawer", "bulb"] for c in TASK_CONFIGURATIONS),
+          f"whole tasks: {[(w['task'], w['configuration']) for w in whole]}")
+    for w in whole:
+        check(w["statistics"]["runs"] == 1 and w["statistics"]["crashed"] == 0,
+              f"whole task {w['task']} {w['configuration']}: {w['statistics']}")
+    cabinet = [w["statistics"] for w in whole
+               if w["task"] == "cabinet" and w["configuration"] == "vkc_RRTConnect_nlopt"]
+    check(len(cabinet) == 1 and cabinet[0]["planned"] == 1 and cabinet[0]["physically_succeeded"] == 1
+          and cabinet[0]["median_position_rmse_m"] is not None
+          and cabinet[0]["median_position_rmse_m"] < 0.02,
+          f"the cabinet task with the default configuration plans and flies: {cabinet}")
+    check("## Whole tasks in closed loop" in open(os.path.join(first, "summary.md")).read(),
+          "summary.md has the whole-task table")
+
+    again = bench(second, 0)
+    check(again["whole_tasks"] == [], "--task-runs 0 runs no whole task")
     db2 = database(second)
     check([(p["name"], p["description"]) for p in summary["problems"]] ==
           [(p["name"], p["description"]) for p in again["problems"]], "same problems")

@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -152,7 +153,7 @@ struct BenchmarkRun {
 };
 
 /// Runs configuration `configuration` once on `problem`: the task's planner options with the
-/// configuration's sampler, optimizer ("none" or "SLSQP") and mode, `seed` for the planner and
+/// configuration's sampler, optimizer ("none", or the default kDefaultOptimizer for "nlopt") and mode, `seed` for the planner and
 /// OMPL (ReseedOmpl), `sampling_time_s` per sampled segment. Never throws: an exception is a
 /// kCrash run with its message. memory_mb is left 0 (the caller measures the process).
 BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
@@ -206,6 +207,60 @@ enum class BenchmarkMetric { kTime, kCpuTime, kLength, kSmoothness, kMeanClearan
 PairedRatio PairedMedianRatio(const std::vector<const BenchmarkRun*>& a,
                               const std::vector<const BenchmarkRun*>& b, BenchmarkMetric metric);
 
+/// One whole-task run: a bundled task planned from start to end with one configuration and then,
+/// when planned, flown in the closed-loop simulation. The planner fills the planning part
+/// (ConfigureTaskRun), the caller that owns the simulator the rest. Plain numbers (the run is
+/// made in a child process and copied back as bytes). NaN: not measured.
+struct TaskRunNumbers {
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  bool planned = false;
+  bool crashed = false;
+  double planning_time_s = kNaN;       ///< Wall.
+  double cpu_time_s = kNaN;            ///< Of the run's process (planning and simulation).
+  double path_length = kNaN;           ///< Sum over steps (VKC configuration space).
+  double duration_s = kNaN;            ///< Of the planned trajectory.
+  int steps = 0;
+  bool simulated = false;              ///< The simulation ran (the plan was complete).
+  bool physical_success = false;       ///< Every step physically succeeded.
+  int steps_succeeded = 0;             ///< Physically.
+  double position_rmse_m = kNaN;       ///< Over the whole flight (true state vs reference).
+  double attitude_rmse_rad = kNaN;
+  double worst_step_position_rmse_m = kNaN;
+  double worst_step_attitude_rmse_rad = kNaN;
+  double real_time_factor = kNaN;      ///< Simulated seconds per wall second.
+  double memory_mb = 0.0;              ///< Peak RSS of the run's process (the caller measures).
+};
+struct TaskRun {
+  TaskRunNumbers numbers;
+  std::string status;   ///< The plan's status, then the simulation's ("success", "step_failed", ...).
+  std::string message;  ///< Why it failed; empty on success.
+};
+
+/// The task with configuration `configuration` and seed `seed` applied, as RunBenchmark applies
+/// them to a step (the caller plans it with PlanTask after ReseedOmpl(seed)); the sampling budget
+/// per segment too when `sampling_time_s` > 0 (else the task's own is kept).
+Task ConfigureTaskRun(const Task& task, const BenchmarkConfiguration& configuration,
+                      std::uint32_t seed, double sampling_time_s);
+
+/// Aggregates of whole-task runs (one task and configuration, or several).
+struct TaskRunStatistics {
+  int runs = 0;
+  int planned = 0;
+  int physically_succeeded = 0;
+  int crashed = 0;
+  double median_planning_time_s = 0.0;    ///< Over planned runs (NaN when none).
+  double median_path_length = 0.0;
+  /// Over simulated runs (NaN when none).
+  double median_position_rmse_m = 0.0;
+  double median_attitude_rmse_rad = 0.0;
+  double max_step_position_rmse_m = 0.0;  ///< The worst step of any run.
+  double max_step_attitude_rmse_rad = 0.0;
+  double median_real_time_factor = 0.0;
+  std::string top_failure;  ///< The most frequent failure message and how many runs had it.
+  int top_failure_count = 0;
+};
+TaskRunStatistics SummarizeTaskRuns(const std::vector<const TaskRun*>& runs);
+
 /// Everything a suite measured: runs[problem][configuration][run].
 struct BenchmarkResults {
   std::string suite;
@@ -222,6 +277,10 @@ struct BenchmarkResults {
   std::vector<std::vector<std::vector<BenchmarkRun>>> runs;
   std::vector<double> problem_time_s;  ///< Wall time spent on each problem [s].
   std::vector<std::string> notes;      ///< Tasks that could not be fully turned into problems.
+  /// Whole-task closed-loop runs: task_runs[task][configuration][run] (empty when not run).
+  std::vector<std::string> task_names;
+  std::vector<BenchmarkConfiguration> task_configurations;
+  std::vector<std::vector<std::vector<TaskRun>>> task_runs;
 };
 
 /// The runs of configuration `c` over every problem (problem-major, then run index).

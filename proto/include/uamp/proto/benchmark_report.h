@@ -8,13 +8,16 @@
 ///    plus ours (names below);
 ///  - summary.json (format "uamp.bench/1") and summary.md: per configuration success rate,
 ///    median and p90 time, length, smoothness, clearance; VKC vs decoupled and NLopt vs
-///    simplifier as paired median ratios; per problem the same per configuration;
+///    simplifier as paired median ratios; per problem the same per configuration; per problem
+///    NLopt's answer against its own seed (length, smoothness, optimisation time); the whole-task
+///    closed-loop runs (planning and physical success, tracking RMSE, real-time factor);
 ///  - SVG bar charts.
 ///
 /// Run properties of the log, per run (empty field = missing, e.g. a length of a failed run):
 ///   time REAL [s] (wall), cpu time REAL [s] (of the run's process), memory REAL [MB] (peak RSS), status ENUM, solved BOOLEAN, approximate solution BOOLEAN,
 ///   correct solution BOOLEAN, valid segment fraction REAL, solution length REAL and solution
-///   smoothness REAL (the sampled path after OMPL's simplifier, before optimisation), solution
+///   smoothness REAL (the sampled path after OMPL's simplifier, before optimisation; with NLopt,
+///   that path resampled to the optimiser's waypoints, the discretisation of its answer), solution
 ///   clearance REAL (mean over waypoints of the returned path [m]), solution segments INTEGER,
 ///   optimized solution length REAL, optimized solution smoothness REAL (the returned path),
 ///   min clearance REAL [m], mean clearance REAL [m] (robot and held object to the scene, capped at
