@@ -18,3 +18,7 @@ target_include_directories(planner_sampling_benchmark PRIVATE ${PROJECT_SOURCE_D
                            ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(planner_sampling_benchmark PRIVATE
                            UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_benchmark(planner_bundled_sampling_benchmark SOURCES bundled_sampling_benchmark.cpp
+                   LIBS uamp::planner uamp::proto)
+target_compile_definitions(planner_bundled_sampling_benchmark PRIVATE
+                           UAMP_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")

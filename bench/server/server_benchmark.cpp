@@ -1,5 +1,7 @@
 // The JSON-RPC server under load, over real loopback sockets:
-//  - ping round trip (p50 / p99 in counters) with 1 and 32 clients, idle or while both workers plan;
+//  - ping round trip (p50 / p99 in counters) with 1 and 32 clients, idle or while both workers plan,
+//    the clients on one thread each or all 32 on one thread (poll), so that the clients' own
+//    threads do not compete with the server for the 2 cores;
 //  - plans per second of a small task with 1 and 2 workers (clients = workers, closed loop);
 //  - resident memory of a real `uamp serve` process with 32 clients connected and working.
 // Figures: bench/RESULTS.md ("Server").
@@ -8,7 +10,13 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -66,20 +74,39 @@ double Percentile(std::vector<double>& values, double q) {
   return values[i];
 }
 
+// With `busy`, both workers of the server plan a task that never finishes (the cage) from two
+// extra connections, until the object is destroyed (then the plans are cancelled).
+class BusyWorkers {
+ public:
+  BusyWorkers(std::uint16_t port, bool busy) {
+    if (!busy) return;
+    for (int i = 0; i < 2; ++i) {
+      planners_.push_back(std::make_unique<RpcClient>(port));
+      planners_.back()->Send(uamp::test::Request("plan", {{"task", uamp::test::CageTask(600.0)}}, "busy"));
+    }
+    WaitUntilRunning(port, 2);
+  }
+  ~BusyWorkers() {
+    for (auto& p : planners_) p->Send(uamp::test::Request("cancel", {{"id", "busy"}}, "c"));
+    for (auto& p : planners_) {
+      p->Receive();  // the cancel's answer and the plan's -32800, in either order
+      p->Receive();
+    }
+  }
+  BusyWorkers(const BusyWorkers&) = delete;
+  BusyWorkers& operator=(const BusyWorkers&) = delete;
+
+ private:
+  std::vector<std::unique_ptr<RpcClient>> planners_;
+};
+
 // Args: clients, busy (1: both workers plan a never-ending task meanwhile). Every client pings in a
 // closed loop (next ping when the answer is in) for the benchmark's iterations.
 void BM_PingRoundTrip(benchmark::State& state) {
   const int clients = static_cast<int>(state.range(0));
   const bool busy = state.range(1) != 0;
   BenchServer server(2);
-  std::vector<std::unique_ptr<RpcClient>> planners;
-  if (busy) {
-    for (int i = 0; i < 2; ++i) {
-      planners.push_back(std::make_unique<RpcClient>(server.port()));
-      planners.back()->Send(uamp::test::Request("plan", {{"task", uamp::test::CageTask(600.0)}}, "busy"));
-    }
-    WaitUntilRunning(server.port(), 2);
-  }
+  const BusyWorkers planners(server.port(), busy);
   std::vector<std::unique_ptr<RpcClient>> connections;
   for (int c = 0; c < clients; ++c) connections.push_back(std::make_unique<RpcClient>(server.port()));
   std::vector<double> all_ms;
@@ -107,16 +134,99 @@ void BM_PingRoundTrip(benchmark::State& state) {
   state.counters["p99_ms"] = Percentile(all_ms, 0.99);
   state.counters["max_ms"] = Percentile(all_ms, 1.0);
   state.counters["pings"] = static_cast<double>(all_ms.size());
-  for (auto& p : planners) p->Send(uamp::test::Request("cancel", {{"id", "busy"}}, "c"));
-  for (auto& p : planners) {
-    p->Receive();
-    p->Receive();
-  }
 }
 BENCHMARK(BM_PingRoundTrip)
     ->ArgNames({"clients", "busy"})
     ->Args({1, 0})
     ->Args({1, 1})
+    ->Args({32, 0})
+    ->Args({32, 1})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
+// One loopback connection with one ping in flight at a time, driven by PingMultiplexed.
+struct PingConnection {
+  int fd = -1;
+  std::string received;
+  Clock::time_point sent;
+  int done = 0;
+};
+
+int ConnectLoopback(std::uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) std::abort();
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = htons(port);
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) std::abort();
+  const int one = 1;
+  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  return fd;
+}
+
+void SendPing(PingConnection* c) {
+  const std::string line =
+      R"({"jsonrpc":"2.0","method":"ping","id":)" + std::to_string(c->done) + "}\n";
+  c->sent = Clock::now();
+  if (::send(c->fd, line.data(), line.size(), MSG_NOSIGNAL) != static_cast<ssize_t>(line.size())) {
+    std::abort();
+  }
+}
+
+// Args: clients, busy. As BM_PingRoundTrip, but all clients' connections are driven by the
+// benchmark's one thread (poll): every connection always has one ping in flight, and the next
+// ping goes out as soon as its answer is in.
+void BM_PingRoundTripOneClientThread(benchmark::State& state) {
+  const int clients = static_cast<int>(state.range(0));
+  const bool busy = state.range(1) != 0;
+  BenchServer server(2);
+  const BusyWorkers planners(server.port(), busy);
+  std::vector<PingConnection> connections(clients);
+  for (PingConnection& c : connections) c.fd = ConnectLoopback(server.port());
+  std::vector<double> all_ms;
+  for (auto _ : state) {
+    const Clock::time_point start = Clock::now();
+    std::vector<pollfd> fds(clients);
+    for (int c = 0; c < clients; ++c) {
+      connections[c].done = 0;
+      connections[c].received.clear();
+      fds[c] = pollfd{connections[c].fd, POLLIN, 0};
+      SendPing(&connections[c]);
+    }
+    int open = clients;
+    while (open > 0) {
+      if (::poll(fds.data(), fds.size(), 10000) <= 0) std::abort();
+      for (int c = 0; c < clients; ++c) {
+        if ((fds[c].revents & POLLIN) == 0) continue;
+        PingConnection& connection = connections[c];
+        char buffer[4096];
+        const ssize_t n = ::recv(connection.fd, buffer, sizeof buffer, 0);
+        if (n <= 0) std::abort();
+        connection.received.append(buffer, static_cast<std::size_t>(n));
+        if (connection.received.find('\n') == std::string::npos) continue;
+        all_ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - connection.sent).count());
+        if (connection.received.find(R"("result")") == std::string::npos) std::abort();
+        connection.received.clear();
+        if (++connection.done < 50) {
+          SendPing(&connection);
+        } else {
+          fds[c].events = 0;
+          --open;
+        }
+      }
+    }
+    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - start).count());
+  }
+  for (PingConnection& c : connections) ::close(c.fd);
+  state.counters["p50_ms"] = Percentile(all_ms, 0.50);
+  state.counters["p99_ms"] = Percentile(all_ms, 0.99);
+  state.counters["max_ms"] = Percentile(all_ms, 1.0);
+  state.counters["pings"] = static_cast<double>(all_ms.size());
+}
+BENCHMARK(BM_PingRoundTripOneClientThread)
+    ->ArgNames({"clients", "busy"})
     ->Args({32, 0})
     ->Args({32, 1})
     ->UseManualTime()
