@@ -1,5 +1,7 @@
 #include "uamp/planner/kinematics.h"
 
+#include <algorithm>
+
 #include "uamp/planner/demand.h"
 #include "uamp/planner/math.h"
 
@@ -15,22 +17,49 @@ KinematicsData MakeKinematicsData(const Model& model) {
   return data;
 }
 
+namespace {
+
+// The value of `joint` in configuration q: its coordinate, its mimic rule, or 0 (fixed).
+double JointValue(const Model& model, const Joint& joint, const Eigen::Ref<const Eigen::VectorXd>& q) {
+  if (joint.q_index >= 0) return q[joint.q_index];
+  if (joint.mimic) {
+    const Mimic& m = *joint.mimic;
+    return m.multiplier * q[model.joints()[m.source_joint].q_index] + m.offset;
+  }
+  return 0.0;
+}
+
+// The pose of joint j's child link from its parent link's (already computed) pose and the joint's
+// value; the joint's world axis and origin.
+void UpdateJoint(const Joint& joint, int j, double value, KinematicsData* data) {
+  const Eigen::Isometry3d X_WJ0 = data->X_WL[joint.parent_link] * joint.X_PJ;
+  // The joint's axis and origin do not move with its own motion (rotation about the axis, or
+  // translation along it).
+  data->axis_W[j] = X_WJ0.linear() * joint.axis_J;
+  data->p_WJ[j] = X_WJ0.translation();
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  switch (joint.type) {
+    case JointType::kFixed:
+      break;
+    case JointType::kRevolute:
+    case JointType::kContinuous:
+      motion.linear() = Eigen::AngleAxisd(value, joint.axis_J).toRotationMatrix();
+      break;
+    case JointType::kPrismatic:
+      motion.translation() = joint.axis_J * value;
+      break;
+  }
+  data->X_WL[joint.child_link] = X_WJ0 * motion * joint.X_JC;
+}
+
+}  // namespace
+
 void CalcJointValues(const Model& model, const Eigen::Ref<const Eigen::VectorXd>& q,
                      std::vector<double>* joint_value) {
   UAMP_DEMAND(q.size() == model.num_positions(), "configuration has the wrong size");
   UAMP_DEMAND(static_cast<int>(joint_value->size()) == model.num_joints(), "workspace size");
   const auto& joints = model.joints();
-  for (int j = 0; j < model.num_joints(); ++j) {
-    const Joint& joint = joints[j];
-    if (joint.q_index >= 0) {
-      (*joint_value)[j] = q[joint.q_index];
-    } else if (joint.mimic) {
-      const Mimic& m = *joint.mimic;
-      (*joint_value)[j] = m.multiplier * q[joints[m.source_joint].q_index] + m.offset;
-    } else {
-      (*joint_value)[j] = 0.0;
-    }
-  }
+  for (int j = 0; j < model.num_joints(); ++j) (*joint_value)[j] = JointValue(model, joints[j], q);
 }
 
 void CalcForwardKinematics(const Model& model, const Eigen::Isometry3d& X_WR,
@@ -38,27 +67,30 @@ void CalcForwardKinematics(const Model& model, const Eigen::Isometry3d& X_WR,
   CalcJointValues(model, q, &data->joint_value);
   data->X_WL[model.root_link()] = X_WR;
   const auto& joints = model.joints();
-  for (int j : model.joint_order()) {
-    const Joint& joint = joints[j];
-    const double value = data->joint_value[j];
-    const Eigen::Isometry3d X_WJ0 = data->X_WL[joint.parent_link] * joint.X_PJ;
-    // The joint's axis and origin do not move with its own motion (rotation about the axis, or
-    // translation along it).
-    data->axis_W[j] = X_WJ0.linear() * joint.axis_J;
-    data->p_WJ[j] = X_WJ0.translation();
-    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-    switch (joint.type) {
-      case JointType::kFixed:
-        break;
-      case JointType::kRevolute:
-      case JointType::kContinuous:
-        motion.linear() = Eigen::AngleAxisd(value, joint.axis_J).toRotationMatrix();
-        break;
-      case JointType::kPrismatic:
-        motion.translation() = joint.axis_J * value;
-        break;
-    }
-    data->X_WL[joint.child_link] = X_WJ0 * motion * joint.X_JC;
+  for (int j : model.joint_order()) UpdateJoint(joints[j], j, data->joint_value[j], data);
+}
+
+std::vector<int> PathJoints(const Model& model, int link) {
+  std::vector<int> path;
+  for (int l = link; model.links().at(l).parent_joint >= 0;) {
+    const int j = model.links()[l].parent_joint;
+    path.push_back(j);
+    l = model.joints()[j].parent_link;
+  }
+  std::reverse(path.begin(), path.end());
+  return path;
+}
+
+void CalcForwardKinematicsAlong(const Model& model, const Eigen::Isometry3d& X_WR,
+                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const std::vector<int>& path, KinematicsData* data) {
+  UAMP_DEMAND(q.size() == model.num_positions(), "configuration has the wrong size");
+  data->X_WL[model.root_link()] = X_WR;
+  const auto& joints = model.joints();
+  for (int j : path) {
+    const double value = JointValue(model, joints[j], q);
+    data->joint_value[j] = value;
+    UpdateJoint(joints[j], j, value, data);
   }
 }
 

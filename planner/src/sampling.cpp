@@ -103,19 +103,22 @@ std::vector<PoseTarget> GoalTargets(const Vkc& vkc, const StepGoal& goal) {
 }
 
 // The closed chain as an OMPL constraint: the rows of the weighted residual whose weight is not
-// zero. Thread-safe: kinematics workspaces are pooled.
+// zero. Forward kinematics along the chain link's path only. Thread-safe: kinematics workspaces
+// are pooled.
 class ChainConstraint : public ob::Constraint {
  public:
   ChainConstraint(const Vkc& vkc, const std::vector<int>& rows, double tolerance)
       : ob::Constraint(vkc.num_positions(), static_cast<unsigned int>(rows.size()), tolerance),
         vkc_(vkc),
         chain_(*vkc.closed_chain()),
-        rows_(rows) {}
+        rows_(rows),
+        path_(PathJoints(vkc.model(), chain_.link)) {}
 
   void function(const Eigen::Ref<const Eigen::VectorXd>& x,
                 Eigen::Ref<Eigen::VectorXd> out) const override {
     Scratch s = Acquire();
-    CalcForwardKinematics(vkc_.model(), Eigen::Isometry3d::Identity(), x, &s->kinematics);
+    CalcForwardKinematicsAlong(vkc_.model(), Eigen::Isometry3d::Identity(), x, path_,
+                               &s->kinematics);
     Eigen::MatrixXd none(0, 0);
     const auto h = CalcPoseResidual(vkc_.model(), s->kinematics, chain_.link, chain_.X_WB_fixed,
                                     chain_.weights, none);
@@ -126,11 +129,42 @@ class ChainConstraint : public ob::Constraint {
   void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
                 Eigen::Ref<Eigen::MatrixXd> out) const override {
     Scratch s = Acquire();
-    CalcForwardKinematics(vkc_.model(), Eigen::Isometry3d::Identity(), x, &s->kinematics);
+    CalcForwardKinematicsAlong(vkc_.model(), Eigen::Isometry3d::Identity(), x, path_,
+                               &s->kinematics);
     CalcPoseResidual(vkc_.model(), s->kinematics, chain_.link, chain_.X_WB_fixed, chain_.weights,
                      s->J);
     for (std::size_t r = 0; r < rows_.size(); ++r) out.row(r) = s->J.row(rows_[r]);
     Return(std::move(s));
+  }
+
+  /// OMPL's Newton projection (the same iteration, tolerance and limit), with one forward
+  /// kinematics per iteration for both the residual and the Jacobian, and the minimum-norm step
+  /// Jᵀ (J Jᵀ)⁻¹ h from the m × m normal matrix (m ≤ 6) instead of a thin SVD of J (the same step
+  /// when J has full row rank; a 1e-12 regularisation keeps it defined near singularities).
+  bool project(Eigen::Ref<Eigen::VectorXd> x) const override {
+    Scratch s = Acquire();
+    const int m = static_cast<int>(rows_.size());
+    Eigen::VectorXd h(m);
+    Eigen::MatrixXd J(m, x.size());
+    const double squared_tolerance = getTolerance() * getTolerance();
+    double norm = 0.0;
+    for (unsigned int iteration = 0;; ++iteration) {
+      CalcForwardKinematicsAlong(vkc_.model(), Eigen::Isometry3d::Identity(), x, path_,
+                                 &s->kinematics);
+      const auto residual = CalcPoseResidual(vkc_.model(), s->kinematics, chain_.link,
+                                             chain_.X_WB_fixed, chain_.weights, s->J);
+      for (int r = 0; r < m; ++r) {
+        h[r] = residual[rows_[r]];
+        J.row(r) = s->J.row(rows_[r]);
+      }
+      norm = h.squaredNorm();
+      if (!(norm > squared_tolerance) || iteration >= getMaxIterations()) break;
+      Eigen::MatrixXd normal = J * J.transpose();
+      normal.diagonal().array() += 1e-12;
+      x -= J.transpose() * normal.ldlt().solve(h);
+    }
+    Return(std::move(s));
+    return norm < squared_tolerance;
   }
 
  private:
@@ -156,6 +190,7 @@ class ChainConstraint : public ob::Constraint {
   const Vkc& vkc_;
   ClosedChain chain_;
   std::vector<int> rows_;
+  std::vector<int> path_;  ///< Joints from the root to the chain's link.
   mutable std::mutex mutex_;
   mutable std::vector<Scratch> pool_;
 };

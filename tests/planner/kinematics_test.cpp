@@ -86,6 +86,50 @@ TEST(Kinematics, PoseResidualJacobianMatchesCentralDifferences) {
   }
 }
 
+// Forward kinematics along one link's path gives that link's pose, the path joints' axes and
+// origins, and the pose residual with its Jacobian exactly as the full forward kinematics.
+TEST(Kinematics, ForwardKinematicsAlongAPathMatchesTheFullTree) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix<double, 6, 1> weights;
+  weights << 1.0, 2.0, 0.5, 1.0, 3.0, 0.25;
+  int checked_paths_shorter_than_tree = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Model model = RandomTree(rng, 3 + trial % 10);
+    KinematicsData full = MakeKinematicsData(model);
+    KinematicsData along = MakeKinematicsData(model);
+    const int n = model.num_positions();
+    Eigen::VectorXd q(n);
+    for (int i = 0; i < n; ++i) q[i] = 2.0 * u(rng);
+    const Eigen::Isometry3d X_WR = RandomPose(rng, 1.0);
+    const int link = std::uniform_int_distribution<int>(0, model.num_links() - 1)(rng);
+    const std::vector<int> path = PathJoints(model, link);
+    if (static_cast<int>(path.size()) < model.num_joints()) ++checked_paths_shorter_than_tree;
+    CalcForwardKinematics(model, X_WR, q, &full);
+    CalcForwardKinematicsAlong(model, X_WR, q, path, &along);
+    // The path ends at the link and starts at the root.
+    if (!path.empty()) {
+      ASSERT_EQ(model.joints()[path.back()].child_link, link);
+      ASSERT_EQ(model.joints()[path.front()].parent_link, model.root_link());
+    } else {
+      ASSERT_EQ(link, model.root_link());
+    }
+    ASSERT_TRUE(full.X_WL[link].isApprox(along.X_WL[link], 1e-14)) << "trial " << trial;
+    for (int j : path) {
+      ASSERT_TRUE(full.axis_W[j].isApprox(along.axis_W[j], 1e-14)) << "trial " << trial;
+      ASSERT_LT((full.p_WJ[j] - along.p_WJ[j]).norm(), 1e-14) << "trial " << trial;
+      ASSERT_EQ(full.joint_value[j], along.joint_value[j]);
+    }
+    const Eigen::Isometry3d X_target = RandomPose(rng, 1.0);
+    Eigen::MatrixXd dh_full(6, n), dh_along(6, n);
+    const auto h_full = CalcPoseResidual(model, full, link, X_target, weights, dh_full);
+    const auto h_along = CalcPoseResidual(model, along, link, X_target, weights, dh_along);
+    ASSERT_TRUE(uamp::test::MatricesNear(h_full, h_along, 1e-13)) << "trial " << trial;
+    ASSERT_TRUE(uamp::test::MatricesNear(dh_full, dh_along, 1e-13)) << "trial " << trial;
+  }
+  EXPECT_GT(checked_paths_shorter_than_tree, 500);  // the test sees real partial paths
+}
+
 TEST(Math, LogExpRoundTripIncludingNearPi) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

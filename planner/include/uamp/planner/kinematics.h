@@ -36,6 +36,17 @@ void CalcJointValues(const Model& model, const Eigen::Ref<const Eigen::VectorXd>
 void CalcForwardKinematics(const Model& model, const Eigen::Isometry3d& X_WR,
                            const Eigen::Ref<const Eigen::VectorXd>& q, KinematicsData* data);
 
+/// The joints on the path from the root to `link`, fixed ones included, root first.
+std::vector<int> PathJoints(const Model& model, int link);
+
+/// Forward kinematics of the joints in `path` only (PathJoints of a link): places the root at
+/// X_WR and fills X_WL of the path's child links and axis_W, p_WJ, joint_value of its joints, as
+/// CalcForwardKinematics would; the rest of `data` is left as it was. Enough for
+/// CalcPoseResidual and the Jacobians of the path's last link. Does not allocate.
+void CalcForwardKinematicsAlong(const Model& model, const Eigen::Isometry3d& X_WR,
+                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                const std::vector<int>& path, KinematicsData* data);
+
 /// Geometric Jacobian of the point P fixed to `link` (p_LP in the link frame), after
 /// CalcForwardKinematics. J must be 6 × num_positions; it is overwritten. Does not allocate.
 void CalcPointJacobian(const Model& model, const KinematicsData& data, int link,
