@@ -200,6 +200,7 @@ PlanResult PlanFromJson(const std::string& text) {
       step.held_link = ReadString(Member(s["held"], "link", p + "/held"), p + "/held/link");
     }
     const Json& joints = Member(s, "joints", p);
+    if (!joints.is_array()) Fail(p + "/joints", "expected an array of joint names");
     for (std::size_t k = 0; k < joints.size(); ++k) {
       step.variable_names.push_back(ReadString(joints[k], p + "/joints/" + std::to_string(k)));
     }
