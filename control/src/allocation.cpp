@@ -183,7 +183,7 @@ AllocationWorkspace& AllocationWorkspace::operator=(AllocationWorkspace&&) noexc
 ControlAllocator::ControlAllocator(const PlatformModel& platform, const AllocationOptions& options)
     : platform_(platform), options_(options) {
   const AllocationOptions& o = options_;
-  if (!(o.downwash_margin >= 0.0 && o.thrust_regularisation > 0.0 && o.thrust_smoothing > 0.0 &&
+  if (!(o.downwash_margin >= 0.0 && o.smoothing_time_s >= 0.0 && o.thrust_regularisation > 0.0 && o.thrust_smoothing > 0.0 &&
         o.switch_margin >= 0.0 && o.max_sqp_iterations >= 1 && o.max_alternative_starts >= 0 &&
         (o.wrench_weights.array() > 0.0).all() && o.preference_weight >= 0.0 &&
         o.gauss_newton_iterations >= 1)) {
@@ -281,12 +281,20 @@ class DownwashSolver {
         ws_(ws),
         F0_(F0) {}
 
+  /// Adds (κ/2)‖z − z_previous‖² to the objective: the internal forces (the nullspace part of F)
+  /// move from the previous solution only as far as the thrust saving pays for (κ [1/N]).
+  void SetProximal(double weight, const Eigen::Matrix<double, 6, 1>& z_previous) {
+    proximal_weight_ = weight;
+    z_previous_ = z_previous;
+  }
+
   void Evaluate(const Eigen::Matrix<double, 6, 1>& z, SqpPoint* p) const {
     p->z = z;
     p->F.noalias() = allocator_.nullspace() * z;
     p->F += F0_;
     const double eps2 = options_.thrust_smoothing * options_.thrust_smoothing;
     double objective = 0.5 * options_.thrust_regularisation * p->F.squaredNorm();
+    if (proximal_weight_ > 0.0) objective += 0.5 * proximal_weight_ * (z - z_previous_).squaredNorm();
     p->violation.fill(0.0);
     for (int i = 0; i < kNumGenerators; ++i) {
       const Generator& g = platform_.generator(i);
@@ -388,8 +396,9 @@ class DownwashSolver {
       row_category_[row] = category;
       ++row;
     };
-    qp.H.topLeftCorner<6, 6>() = w * Eigen::Matrix<double, 6, 6>::Identity();
+    qp.H.topLeftCorner<6, 6>() = (w + proximal_weight_) * Eigen::Matrix<double, 6, 6>::Identity();
     Eigen::Matrix<double, 6, 1> gradient = w * (N.transpose() * p.F);
+    if (proximal_weight_ > 0.0) gradient += proximal_weight_ * (p.z - z_previous_);
     for (int i = 0; i < kNumGenerators; ++i) {
       const Generator& g = platform_.generator(i);
       const Eigen::Vector3d f = p.F.segment<3>(3 * i);
@@ -495,6 +504,8 @@ class DownwashSolver {
   const AllocationOptions& options_;
   AllocationWorkspace::Impl& ws_;
   const Vector12d& F0_;
+  double proximal_weight_ = 0.0;
+  Eigen::Matrix<double, 6, 1> z_previous_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, kDownwashVariables, 1> x_;
   Eigen::Matrix<double, kDownwashVariables, 1> x0_;
   Eigen::Matrix<double, 6, 1> step_ = Eigen::Matrix<double, 6, 1>::Zero();
@@ -549,14 +560,16 @@ bool HasActiveNonconvex(const ControlAllocator& allocator, const SqpPoint& p) {
 // cone on another side. A full search runs every start; a warm search (closed loop) runs the warm
 // start and one of the others in turn per call. Result in ws.best.
 int SolveDownwash(const ControlAllocator& allocator, const Vector6d& u, AllocationWorkspace::Impl& ws,
-                  bool full_search) {
+                  bool full_search, double proximal_weight = 0.0) {
   const Vector12d F0 = allocator.pseudo_inverse() * u;
   DownwashSolver solver(allocator, ws, F0);
   int iterations = 0;
   ws.hint_generator = -1;
   const bool have_warm = ws.has_previous;
   if (have_warm) {
-    solver.Evaluate(allocator.nullspace().transpose() * (ws.F_previous - F0), &ws.warm);
+    const Eigen::Matrix<double, 6, 1> z_previous = allocator.nullspace().transpose() * (ws.F_previous - F0);
+    solver.SetProximal(proximal_weight, z_previous);
+    solver.Evaluate(z_previous, &ws.warm);
     iterations += solver.Solve(&ws.warm);
     ws.best = ws.warm;
   } else {
@@ -664,7 +677,8 @@ void ControlAllocator::Allocate(const Vector6d& u_B, double dt, AllocationWorksp
       break;
 
     case AllocationMethod::kDownwashAware: {
-      result->iterations += SolveDownwash(*this, u_B, ws, !ws.has_previous);
+      result->iterations += SolveDownwash(*this, u_B, ws, !ws.has_previous,
+                                          options_.smoothing_time_s / dt);
       if (!Feasible(ws.best)) {
         // Not reachable within the thrust and gimbal limits: keep the force and scale the torque;
         // if even the pure force is out of reach, scale the force (bisection on the scale).

@@ -74,6 +74,7 @@ GimbalController::GimbalController(const PlatformModel& platform, int generator,
   }
   if (!(options.max_integral >= 0.0)) throw std::invalid_argument("gimbal integral bound < 0");
   I_rotor_ = platform.generator(generator).rotor.InertiaAboutOrigin();
+  tilt_continuous_ = platform.generator(generator).tilt.unbounded();
   max_thrust_ = platform.generator(generator).max_thrust;
   if (!(TwistInertia() > 0.0 && TiltInertia(0.0) > 0.0)) {
     throw std::invalid_argument("generator " + platform.generator(generator).name +
@@ -91,7 +92,11 @@ double GimbalController::TwistInertia() const { return I_rotor_(1, 1); }
 void GimbalController::Update(const GeneratorCommand& command, const GimbalMeasurement& m,
                               double dt, GimbalWorkspace* ws, GimbalOutput* out) const {
   UAMP_DEMAND(dt > 0.0, "the gimbal loop period must be positive");
-  const double e_alpha = command.alpha - m.alpha;
+  // A continuous tilt joint (the bundled gimbals turn all the way round): the error is the shorter
+  // way round, else a command of +3.1 rad read against a measured −3.1 rad would swing the
+  // quadcopter a whole turn (inverted flight sits exactly there).
+  double e_alpha = command.alpha - m.alpha;
+  if (tilt_continuous_) e_alpha = std::remainder(e_alpha, 2.0 * M_PI);
   const double e_beta = command.beta - m.beta;
   const ThirdOrderGains& ga = options_.tilt;
   const ThirdOrderGains& gb = options_.twist;

@@ -69,6 +69,13 @@ struct AllocationOptions {
   /// Keep the warm-started local solution unless another start is cheaper by this much [N]
   /// (hysteresis against jumps between local minima in closed loop).
   double switch_margin = 0.02;
+  /// Closed-loop smoothing of the internal forces [s]: each call after the first adds
+  /// (κ/2)‖N(z − z_prev)‖² with κ = smoothing_time_s / dt [1/N] to the objective, so the
+  /// distribution of the forces among the generators (the nullspace part, which does not change the
+  /// wrench) moves from the previous solution only as fast as the thrust saving pays for. Without it,
+  /// near an active downwash cone the minimum jumps between sides of the cone faster than gimbals
+  /// can swing (the inverted flight of the light-bulb task diverged so). 0 disables it.
+  double smoothing_time_s = 0.2;
   int max_sqp_iterations = 40;
   /// Extra starts that pass an active downwash cone on another side (0 disables the search).
   int max_alternative_starts = 3;

@@ -20,7 +20,8 @@
 /// kick): τ_α = I_α(β) (k2 e_α − k1 α̇ + k3 ∫e_α), τ_β = I_β (k2 e_β − k1 β̇ + k3 ∫e_β), with I_α, I_β
 /// the quadcopter's inertia about the two axes. Saturation keeps the torques and moves the
 /// collective thrust first; if the torques alone exceed the motors' range, they are scaled down.
-/// Integrators hold while saturated.
+/// Integrators hold while saturated. A continuous tilt joint (limits spanning 2π, as the bundled
+/// gimbals) takes the tilt error the shorter way round: α and α ± 2π are the same attitude.
 
 #include <Eigen/Core>
 #include <array>
@@ -102,6 +103,7 @@ class GimbalController {
   Eigen::Matrix3d I_rotor_;  // About the gimbal centre, rotor axes.
   GimbalOptions options_;
   double max_thrust_ = 0.0;
+  bool tilt_continuous_ = false;  // The tilt joint turns all the way round: errors wrap.
 };
 
 }  // namespace uamp::control
