@@ -14,7 +14,9 @@
 #include "uamp/control/gimbal.h"
 #include "uamp/control/reference.h"
 #include "uamp/control/vehicle_controller.h"
+#include "uamp/planner/kinematics.h"
 #include "uamp/planner/math.h"
+#include "uamp/planner/urdf.h"
 #include "uamp/planner/vkc.h"
 
 namespace uamp::sim {
@@ -43,6 +45,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using control::kNumGenerators;
+
+// Largest measured offset of a grasp frame from the plan that the reference follows [m].
+constexpr double kMaxReferenceOffset = 0.05;
 
 struct InvalidPlan {
   std::string message;
@@ -78,7 +83,22 @@ struct StepTrack {
   TrackingErrors errors;
   double max_contact = 0.0, max_grasp = 0.0;
   bool checked = false;
+  // The planned end-effector position at the step's attach event (picks only).
+  std::optional<Eigen::Vector3d> p_WE_planned_attach;
+  // The reference offset (see ClosedLoop::ReferenceOffset): from offset_start (world) at the step's
+  // start to its end value — offset_end_W, or the grasp offset carried in the hand frame.
+  Eigen::Vector3d offset_start_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset_end_W = Eigen::Vector3d::Zero();
+  bool offset_end_in_hand = false;
 };
+
+// Quintic blend 0 → 1 over τ ∈ [0, 1] with zero rate and acceleration at both ends: s, ds/dτ, d²s/dτ².
+Eigen::Vector3d Blend(double tau) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  const double t2 = tau * tau, t3 = t2 * tau;
+  return {t3 * (10.0 - 15.0 * tau + 6.0 * t2), 30.0 * t2 * (1.0 - 2.0 * tau + t2),
+          60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2)};
+}
 
 int FindName(const std::vector<std::string>& names, const std::string& name) {
   for (int i = 0; i < static_cast<int>(names.size()); ++i) {
@@ -212,6 +232,34 @@ class ClosedLoop {
       tracks_.push_back(std::move(track));
     }
     total_time_ = t + so.duration_margin_s;
+    // The planned end-effector position at each pick's attach event (robot forward kinematics at the
+    // planned configuration): the measured grasp frame is compared with it when the pick starts.
+    std::shared_ptr<const planner::Model> robot_model = task_.robot.model;
+    if (!robot_model) robot_model = planner::LoadUrdfFile(task_.robot.urdf_path).model;
+    const std::optional<int> ee_link = robot_model->FindLink(task_.robot.end_effector);
+    if (ee_link) {
+      planner::KinematicsData fk = planner::MakeKinematicsData(*robot_model);
+      for (StepTrack& track : tracks_) {
+        const planner::StepPlan& sp = *track.plan;
+        const std::vector<std::string>& names =
+            sp.variable_names.empty() ? sp.trajectory->variable_names() : sp.variable_names;
+        for (const planner::StepEvent& e : sp.events) {
+          if (e.kind != planner::StepEvent::Kind::kAttach) continue;
+          const int n = track.trajectory->num_variables();
+          Eigen::VectorXd q(n), qd(n), qdd(n);
+          track.trajectory->Evaluate(std::clamp(e.time_s, 0.0, track.trajectory->duration()), q, qd, qdd);
+          Eigen::Matrix<double, 6, 1> base;
+          for (int b = 0; b < 6; ++b) base[b] = q[track.base_index[b]];
+          Eigen::VectorXd q_robot = robot_model->HomePositions();
+          for (int v = 0; v < n; ++v) {
+            const auto j = robot_model->FindJoint(names[v]);
+            if (j && robot_model->joint(*j).q_index >= 0) q_robot[robot_model->joint(*j).q_index] = q[v];
+          }
+          planner::CalcForwardKinematics(*robot_model, planner::PoseFromBaseConfiguration(base), q_robot, &fk);
+          track.p_WE_planned_attach = fk.X_WL[*ee_link].translation();
+        }
+      }
+    }
     q_ = Eigen::VectorXd::Zero(tracks_.empty() ? 1 : 1);
     q_arm_ = Eigen::VectorXd::Zero(n_arm);
     v_arm_ = Eigen::VectorXd::Zero(n_arm);
@@ -279,8 +327,70 @@ class ClosedLoop {
       a_arm_ref_[j] = ref_qdd_[track.arm_index[j]];
     }
     if (track.gripper_index >= 0) gripper_ref_ = ref_q_[track.gripper_index];
+    const Eigen::Matrix3d offset = ReferenceOffset(track, t);
+    base_ref_.topRows<3>() += offset;
     reference_ = control::VehicleReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1),
                                                             base_ref_.col(2));
+  }
+
+  // The plan's world is the planner's: an object that physically ended elsewhere than planned (a
+  // drawer a few millimetres short) and a grasp closed a few millimetres off the grasp frame (the
+  // hand's tracking error at that moment) make the planned chain wrong by that much. As a real system
+  // does with the object's measured pose, the base reference is shifted by the measured offset,
+  // blended in over each step (quintic, no jump in position, speed or acceleration):
+  //   pick: to the measured grasp frame minus the planned end-effector position at the attach event;
+  //   steps holding an object (move_joint, place): to the grasp offset (end effector minus grasp
+  //   frame when the gripper closed), carried in the hand's frame — the object then ends where
+  //   planned (the door angle, the drawer extension, the placed pose);
+  //   anything else: back to zero.
+  // Columns of the result: offset, its rate and acceleration [m, m/s, m/s²], world axes.
+  Eigen::Matrix3d ReferenceOffset(const StepTrack& track, double t) const {
+    const Eigen::Vector3d end =
+        track.offset_end_in_hand ? Eigen::Vector3d(HandRotation() * grasp_offset_E_) : track.offset_end_W;
+    const double duration = std::max(track.end - track.start, 1e-3);
+    const Eigen::Vector3d b = Blend((t - track.start) / duration);
+    const Eigen::Vector3d change = end - track.offset_start_W;
+    Eigen::Matrix3d out;
+    out.col(0) = track.offset_start_W + b[0] * change;
+    out.col(1) = b[1] / duration * change;
+    out.col(2) = b[2] / (duration * duration) * change;
+    return out;
+  }
+
+  Eigen::Matrix3d HandRotation() const { return physics_->RobotLinkPose(task_.robot.end_effector).linear(); }
+
+  // Sets step k's offset blend when it starts (see ReferenceOffset).
+  void BeginStep(int k) {
+    if (k == offset_step_) return;
+    Eigen::Vector3d start = Eigen::Vector3d::Zero();
+    if (offset_step_ >= 0) start = ReferenceOffset(tracks_[offset_step_], tracks_[offset_step_].end).col(0);
+    offset_step_ = k;
+    StepTrack& track = tracks_[k];
+    track.offset_start_W = start;
+    track.offset_end_W.setZero();
+    track.offset_end_in_hand = false;
+    if (track.p_WE_planned_attach) {
+      for (const planner::StepEvent& e : track.plan->events) {
+        if (e.kind != planner::StepEvent::Kind::kAttach) continue;
+        try {
+          const Eigen::Vector3d p_W_grasp = (physics_->ObjectLinkPose(e.object, e.link) * GraspFrameOf(k, e)).translation();
+          const Eigen::Vector3d offset = p_W_grasp - *track.p_WE_planned_attach;
+          // A grasp frame far from where it was planned means a different world, not a correction.
+          if (offset.norm() <= kMaxReferenceOffset) track.offset_end_W = offset;
+        } catch (const std::invalid_argument&) {
+        }
+      }
+    } else if (!track.plan->held_object.empty() &&
+               std::get_if<planner::ReleaseStep>(&task_.steps[k]) == nullptr) {
+      track.offset_end_in_hand = true;
+    }
+  }
+
+  Eigen::Isometry3d GraspFrameOf(int k, const planner::StepEvent& event) const {
+    if (const auto* pick = std::get_if<planner::PickStep>(&task_.steps[k])) {
+      if (pick->X_LE) return *pick->X_LE;
+    }
+    return physics_->GraspFrame(event.object, event.link);
   }
 
   double Noise(double sigma) {
@@ -319,14 +429,20 @@ class ClosedLoop {
     const int k = static_cast<int>(&track - tracks_.data());
     switch (event.kind) {
       case planner::StepEvent::Kind::kAttach: {
-        Eigen::Isometry3d X_LE = physics_->GraspFrame(event.object, event.link);
-        if (const auto* pick = std::get_if<planner::PickStep>(&task_.steps[k])) {
-          if (pick->X_LE) X_LE = *pick->X_LE;
-        }
+        const Eigen::Isometry3d X_LE = GraspFrameOf(k, event);
         if (physics_->holding()) physics_->Release();
         const GraspOutcome outcome =
             physics_->Grasp(event.object, event.link, X_LE, options_.grasp_position_tolerance_m,
                             options_.grasp_orientation_tolerance_rad);
+        grasp_offset_E_.setZero();
+        if (outcome.grasped) {
+          // The integrators hold the free-flight biases now; while the object is held they also take
+          // up its load (a drawer's friction, a toy's weight). Kept to be restored at the release.
+          free_flight_integrals_ = {vehicle_ws_->position_integral, vehicle_ws_->attitude_integral};
+          const Eigen::Isometry3d X_WE = physics_->RobotLinkPose(task_.robot.end_effector);
+          const Eigen::Vector3d p_W_grasp = (physics_->ObjectLinkPose(event.object, event.link) * X_LE).translation();
+          grasp_offset_E_ = X_WE.linear().transpose() * (X_WE.translation() - p_W_grasp);
+        }
         grasp_messages_[k] = outcome.grasped
                                  ? "grasped '" + event.object + "/" + event.link + "' " +
                                        Mm(outcome.position_error_m) + ", " +
@@ -336,6 +452,12 @@ class ClosedLoop {
       }
       case planner::StepEvent::Kind::kDetach: {
         const std::string object = physics_->held_object().empty() ? event.object : physics_->held_object();
+        if (physics_->holding() && free_flight_integrals_) {
+          // Bumpless release: the load the integrators took up while holding goes with the object.
+          vehicle_ws_->position_integral = free_flight_integrals_->first;
+          vehicle_ws_->attitude_integral = free_flight_integrals_->second;
+          free_flight_integrals_.reset();
+        }
         physics_->Release();
         const std::size_t slash = event.link.find('/');
         if (slash == std::string::npos || object.empty()) break;
@@ -531,6 +653,7 @@ class ClosedLoop {
       const int k = StepAt(t);
       if (k >= 0) {
         UpdateContactExclusion(k);
+        BeginStep(k);
         FireEvents(t);
         // Step ends: check the previous steps once.
         for (int j = 0; j < static_cast<int>(tracks_.size()); ++j) {
@@ -678,6 +801,9 @@ class ClosedLoop {
   std::vector<StepSimulation> step_results_;
   std::map<int, std::string> grasp_messages_, seat_messages_;
   int exclusion_step_ = -1;
+  int offset_step_ = -1;
+  std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> free_flight_integrals_;
+  Eigen::Vector3d grasp_offset_E_ = Eigen::Vector3d::Zero();  // End effector − grasp frame, hand axes.
   double total_time_ = 0.0;
   Eigen::VectorXd q_;
   Eigen::VectorXd ref_q_, ref_qd_, ref_qdd_;

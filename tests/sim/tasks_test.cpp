@@ -95,37 +95,52 @@ TEST_P(BundledTask, SucceedsPhysicallyForAtLeastNineOfTenSeeds) {
   EXPECT_GE(succeeded, 9);
 }
 
-// Issue 7's tracking bound, 2 cm and 2° RMSE per step. NOT MET YET, so disabled (run it with
-// --gtest_also_run_disabled_tests): measured with the default seed, the worst steps are the releases
-// after operating a joint — cabinet step 2 20.4 mm, drawer step 2 22.4 mm (the position integrator
-// winds up while the hinge or slider holds the hand ~5–9 mm off the planned chain, and unwinds after the
-// release); every other step is within 12 mm and every attitude RMSE within 1°.
-TEST_P(BundledTask, DISABLED_TracksWithinTwoCentimetresAndTwoDegreesPerStep) {
+// Issue 7's tracking bound, 2 cm and 2° RMSE per step, over the default seed and ten more. The worst
+// steps used to be the releases after operating a joint (20–22 mm: the position integrator, holding the
+// hinge's or slider's load, unwound after the release); the integrators now restore their free-flight
+// values at the release. Prints the worst step of each task.
+TEST_P(BundledTask, TracksWithinTwoCentimetresAndTwoDegreesPerStep) {
   const Planned& p = PlannedTask(GetParam());
+  double worst_position = 0.0, worst_attitude = 0.0;
   for (std::uint32_t seed = 0; seed <= 10; ++seed) {
     planner::Task task = p.task;
     task.simulation.seed = seed;
-    ExpectTrackingWithinBounds(Simulate(task, p.plan), GetParam() + " seed " + std::to_string(seed));
+    const SimulationResult r = Simulate(task, p.plan);
+    ExpectTrackingWithinBounds(r, GetParam() + " seed " + std::to_string(seed));
+    for (const StepSimulation& s : r.steps) {
+      worst_position = std::max(worst_position, s.tracking.position_rmse_m);
+      worst_attitude = std::max(worst_attitude, s.tracking.attitude_rmse_rad);
+    }
   }
+  std::cout << GetParam() << ": worst step over 11 seeds: position RMSE " << 1000 * worst_position
+            << " mm, attitude RMSE " << worst_attitude * 180 / M_PI << " deg\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Examples, BundledTask, ::testing::Values("cabinet"));
+INSTANTIATE_TEST_SUITE_P(Examples, BundledTask, ::testing::Values("cabinet", "drawer"));
 
-// The drawer task, now planned in full: NOT MET YET, so disabled. Measured (seeds 0 and 1, every
-// seed alike): steps 0–4 succeed (drawer opened to 0.2465 of 0.25, toy 3.8 mm from its target in
-// the drawer); the re-grasp of the handle (step 5) misses it by 11.7 mm against the 10 mm
-// tolerance — the planner's world keeps the drawer at 0.25 while the physical one stopped 3.5 mm
-// short, and the hand tracks within ~8 mm — so closing it (step 6) fails too.
-TEST(DrawerTask, DISABLED_SucceedsPhysicallyWithNoiseAndDelay) {
+// The drawer task planned in full: the re-grasp of the handle (step 5) used to miss it by 11.7 mm
+// against the 10 mm grasp tolerance — the plan leaves the drawer at 0.24 (within the step's 0.02
+// tolerance of 0.25) while the physical one ended ~4 mm further out (the grasp had closed ~4 mm off
+// the grasp frame), plus the hand's tracking error. The reference now follows the measured grasp frame
+// and grasp offset (sim/README.md): the re-grasp and the closing must succeed, the drawer closed.
+TEST(DrawerTask, SucceedsPhysicallyWithNoiseAndDelay) {
   const Planned& p = PlannedTask("drawer");
+  ASSERT_EQ(p.plan.status, planner::PlanStatus::kSuccess) << p.plan.message;
   const SimulationResult r = Simulate(p.task, p.plan);
   Report(r, "drawer");
   EXPECT_TRUE(PhysicallyOk(p, r)) << SimulationStatusName(r.status) << ": " << r.message;
+  ASSERT_EQ(r.steps.size(), 8u);
+  EXPECT_TRUE(r.steps[5].success) << r.steps[5].message;
+  EXPECT_LE(r.steps[6].error, r.steps[6].tolerance) << "drawer at " << r.steps[6].measured;
 }
 
-// The light-bulb task: NOT MET YET, so disabled. Measured: the pick succeeds, then the vehicle diverges
-// during the flip to inverted flight of the place step (attitude error up to 108°, the base 1 m off its
-// reference at t ≈ 10 s, every seed).
+// The light-bulb task: NOT MET YET, so disabled. The flip to inverted flight no longer diverges (it did
+// at ~85° of roll: the allocation jumped between sides of a downwash cone faster than the gimbals swing,
+// and a tilt error read across ±π swung a quadcopter a whole turn); measured with the default seed the
+// place step tracks within 8.6 mm / 0.68° RMSE (max 18.9 mm), but the bulb does not enter the socket:
+// its sleeve leaves ~0.5 mm of clearance and the place tolerance is 1.5 mm, against ~8 mm of tracking
+// error, so the bulb jams 19.8 mm below its seat, falls when released, and the flip back to upright
+// (goto) then diverges at ~110° of roll (the allocation still switches branches there).
 TEST(BulbTask, DISABLED_SucceedsPhysicallyWithNoiseAndDelay) {
   const Planned& p = PlannedTask("bulb");
   const SimulationResult r = Simulate(p.task, p.plan);

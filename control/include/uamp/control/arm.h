@@ -65,8 +65,12 @@ class ArmDynamics {
 };
 
 struct ArmControllerOptions {
-  /// Per-joint gains (one entry, or one per joint). Default poles: −12 and −15 ± 9i rad/s.
-  std::vector<ThirdOrderGains> gains = {GainsFromPoles(12.0, 17.5, 0.857)};
+  /// Per-joint gains (one entry, or one per joint). Default poles: −30 and −35 ± 19.4i rad/s.
+  /// The stiffness against a force at the hand is M(q)·k2, and the arm's inertia is tiny: with the
+  /// earlier −12, −15 ± 9i the ~1 N a drawer resists with bent the arm by ~6° (≈ 1 cm at the hand,
+  /// measured in the simulator); these poles cut the arm's tracking error three-fold and stay far
+  /// inside the explicit-integration bound at 500 Hz (h·k1 = 0.2, h²·k2 = 0.015).
+  std::vector<ThirdOrderGains> gains = {GainsFromPoles(30.0, 40.0, 0.875)};
   /// Bound of each joint's error integral [rad·s].
   double max_integral = 0.2;
   /// Torque bound per joint [N·m] when the model gives no effort limit.
