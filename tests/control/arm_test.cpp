@@ -235,6 +235,9 @@ TEST(ArmController, ErrorFollowsThePlacedPoles) {
   ArmControllerOptions options;
   options.default_max_torque = 100.0;  // No saturation in this test.
   options.max_integral = 10.0;
+  // Poles well below the 500 Hz sampling (k1·dt = 0.08), so the continuous prediction applies; the
+  // defaults (k1·dt = 0.2) are checked by the simulator's closed loop.
+  options.gains = {GainsFromPoles(12.0, 17.5, 0.857)};
   const ArmController controller(platform, options);
   const ArmDynamics& dynamics = controller.dynamics();
   ArmControllerWorkspace ws = controller.MakeWorkspace();

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 #include <iostream>
 #include <random>
@@ -123,6 +125,7 @@ TEST(GimbalLoop, TracksStepsOnTheCoupledGimbalWithinMotorLimits) {
   GeneratorCommand command{3.0, 0.0, 0.0};
   const std::array<std::array<double, 2>, 4> steps = {
       {{0.6, -0.4}, {-1.2, 0.8}, {2.5, 1.2}, {0.2, -1.3}}};
+  double previous_alpha = 0.0;
   for (const auto& target : steps) {
     command.alpha = target[0];
     command.beta = target[1];
@@ -131,7 +134,11 @@ TEST(GimbalLoop, TracksStepsOnTheCoupledGimbalWithinMotorLimits) {
       for (double t : out.motor_thrust) ASSERT_TRUE(t >= 0.0 && t <= 2.6) << t;
       for (int s = 0; s < 20; ++s) x = GimbalStep(I, controller.quadcopter(), out.motor_thrust, x, dt / 20);
     }
-    EXPECT_NEAR(x.alpha, target[0], 1e-4);
+    // The bundled tilt joints are continuous: α and α ± 2π are the same attitude, and the loop takes
+    // the shorter way (−1.2 → 2.5 goes 2.58 rad down to −3.78, not 3.7 rad up).
+    EXPECT_NEAR(std::remainder(x.alpha - target[0], 2.0 * M_PI), 0.0, 1e-4) << "alpha " << x.alpha;
+    EXPECT_LT(std::abs(x.alpha - previous_alpha), M_PI + 1e-3) << "the long way round";
+    previous_alpha = x.alpha;
     EXPECT_NEAR(x.beta, target[1], 1e-4);
     EXPECT_NEAR(out.thrust, 3.0, 1e-9);  // Settled: no saturation, thrust as commanded.
   }
