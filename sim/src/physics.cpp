@@ -22,6 +22,8 @@ using planner::Model;
 constexpr double kMinBodyMass = 1e-3;     // [kg] for groups without inertia (pure frames).
 constexpr double kMinBodyInertia = 1e-7;  // [kg·m²]
 constexpr int kMaxContactFeedback = 512;
+constexpr double kSleepSpeed = 1e-3;  // [m/s] and [rad/s]: a resting scene object falls asleep...
+constexpr int kSleepSteps = 50;       // ...after this many steps below it.
 
 // Motor j at 45° + 90° j in the quadcopter's xy plane, drag-torque sign (+1, −1, +1, −1): the geometry of
 // control/gimbal.h and platform.h's QuadcopterParameters.
@@ -144,6 +146,10 @@ struct GeneratorBody {
   double tilt_damping = 0.0, twist_damping = 0.0;
   std::array<double, 4> command{};
   std::array<double, 4> thrust{};
+  // In the rotor body's frame (origin at its centre of mass): the thrust axis and each motor's
+  // position, fixed at construction (ApplyForces then needs no world transform per motor).
+  Eigen::Vector3d z_body = Eigen::Vector3d::UnitZ();
+  std::array<Eigen::Vector3d, 4> p_body_motor{};
 };
 
 struct PhysicsWorld::Impl {
@@ -199,6 +205,7 @@ struct PhysicsWorld::Impl {
   std::vector<dContact> contact_buffer;
   double last_contact_force = 0.0;
   double last_grasp_force = 0.0;
+  double lag_up = 0.0, lag_down = 0.0;  // 1 − exp(−h/τ) of the motor lag, rising and falling.
   double time = 0.0;
   bool diverged = false;
   bool checked_once = false;
@@ -320,6 +327,17 @@ struct PhysicsWorld::Impl {
         g.X_RootBody.translation() = c;
         g.body = dBodyCreate(world);
         dBodySetMass(g.body, &total);
+        if (instance_index > 0) {
+          // A scene object at rest sleeps (ODE's auto-disable: below 1 mm/s and 1 mrad/s for 50
+          // steps) until an enabled body touches it or a joint ties it to one (a grasp): a resting
+          // toy or a closed door then costs no LCP in the step.
+          dBodySetAutoDisableFlag(g.body, 1);
+          dBodySetAutoDisableLinearThreshold(g.body, kSleepSpeed);
+          dBodySetAutoDisableAngularThreshold(g.body, kSleepSpeed);
+          dBodySetAutoDisableSteps(g.body, kSleepSteps);
+          dBodySetAutoDisableTime(g.body, 0.0);
+          dBodySetAutoDisableAverageSamplesCount(g.body, 1);
+        }
         SetBodyPose(g.body, data.X_WL[g.root_link] * g.X_RootBody);
         bodies.push_back(g.body);
         body_names.push_back(instance->name + "/" + model.link(g.root_link).name);
@@ -536,19 +554,20 @@ struct PhysicsWorld::Impl {
     const double h = options.step_s;
     const control::QuadcopterParameters& quad = platform->quadcopter();
     for (GeneratorBody& g : generators) {
-      const Eigen::Isometry3d X_W_rotor = LinkPose(instances[0], g.rotor_link);
-      const Eigen::Vector3d z_W = X_W_rotor.linear().col(2);
+      // Every motor's thrust along the rotor's z axis at the motor, its drag torque about z: summed
+      // in the rotor body's frame, about its centre of mass.
+      double total = 0.0;
+      Eigen::Vector3d torque = Eigen::Vector3d::Zero();
       for (int m = 0; m < 4; ++m) {
         const double target = g.command[m];
-        const double tau = target > g.thrust[m] ? options.motor_time_constant_up_s
-                                                : options.motor_time_constant_down_s;
-        g.thrust[m] += (target - g.thrust[m]) * (1.0 - std::exp(-h / tau));
-        const Eigen::Vector3d f = g.thrust[m] * z_W;
-        const Eigen::Vector3d p = X_W_rotor * MotorOffset(quad, m);
-        dBodyAddForceAtPos(g.rotor, f.x(), f.y(), f.z(), p.x(), p.y(), p.z());
-        const Eigen::Vector3d drag = MotorSpinSign(m) * quad.yaw_moment_coefficient * g.thrust[m] * z_W;
-        dBodyAddTorque(g.rotor, drag.x(), drag.y(), drag.z());
+        g.thrust[m] += (target - g.thrust[m]) * (target > g.thrust[m] ? lag_up : lag_down);
+        total += g.thrust[m];
+        torque += g.thrust[m] * (g.p_body_motor[m].cross(g.z_body) +
+                                 MotorSpinSign(m) * quad.yaw_moment_coefficient * g.z_body);
       }
+      const Eigen::Vector3d f = total * g.z_body;
+      dBodyAddRelForce(g.rotor, f.x(), f.y(), f.z());
+      dBodyAddRelTorque(g.rotor, torque.x(), torque.y(), torque.z());
       if (g.tilt_damping > 0.0 || g.twist_damping > 0.0) {
         dJointAddUniversalTorques(g.gimbal, -g.twist_damping * dJointGetUniversalAngle1Rate(g.gimbal),
                                   -g.tilt_damping * dJointGetUniversalAngle2Rate(g.gimbal));
@@ -636,6 +655,8 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   Impl& s = *impl_;
   s.options = options;
   s.wind_W = options.wind_W;
+  s.lag_up = 1.0 - std::exp(-options.step_s / options.motor_time_constant_up_s);
+  s.lag_down = 1.0 - std::exp(-options.step_s / options.motor_time_constant_down_s);
   std::shared_ptr<const Model> robot_model = task.robot.model;
   if (!robot_model) robot_model = planner::LoadUrdfFile(task.robot.urdf_path).model;
   control::PlatformOptions platform_options;
@@ -704,6 +725,14 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
       GeneratorBody& gb = s.generators[i];
       gb.rotor_link = twist.child_link;
       gb.rotor = s.LinkBody(ri, twist.child_link);
+      {
+        const Group& rg = ri.groups[ri.group_of_link[gb.rotor_link]];
+        const Eigen::Isometry3d X_Body_rotor = rg.X_RootBody.inverse() * ri.X_Root_L[gb.rotor_link];
+        gb.z_body = X_Body_rotor.linear().col(2);
+        for (int m = 0; m < 4; ++m) {
+          gb.p_body_motor[m] = X_Body_rotor * MotorOffset(s.platform->quadcopter(), m);
+        }
+      }
       dBodyID parent = s.LinkBody(ri, tilt.parent_link);
       const Eigen::Isometry3d X_W_tilt = data.X_WL[tilt.parent_link] * tilt.X_PJ;
       const Eigen::Isometry3d X_W_twist = data.X_WL[twist.parent_link] * twist.X_PJ;

@@ -262,6 +262,8 @@ class ClosedLoop {
     }
     q_ = Eigen::VectorXd::Zero(tracks_.empty() ? 1 : 1);
     q_arm_ = Eigen::VectorXd::Zero(n_arm);
+    q_true_ = Eigen::VectorXd::Zero(n_arm);
+    v_true_ = Eigen::VectorXd::Zero(n_arm);
     v_arm_ = Eigen::VectorXd::Zero(n_arm);
     q_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
     v_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
@@ -293,6 +295,10 @@ class ClosedLoop {
   }
 
   void EvaluateReference(double t) {
+    // The loops at one tick (vehicle, arm, recording) share one evaluation.
+    if (t == reference_time_ && physics_->time_s() == reference_physics_time_) return;
+    reference_time_ = t;
+    reference_physics_time_ = physics_->time_s();
     const int k = StepAt(t);
     base_ref_.setZero();
     if (k < 0) {
@@ -585,8 +591,8 @@ class ClosedLoop {
   void Record(double t, int k) {
     const Eigen::Isometry3d X_WB = physics_->BasePose();
     const Eigen::Matrix<double, 6, 1> measured = planner::BaseConfigurationFromPose(X_WB, base_ref_.col(0));
-    Eigen::VectorXd q_true(q_arm_.size()), v_true(q_arm_.size());
-    physics_->ArmState(q_true, v_true);
+    Eigen::VectorXd& q_true = q_true_;
+    physics_->ArmState(q_true_, v_true_);
     physics_->ObjectJointValues(object_q_);
     int c = 0;
     row_[c++] = t;
@@ -812,6 +818,8 @@ class ClosedLoop {
   control::VehicleState measured_;
   Eigen::VectorXd q_arm_, v_arm_, q_arm_ref_, v_arm_ref_, a_arm_ref_, object_q_;
   double gripper_ref_ = 0.0175;
+  double reference_time_ = -1.0, reference_physics_time_ = -1.0;
+  Eigen::VectorXd q_true_, v_true_;
   std::vector<double> row_;
   double overall_sums_[4] = {0.0, 0.0, 0.0, 0.0};
 };
