@@ -134,13 +134,15 @@ TEST(DrawerTask, SucceedsPhysicallyWithNoiseAndDelay) {
   EXPECT_LE(r.steps[6].error, r.steps[6].tolerance) << "drawer at " << r.steps[6].measured;
 }
 
-// The light-bulb task: NOT MET YET, so disabled. The flip to inverted flight no longer diverges (it did
-// at ~85° of roll: the allocation jumped between sides of a downwash cone faster than the gimbals swing,
-// and a tilt error read across ±π swung a quadcopter a whole turn); measured with the default seed the
-// place step tracks within 8.6 mm / 0.68° RMSE (max 18.9 mm), but the bulb does not enter the socket:
-// its sleeve leaves ~0.5 mm of clearance and the place tolerance is 1.5 mm, against ~8 mm of tracking
-// error, so the bulb jams 19.8 mm below its seat, falls when released, and the flip back to upright
-// (goto) then diverges at ~110° of roll (the allocation still switches branches there).
+// The light-bulb task: NOT MET YET, so disabled. Two causes of the divergence in the flip to inverted
+// flight are fixed (the allocation jumped between sides of a downwash cone near 85° of roll faster than
+// the gimbals swing; a tilt error read across ±π swung a quadcopter a whole turn): with the arm loop's
+// earlier poles (−12, −15 ± 9i) the place step then tracks within 8.5 mm / 0.65° RMSE (max 19 mm).
+// Still failing, measured with the default seed: (1) the stiffer arm loop the drawer task needs makes
+// the wrist oscillate while the bulb is carried inverted (from t ≈ 8.5 s) and the flip diverges again;
+// (2) even when the flip holds, the bulb does not enter the socket — its sleeve leaves ~0.5 mm of
+// clearance and the place tolerance is 1.5 mm, against ~8 mm of tracking error — it jams ~20 mm below
+// its seat and falls when released, and the flip back to upright (goto) diverges at ~110° of roll.
 TEST(BulbTask, DISABLED_SucceedsPhysicallyWithNoiseAndDelay) {
   const Planned& p = PlannedTask("bulb");
   const SimulationResult r = Simulate(p.task, p.plan);
