@@ -477,10 +477,30 @@ std::string BenchmarkSummaryJson(const BenchmarkResults& results) {
   Json whole = Json::array();
   for (std::size_t t = 0; t < results.task_names.size(); ++t) {
     for (std::size_t c = 0; c < results.task_configurations.size(); ++c) {
+      Json runs = Json::array();
+      for (const planner::TaskRun& run : results.task_runs[t][c]) {
+        const planner::TaskRunNumbers& n = run.numbers;
+        runs.push_back(Json{{"status", run.status},
+                            {"message", run.message},
+                            {"planned", n.planned},
+                            {"physical_success", n.physical_success},
+                            {"steps", n.steps},
+                            {"steps_succeeded", n.steps_succeeded},
+                            {"planning_time_s", Number(n.planning_time_s)},
+                            {"cpu_time_s", Number(n.cpu_time_s)},
+                            {"path_length", Number(n.path_length)},
+                            {"position_rmse_m", Number(n.position_rmse_m)},
+                            {"attitude_rmse_rad", Number(n.attitude_rmse_rad)},
+                            {"worst_step_position_rmse_m", Number(n.worst_step_position_rmse_m)},
+                            {"worst_step_attitude_rmse_rad", Number(n.worst_step_attitude_rmse_rad)},
+                            {"real_time_factor", Number(n.real_time_factor)},
+                            {"memory_mb", Number(n.memory_mb)}});
+      }
       whole.push_back(Json{{"task", results.task_names[t]},
                            {"configuration", results.task_configurations[c].Name()},
                            {"statistics", TaskStatisticsJson(planner::SummarizeTaskRuns(
-                                              TaskRuns(results, t, c)))}});
+                                              TaskRuns(results, t, c)))},
+                           {"runs", runs}});
     }
   }
   j["whole_tasks"] = whole;
