@@ -37,7 +37,19 @@ void UpdateJoint(const Joint& joint, int j, double value, KinematicsData* data) 
   // translation along it).
   data->axis_W[j] = X_WJ0.linear() * joint.axis_J;
   data->p_WJ[j] = X_WJ0.translation();
-  data->X_WL[joint.child_link] = X_WJ0 * JointMotion(joint, value) * joint.X_JC;
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  switch (joint.type) {
+    case JointType::kFixed:
+      break;
+    case JointType::kRevolute:
+    case JointType::kContinuous:
+      motion.linear() = Eigen::AngleAxisd(value, joint.axis_J).toRotationMatrix();
+      break;
+    case JointType::kPrismatic:
+      motion.translation() = joint.axis_J * value;
+      break;
+  }
+  data->X_WL[joint.child_link] = X_WJ0 * motion * joint.X_JC;
 }
 
 }  // namespace

@@ -22,7 +22,7 @@ const char* JointTypeName(JointType type) {
   return "unknown";
 }
 
-Eigen::Isometry3d JointMotion(const Joint& joint, double q) {
+Eigen::Isometry3d JointTransform(const Joint& joint, double q) {
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
   switch (joint.type) {
     case JointType::kFixed:
@@ -35,11 +35,7 @@ Eigen::Isometry3d JointMotion(const Joint& joint, double q) {
       motion.translation() = joint.axis_J * q;
       break;
   }
-  return motion;
-}
-
-Eigen::Isometry3d JointTransform(const Joint& joint, double q) {
-  return joint.X_PJ * JointMotion(joint, q) * joint.X_JC;
+  return joint.X_PJ * motion * joint.X_JC;
 }
 
 void Model::RequireMutable() const {

@@ -106,12 +106,8 @@ struct Joint {
   int q_index = -1;
 };
 
-/// The joint's own motion for joint value q, in its joint frame: a rotation about the axis
-/// (revolute, continuous), a translation along it (prismatic), identity (fixed).
-Eigen::Isometry3d JointMotion(const Joint& joint, double q);
-
 /// Pose of a joint's child relative to its parent for joint value q (the mimic rule is not applied
-/// here: pass the joint's own value): X_PJ · JointMotion · X_JC.
+/// here: pass the joint's own value).
 Eigen::Isometry3d JointTransform(const Joint& joint, double q);
 
 /// A kinematic tree. Build it with AddLink/AddJoint, then call Finalize() once; after that it is
