@@ -3,6 +3,7 @@
 // reproducibility.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -29,21 +30,25 @@ std::string Example(const std::string& name) {
 }
 
 // Every step of a successful plan keeps its constraints, measured by the planner's own metrics of
-// the returned trajectory: closed chain within 1e-3, goal reached, clearance never negative.
+// the returned trajectory: closed chain within 1e-4 (m or rad, the optimisation issue's bar), the
+// goal within the largest of the default pose and joint tolerances, clearance at least the task's
+// safety distance.
 // `hull_distances`: the scene has concave meshes, whose signed distances come from the convex hulls
 // of their pieces and can be negative next to a hollow that the exact (mesh) collision check,
 // which the planner's validity uses, finds free; min clearance is then not a validity measure.
-void ExpectStepsKeepConstraints(const PlanResult& plan, const std::string& label,
+void ExpectStepsKeepConstraints(const PlanResult& plan, const Task& task, const std::string& label,
                                 bool hull_distances = false) {
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const StepPlan& s = plan.steps[i];
     SCOPED_TRACE(label + " step " + std::to_string(i) + " (" + s.action + ")");
     ASSERT_EQ(s.status, PlanStatus::kSuccess) << s.message;
     ASSERT_TRUE(s.trajectory.has_value());
-    EXPECT_LE(s.metrics.max_chain_error, 1e-3);
-    EXPECT_LE(s.metrics.goal_error, 0.02);
+    EXPECT_LE(s.metrics.max_chain_error, 1e-4);
+    EXPECT_LE(s.metrics.goal_error,
+              std::max({kDefaultPositionTolerance, kDefaultOrientationTolerance,
+                        kDefaultJointTolerance}));
     if (!hull_distances) {
-      EXPECT_GE(s.metrics.min_clearance_m, 0.0);
+      EXPECT_GE(s.metrics.min_clearance_m, task.planner.safety_distance);
     }
     EXPECT_EQ(s.trajectory->variable_names(), s.variable_names);
   }
@@ -64,7 +69,7 @@ TEST_P(BundledTask, PlansWithTheDefaultSeedAndAcrossSeeds) {
   {
     const PlanResult plan = PlanTask(task);
     ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
-    ExpectStepsKeepConstraints(plan, std::string(c.task) + " default seed");
+    ExpectStepsKeepConstraints(plan, task, std::string(c.task) + " default seed");
   }
   int successes = 0;
   std::string failures;
@@ -75,7 +80,7 @@ TEST_P(BundledTask, PlansWithTheDefaultSeedAndAcrossSeeds) {
     planning_s += plan.planning_time_s;
     if (plan.status == PlanStatus::kSuccess) {
       ++successes;
-      ExpectStepsKeepConstraints(plan, std::string(c.task) + " seed " + std::to_string(seed));
+      ExpectStepsKeepConstraints(plan, task, std::string(c.task) + " seed " + std::to_string(seed));
     } else {
       failures += "\n  seed " + std::to_string(seed) + ": " + plan.message;
     }
@@ -129,7 +134,7 @@ TEST(PartNetDoor, OpensByItsKnob) {
   EXPECT_TRUE(warned) << "the missing mesh textured_objs/new-1.obj is not warned about";
   const PlanResult plan = PlanTask(*parsed.task);
   ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
-  ExpectStepsKeepConstraints(plan, "partnet door", /*hull_distances=*/true);
+  ExpectStepsKeepConstraints(plan, *parsed.task, "partnet door", /*hull_distances=*/true);
   bool plan_warns = false;
   for (const std::string& w : plan.warnings) plan_warns = plan_warns || w.find("new-1.obj") != std::string::npos;
   EXPECT_TRUE(plan_warns) << "the plan result does not repeat the missing-mesh warning";
