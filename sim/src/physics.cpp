@@ -187,6 +187,7 @@ struct PhysicsWorld::Impl {
   dBodyID frame_body = nullptr;
   Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();
   std::vector<dBodyID> bodies;
+  std::vector<dBodyID> object_bodies;  // The scene objects' bodies (they may sleep).
   std::vector<std::string> body_names;
   std::vector<std::string> object_joint_names;
   std::vector<std::pair<int, int>> object_joints;  // (instance, joint index)
@@ -337,6 +338,7 @@ struct PhysicsWorld::Impl {
           dBodySetAutoDisableSteps(g.body, kSleepSteps);
           dBodySetAutoDisableTime(g.body, 0.0);
           dBodySetAutoDisableAverageSamplesCount(g.body, 1);
+          object_bodies.push_back(g.body);
         }
         SetBodyPose(g.body, data.X_WL[g.root_link] * g.X_RootBody);
         bodies.push_back(g.body);
@@ -499,6 +501,10 @@ struct PhysicsWorld::Impl {
     if (oa->is_static && ob->is_static) return;
     dBodyID ba = dGeomGetBody(a);
     dBodyID bb = dGeomGetBody(b);
+    // Two sleeping bodies (or one on something static) stay as they are: no contact is needed to
+    // hold them (ODE does not integrate a disabled body). An awake body that touches a sleeping one
+    // gets its contact, which wakes it.
+    if ((!ba || !dBodyIsEnabled(ba)) && (!bb || !dBodyIsEnabled(bb))) return;
     if (ba && bb && dAreConnectedExcluding(ba, bb, dJointTypeContact)) return;
     if (exclusion_instance >= 0) {
       if ((oa->hand && ob->instance == exclusion_instance && ob->link == exclusion_link) ||
@@ -521,6 +527,26 @@ struct PhysicsWorld::Impl {
       if (robot && feedback_used < kMaxContactFeedback) {
         dJointSetFeedback(joint, &feedback[feedback_used++]);
       }
+    }
+  }
+
+  // Every geom of `geoms` whose bounding box meets the overall box of `others`, against the geoms
+  // of `others`. ODE's dSpaceCollide2 of two spaces tests every geom of one against every geom of the
+  // other (15 robot geoms × 12 static ones in the cabinet scene, most far apart): one box test per
+  // geom against the robot's overall box first leaves only the few near the robot.
+  void CollideWithBoxOf(dSpaceID geoms, dSpaceID others) {
+    dReal box[6];
+    dGeomGetAABB(reinterpret_cast<dGeomID>(others), box);  // [min x, max x, min y, max y, min z, max z]
+    const int n = dSpaceGetNumGeoms(geoms);
+    for (int i = 0; i < n; ++i) {
+      dGeomID g = dSpaceGetGeom(geoms, i);
+      dReal b[6];
+      dGeomGetAABB(g, b);
+      if (b[0] > box[1] || b[1] < box[0] || b[2] > box[3] || b[3] < box[2] || b[4] > box[5] ||
+          b[5] < box[4]) {
+        continue;
+      }
+      dSpaceCollide2(g, reinterpret_cast<dGeomID>(others), this, &Impl::NearCallback);
     }
   }
 
@@ -614,13 +640,15 @@ struct PhysicsWorld::Impl {
     feedback_used = 0;
     dJointGroupEmpty(contacts);
     try {
-      dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(static_space),
-                     this, &Impl::NearCallback);
-      dSpaceCollide2(reinterpret_cast<dGeomID>(robot_space), reinterpret_cast<dGeomID>(object_space),
-                     this, &Impl::NearCallback);
-      dSpaceCollide2(reinterpret_cast<dGeomID>(object_space), reinterpret_cast<dGeomID>(static_space),
-                     this, &Impl::NearCallback);
-      dSpaceCollide(object_space, this, &Impl::NearCallback);
+      CollideWithBoxOf(static_space, robot_space);
+      CollideWithBoxOf(object_space, robot_space);
+      // Objects against the scene and each other only while one of them is awake.
+      if (std::any_of(object_bodies.begin(), object_bodies.end(),
+                      [](dBodyID b) { return dBodyIsEnabled(b) != 0; })) {
+        dSpaceCollide2(reinterpret_cast<dGeomID>(object_space),
+                       reinterpret_cast<dGeomID>(static_space), this, &Impl::NearCallback);
+        dSpaceCollide(object_space, this, &Impl::NearCallback);
+      }
       dWorldStep(world, options.step_s);
     } catch (const OdeError& e) {
       diverged = true;
@@ -905,8 +933,7 @@ Eigen::Vector3d PhysicsWorld::BaseAngularVelocity() const {
 GimbalState PhysicsWorld::Gimbal(int generator) const {
   const GeneratorBody& g = impl_->generators.at(generator);
   GimbalState state;
-  state.beta = dJointGetUniversalAngle1(g.gimbal);
-  state.alpha = dJointGetUniversalAngle2(g.gimbal);
+  dJointGetUniversalAngles(g.gimbal, &state.beta, &state.alpha);  // One relative-pose evaluation.
   state.beta_rate = dJointGetUniversalAngle1Rate(g.gimbal);
   state.alpha_rate = dJointGetUniversalAngle2Rate(g.gimbal);
   return state;
