@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <exception>
 #include <limits>
+#include <optional>
 #include <sstream>
+#include <tuple>
 
 #include "uamp/planner/collision.h"
 #include "uamp/planner/ik.h"
@@ -355,6 +357,8 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
     Eigen::VectorXd z = z0;
     std::string why = "no solve ran";  // why no optimised candidate was taken
     int generated_rows = 0;
+    // The first candidate that passed the re-check with an objective above the seed's.
+    std::optional<std::tuple<std::vector<Eigen::VectorXd>, TrajectoryMeasures, double>> worse;
     auto check = [&](const std::vector<Eigen::VectorXd>& path, double step, double change) {
       const Clock::time_point began_check = Clock::now();
       TrajectoryMeasures m = CheckTrajectory(checker, path, start, goal, resolved, safety, step,
@@ -389,9 +393,22 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
         std::vector<Eigen::VectorXd> path = problem.Unpack(candidates[k]);
         TrajectoryMeasures m = check(path, max_step, max_step_change);
         if (m.valid) {
+          const double objective = problem.Objective(candidates[k], none);
+          if (objective > r.objective_before) {
+            // Feasible but worse than the seed it started from (NLopt traded the objective for
+            // clearance or stopped early): the seed, if it passes the re-check, is the better
+            // answer; otherwise this one still is.
+            if (!worse) {
+              worse.emplace(std::move(path), std::move(m), objective);
+              why = (k == 0 ? "NLopt's answer" : "the best feasible iterate") +
+                    Format(" has the objective %.6g, above the seed's %.6g", objective,
+                           r.objective_before);
+            }
+            continue;
+          }
           r.path = std::move(path);
           r.measures = std::move(m);
-          r.objective_after = problem.Objective(candidates[k], none);
+          r.objective_after = objective;
           std::ostringstream s;
           s << "optimized (" << r.algorithm << ", " << r.evaluations << " evaluations";
           if (generated_rows > 0) s << ", " << generated_rows << " segment points added";
@@ -404,7 +421,7 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
           colliding = m.colliding_segments;
         }
       }
-      if (colliding.empty()) break;
+      if (worse || colliding.empty()) break;
       // The colliding point, and the segment's quarter points: a clipped corner often moves along
       // the segment when the solve resumes.
       for (const auto& [t, fraction] : colliding) {
@@ -427,6 +444,17 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
       return finish(OptimizationStatus::kSeedKept, "seed kept: " + why);
     }
     const std::string resampled_problem = m.problem;
+    if (worse) {
+      // A feasible answer above the seed's objective beats a seed that fails the re-check.
+      auto& [path, measures, objective] = *worse;
+      r.path = std::move(path);
+      r.measures = std::move(measures);
+      r.objective_after = objective;
+      return finish(OptimizationStatus::kOptimized,
+                    "optimized (" + r.algorithm + ", " + std::to_string(r.evaluations) +
+                        " evaluations; " + why + ", but the resampled seed fails the re-check: " +
+                        resampled_problem + ")");
+    }
     m = check(seed, inf, inf);
     r.path = seed;
     r.measures = std::move(m);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <limits>
 #include <random>
 
 #include <atomic>
@@ -640,6 +642,70 @@ TEST(OptimizeTrajectory, TheRecheckRejectsAnInfeasibleOptimumAndKeepsTheSeed) {
   for (std::size_t t = 0; t < resampled.size(); ++t) EXPECT_TRUE(r.path[t] == resampled[t]) << t;
   EXPECT_TRUE(r.measures.valid) << r.measures.problem;
   EXPECT_EQ(FirstInvalidSegment(checker, r.path, 0.005), -1);
+}
+
+// The optimiser never hands back a trajectory with a higher objective than its own feasible seed:
+// perturbed zig-zags past the pillar and their optimised paths as seeds again (hard to improve on),
+// with budgets from a few evaluations to the default, some with few waypoints and no segment rows.
+// There answers clip the pillar between waypoints and the solves that add rows start from an
+// infeasible point: one of them (trial 5, 500 evaluations) ends feasible but above the seed's
+// objective, and the seed must then be returned, saying why.
+TEST(OptimizeTrajectory, NeverReturnsAnObjectiveAboveItsFeasibleSeeds) {
+  PillarFlight p = MakePillarFlight();
+  const ConfigurationChecker& checker = *p.flight.checker;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double safety = checker.world().safety_margin();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int cases = 0, seeds_kept_as_better = 0, generated = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<Eigen::VectorXd> zigzag = p.seed;
+    for (std::size_t t = 1; t + 1 < zigzag.size(); ++t) {
+      zigzag[t][1] += 0.1 * u(rng);
+      zigzag[t][2] += 0.05 * u(rng);
+    }
+    if (FirstInvalidSegment(checker, zigzag, 0.005) >= 0) continue;
+    OptimizationOptions options;
+    options.time_limit_s = 60.0;
+    if (trial % 2) {
+      // Few waypoints and no segment rows: answers clip the pillar between waypoints, and the
+      // solves that add rows there start from an infeasible point.
+      options.waypoints = 10;
+      options.segment_checks = 0;
+    }
+    const OptimizationResult first = OptimizeTrajectory(checker, zigzag, p.goal, options);
+    const std::vector<Eigen::VectorXd>* seeds[] = {&zigzag, &first.path};
+    for (const std::vector<Eigen::VectorXd>* seed : seeds) {
+      for (int budget : {3, 10, 40, 500}) {
+        options.max_evaluations = budget;
+        const OptimizationResult r = OptimizeTrajectory(checker, *seed, p.goal, options);
+        if (r.message.find("segment points added") != std::string::npos) ++generated;
+        SCOPED_TRACE("trial " + std::to_string(trial) + " budget " + std::to_string(budget) +
+                     ": " + r.message);
+        ASSERT_NE(r.status, OptimizationStatus::kFailed);
+        const std::vector<Eigen::VectorXd> resampled =
+            ResampleKeepingVertices(*seed, options.waypoints);
+        const TrajectoryMeasures seed_check =
+            CheckTrajectory(checker, resampled, resampled.front(), p.goal, options, safety, inf,
+                            inf);
+        if (!seed_check.valid) continue;
+        ++cases;
+        EXPECT_LE(r.objective_after, r.objective_before)
+            << "returned " << r.objective_after << " above the seed's " << r.objective_before
+            << " (difference " << r.objective_after - r.objective_before << ")";
+        if (r.status == OptimizationStatus::kSeedKept &&
+            r.message.find("above the seed's") != std::string::npos) {
+          ++seeds_kept_as_better;
+          EXPECT_NE(r.message.find("has the objective"), std::string::npos);
+        }
+      }
+    }
+  }
+  EXPECT_GE(cases, 30);
+  EXPECT_GE(generated, 1) << "no solve added segment rows: the case that can go wrong is missing";
+  std::printf("%d cases (%d with segment rows added), %d seeds kept because NLopt's feasible "
+              "answer was worse\n",
+              cases, generated, seeds_kept_as_better);
 }
 
 TEST(OptimizeTrajectory, NoneReturnsTheSeedAsGivenWithItsMeasures) {

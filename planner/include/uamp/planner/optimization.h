@@ -176,7 +176,9 @@ class ClearanceFunction {
 /// Outcome of the optimisation stage.
 enum class OptimizationStatus {
   kOptimized,  ///< The optimised trajectory passed the re-check.
-  kSeedKept,   ///< The optimised one failed the re-check; the (resampled) seed passed and is kept.
+  /// The optimised one failed the re-check or had a higher objective than the (resampled) seed,
+  /// which passed and is kept.
+  kSeedKept,
   kSkipped,    ///< algorithm kNone: the seed as given.
   kFailed,     ///< Nothing passed the re-check, not even the seed (returned as given).
   kCancelled,  ///< The cancel flag was set: the seed as given, not re-checked.
@@ -248,8 +250,11 @@ struct OptimizationResult {
 /// (TrajectoryProblem::RelaxToSeed), solves it with options.algorithm against the checker's
 /// collision world (signed distances within the safety distance + margin + band), and re-checks
 /// the answer (CheckTrajectory). The first candidate that passes is returned: NLopt's answer, the
-/// best feasible iterate, the resampled seed, the seed as given. With kNone the seed is returned
-/// as given (measured, status kSkipped). `cancel` (may be null) stops the solve. Never throws.
+/// best feasible iterate, the resampled seed, the seed as given — except that an optimised
+/// candidate whose objective is above the resampled seed's is passed over for that seed when the
+/// seed passes the re-check (status kSeedKept, the message gives both objectives), so that
+/// objective_after ≤ objective_before whenever the resampled seed is feasible. With kNone the seed
+/// is returned as given (measured, status kSkipped). `cancel` (may be null) stops the solve. Never throws.
 /// Thread-safe for distinct calls (the checker is shared; each call has its own workspaces).
 OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
                                       const std::vector<Eigen::VectorXd>& seed,
