@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
-#include <optional>
 #include <set>
 #include <sstream>
 
@@ -137,10 +135,6 @@ OptimizationResult OptimizePath(const ConfigurationChecker& checker,
   options.time_limit_s = 10.0;
   return OptimizeTrajectory(checker, seed_path, goal, options, cancel);
 }
-
-// The free segment of PlanApproach is optimised a second time with its end free to slide along the
-// pre-pose only when the first optimisation shortened it by less than this fraction of its seed.
-constexpr double kSlideBelowShortening = 0.01;
 
 class TaskPlanner {
  public:
@@ -358,19 +352,11 @@ class TaskPlanner {
     std::vector<Eigen::VectorXd> traced;
     // A part of a decoupled-mode segment (base phase or arm phase): planned as it is.
     bool decoupled_phase = false;
-    // A wider goal for a second optimisation (PlanApproach: OMPL and the first optimisation go to
-    // the traced pre-pose configuration, the second, from the first's answer, to the pre-pose
-    // itself, so that the last waypoint may slide along the pose's IK manifold). `accept_end`
-    // (may be empty) judges where that path ends ("" = accepted, else why not); the first answer is
-    // kept when the second is not optimised or its end is refused.
-    std::optional<StepGoal> optimizer_goal;
-    std::function<std::string(const Eigen::VectorXd& x_end)> accept_end;  // "" = accepted
   };
 
   struct SegmentPlan {
     std::shared_ptr<const Vkc> vkc;
     std::vector<Eigen::VectorXd> path;
-    bool ended_on_optimizer_goal = false;  // the path is optimised towards Segment::optimizer_goal
   };
 
   int VariableOf(const Vkc& vkc, const std::string& joint_name) const {
@@ -665,50 +651,10 @@ class TaskPlanner {
         }
         std::vector<Eigen::VectorXd> path = sampled.path;
         bool optimized = false;
-        bool on_optimizer_goal = false;
         if (task_.planner.optimizer != "none") {
-          OptimizationResult refined =
+          const OptimizationResult refined =
               OptimizePath(*checker, path, segment.goal, task_.planner, context_.cancel);
           step->metrics.optimization_time_s += refined.time_s;
-          // Then let the end slide, from that answer (its objective is the bar the second solve
-          // must beat) towards the wider goal — when the first solve left the path about as long
-          // as its seed, i.e. the seed was already (nearly) straight to its fixed end. A seed with
-          // corners is shortened far more by the first solve (0.23–0.82×) than sliding its end
-          // adds (≤ 1 % measured on the straight ones), for ~130 more evaluations; and on the
-          // cabinet's door re-grasp the slid transit ends where the simulated robot then pushes
-          // the open door away (every simulation seed), the unslid one does not.
-          const bool nearly_unshortened =
-              refined.measures.length >= (1.0 - kSlideBelowShortening) * refined.seed_length;
-          if (segment.optimizer_goal && nearly_unshortened &&
-              (refined.status == OptimizationStatus::kOptimized ||
-               refined.status == OptimizationStatus::kSeedKept)) {
-            OptimizationResult slid = OptimizePath(*checker, refined.path, *segment.optimizer_goal,
-                                                   task_.planner, context_.cancel);
-            step->metrics.optimization_time_s += slid.time_s;
-            if (slid.status == OptimizationStatus::kCancelled) {
-              throw StepFailure{PlanStatus::kCancelled, "cancelled"};
-            }
-            std::string refused;
-            if (slid.status != OptimizationStatus::kOptimized) {
-              refused = slid.message;
-            } else if (segment.accept_end) {
-              refused = segment.accept_end(slid.path.back());
-              if (!refused.empty()) {
-                refused = "the straight segment cannot start where it ends: " + refused;
-              }
-            }
-            if (refused.empty()) {
-              on_optimizer_goal = true;
-              slid.message = refined.message + "; towards the pose goal: " + slid.message;
-              slid.seed_length = refined.seed_length;
-              slid.seed_smoothness = refined.seed_smoothness;
-              slid.objective_before = refined.objective_before;
-              slid.time_s += refined.time_s;
-              refined = std::move(slid);
-            } else {
-              refined.message += "; towards the pose goal: not taken (" + refused + ")";
-            }
-          }
           step->metrics.optimizer = task_.planner.optimizer;
           step->metrics.optimizer_outcome = refined.message;
           if (refined.status == OptimizationStatus::kCancelled) {
@@ -729,7 +675,6 @@ class TaskPlanner {
           continue;
         }
         plan.path = std::move(path);
-        plan.ended_on_optimizer_goal = on_optimizer_goal;
         seed_path = sampled.path;
         seed_resampled = optimized;
       }
@@ -738,8 +683,7 @@ class TaskPlanner {
 
     // Measured quality of what is returned.
     double goal_error = 0.0;
-    GoalReached(*vkc, plan.ended_on_optimizer_goal ? *segment.optimizer_goal : segment.goal,
-                plan.path.back(), &goal_error);
+    GoalReached(*vkc, segment.goal, plan.path.back(), &goal_error);
     step->metrics.goal_error = std::max(step->metrics.goal_error, goal_error);
     double min_clearance = std::numeric_limits<double>::infinity();
     {
@@ -891,14 +835,10 @@ class TaskPlanner {
   // A free segment to a pre-pose and a straight segment from there to the final pose, planned
   // backwards: final configurations are sampled first (closest to the current one first) and the
   // straight line is traced from each back to the pre-pose, until one reaches a pre-pose
-  // configuration x_pre that the free segment may end at. The free segment is sampled and
-  // optimised to exactly x_pre, then (with `slide`, if that left it about as long as its seed)
-  // optimised once more with the pre-pose itself as its goal, and the straight line re-traced from
-  // where that ends; when that fails, the free segment ends at
-  // x_pre with the traced line, so the straight segment cannot be blocked by the arm posture the
-  // free segment happened to end in. `to_pre`'s variable targets (the open gripper) hold along the
-  // line.
-  void PlanApproach(Segment to_pre, Segment straight, bool slide, StepPlan* step) {
+  // configuration that the free segment may end at. The free segment then goes to exactly that
+  // configuration, so the straight segment cannot be blocked by the arm posture the free segment
+  // happened to end in. `to_pre`'s variable targets (the open gripper) hold along the line.
+  void PlanApproach(Segment to_pre, Segment straight, StepPlan* step) {
     CheckTime();
     auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, straight.chain));
     std::unique_ptr<ConfigurationChecker> final_checker = MakeChecker(vkc, straight.allowed);
@@ -934,33 +874,12 @@ class TaskPlanner {
       return;
     }
     (void)last_problem;
-    // OMPL goes to exactly the traced line's start x_pre, and the optimiser first refines that
-    // path; then it may move the end anywhere on the pre-pose (within its tolerances, the open
-    // gripper held), i.e. along the pre-pose's IK manifold: with a fixed end a straight seed cannot
-    // get shorter. The straight segment is then re-traced from where the transit ended; if that
-    // fails, the transit to x_pre and the traced line are kept.
-    StepGoal pose_goal = to_pre.goal;
-    pose_goal.variable_tolerance = 1e-3;
-    StepGoal line_goal = straight.goal;
-    line_goal.variable_targets = to_pre.goal.variable_targets;
-    std::vector<Eigen::VectorXd> retraced;
-    const ConfigurationChecker& line_checker = *final_checker;
-    if (slide) to_pre.optimizer_goal = std::move(pose_goal);
-    to_pre.accept_end = [&](const Eigen::VectorXd& x_end) {
-      try {
-        retraced = StraightPathPreferRigid(line_checker, x_end, line_goal);
-        return std::string();
-      } catch (const StepFailure& failure) {
-        retraced.clear();
-        return failure.message;
-      }
-    };
     const Eigen::VectorXd& x_pre = traced.front();
     to_pre.goal.variable_targets.clear();
     for (int v = 0; v < vkc->num_positions(); ++v) to_pre.goal.variable_targets.push_back({v, x_pre[v]});
     to_pre.goal.variable_tolerance = 1e-3;
-    const SegmentPlan transit = PlanSegment(std::move(to_pre), step);
-    straight.traced = transit.ended_on_optimizer_goal ? std::move(retraced) : std::move(traced);
+    PlanSegment(std::move(to_pre), step);
+    straight.traced = std::move(traced);
     PlanSegment(std::move(straight), step);
   }
 
@@ -1053,13 +972,7 @@ class TaskPlanner {
     approach.straight = true;
     approach.goal.pose_targets = {PoseTarget{ee, X_WE_grasp}};
     approach.allowed = HandAgainst(o.name);
-    // Articulated objects are grasped without the slide: it moves the whole grasp configuration
-    // (the re-traced line carries the slid arm posture to the handle), i.e. the start of the joint
-    // motion that follows. Measured in the closed-loop simulation: the drawer's closing then
-    // tracked at 19.4 mm RMSE instead of 16.8 mm (over the 2 cm bound on 4 of 11 noise seeds).
-    const bool free_object =
-        o.model->supporting_joints(*link).empty() && o.model->num_positions() == 0;
-    PlanApproach(std::move(to_pre), std::move(approach), /*slide=*/free_object, step);
+    PlanApproach(std::move(to_pre), std::move(approach), step);
 
     PlanGripper(false, HandAgainst(o.name), step);
     step->events.push_back({StepEvent::Kind::kGripperClose, Now(*step), "", ""});
@@ -1068,6 +981,8 @@ class TaskPlanner {
     NoteHeld(step);
 
     // Free objects are lifted off their support; articulated ones stay for move_joint.
+    const bool free_object =
+        o.model->supporting_joints(*link).empty() && o.model->num_positions() == 0;
     if (free_object) {
       const Vkc held_chain = BuildVkc(world_, robot_);
       Segment lift;
@@ -1114,7 +1029,7 @@ class TaskPlanner {
       SolveIk(at_pre.model(), final_segment.goal.pose_targets, {}, {}, &x, &ik);
       final_segment.allowed = TouchingPairs(at_pre, x);
     }
-    PlanApproach(std::move(to_pre), std::move(final_segment), /*slide=*/true, step);
+    PlanApproach(std::move(to_pre), std::move(final_segment), step);
     step->target_object_pose = p.X_WO;
     step->target_tolerance = p.tolerance.position;
     if (p.into_object) step->target_container = *p.into_object + "/" + p.into_link.value_or("");

@@ -95,57 +95,6 @@ INSTANTIATE_TEST_SUITE_P(Seeds, BundledTask,
                                            SeedsCase{"bulb", 20, 19}),
                          [](const auto& param_info) { return std::string(param_info.param.task); });
 
-// The transit of a place, or of a free object's pick, ends at a pre-pose, not at one
-// configuration: once optimised to the traced configuration, its end may slide along the pose's IK
-// manifold, so even a straight seed gets shorter. On the bulb's pick and place and the cabinet's
-// place (their seeds are straight lines to the traced pre-pose configuration) the outcome says the
-// pose-goal solve was taken and the step's optimised length is strictly below its seed's (the
-// straight segments are the same in both); over seeds, every step that took it is no longer than
-// its seed, and no grasp of an articulated object takes it.
-TEST(BundledTask, TransitToThePrePoseSlidesAlongThePoseAndGetsShorter) {
-  struct Case {
-    const char* task;
-    std::vector<int> slid_steps;  // with the task's own seed
-  };
-  int taken = 0;
-  for (const Case& c : {Case{"bulb", {0, 1}}, Case{"cabinet", {4}}}) {
-    Task task = LoadTask(Example(c.task));
-    const std::uint32_t own_seed = task.planner.seed;
-    for (std::uint32_t seed : {own_seed, own_seed + 1, own_seed + 2}) {
-      task.planner.seed = seed;
-      const PlanResult plan = PlanTask(task);
-      const std::string label = std::string(c.task) + " seed " + std::to_string(seed);
-      ASSERT_EQ(plan.status, PlanStatus::kSuccess) << label << ": " << plan.message;
-      ExpectStepsKeepConstraints(plan, task, label);
-      if (seed == own_seed) {
-        for (int i : c.slid_steps) {
-          const StepMetrics& m = plan.steps.at(i).metrics;
-          EXPECT_NE(m.optimizer_outcome.find("towards the pose goal: optimized"),
-                    std::string::npos)
-              << label << " step " << i << ": " << m.optimizer_outcome;
-          EXPECT_LT(m.path_length, m.seed_path_length)
-              << label << " step " << i << ": optimised " << m.path_length << " vs seed "
-              << m.seed_path_length << " (" << m.optimizer_outcome << ")";
-        }
-      }
-      for (std::size_t i = 0; i < plan.steps.size(); ++i) {
-        const StepPlan& s = plan.steps[i];
-        if (s.metrics.optimizer_outcome.find("towards the pose goal: optimized") ==
-            std::string::npos) {
-          continue;
-        }
-        ++taken;
-        EXPECT_TRUE(s.action == "place" || s.held_object != "cabinet")
-            << label << " step " << i << " slid the grasp of an articulated object";
-        EXPECT_LE(s.metrics.path_length, s.metrics.seed_path_length * (1.0 + 1e-9))
-            << label << " step " << i << " (" << s.action << "): " << s.metrics.path_length
-            << " vs seed " << s.metrics.seed_path_length;
-      }
-    }
-  }
-  EXPECT_GE(taken, 6);
-}
-
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;

@@ -22,11 +22,7 @@
 ///                of E along −z by `retreat`.
 /// A free segment followed by a straight one (pick's approach, place's final segment) is planned
 /// backwards: final configurations are sampled first, the straight line is traced from each back
-/// to the pre-pose, and the free segment goes to exactly where the traced line starts; when that
-/// free segment's seed is (nearly) straight and the step places an object or picks a free one, the
-/// optimisation stage then lets its end slide along the pre-pose (its IK manifold, within the
-/// pre-pose's tolerances) and the straight line is re-traced from where it ends (the traced line
-/// is kept if that fails). Straight
+/// to the pre-pose, and the free segment goes to exactly where the traced line starts. Straight
 /// lines are traced by IK with the arm frozen first (the vehicle carries the rigid arm along the
 /// line), then with the whole chain.
 /// Contacts by design are allowed during the segments that make them: the hand against the object
