@@ -13,10 +13,9 @@
 # (examples/*.json for the task fuzzer, models/**/*.urdf for the URDF fuzzer).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# -O1 and line tables only: the sanitizers' own advice, and a build ~2x quicker than -O2 -g (a
-# report's stack trace still has files and lines).
-flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG"
-       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG")
+# -O2 and line tables only, as scripts/sanitize.sh asan (the same build; the reason is there).
+flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG"
+       -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG")
 seconds="${1:-60}"
 build_dir="${UAMP_ASAN_BUILD_DIR:-build-asan}"
 jobs="${UAMP_JOBS:-$(nproc)}"

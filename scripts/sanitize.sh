@@ -13,11 +13,13 @@
 # UAMP_JOBS (default nproc) bounds the build and the test run; CCACHE_DISABLE=1 measures a cold build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# -O1 and line tables only: the sanitizers' own advice, and a much quicker build than -O2 -g (a
-# report's stack trace still has files and lines). gcc spells line tables -g1.
+# -O2 and line tables only (a report's stack trace still has files and lines; gcc spells line
+# tables -g1). Not -O1: with Eigen's expression templates left un-inlined and every access checked
+# by UBSan, -O1 ran the planner ~200x slower than the normal build, so that the tests' sampling
+# budgets (wall-clock, like the users') ran out; -O2 keeps the sanitizers' checks and inlines them.
 flags() {
-  echo "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 $1 -DNDEBUG"
-  echo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 $1 -DNDEBUG"
+  echo "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 $1 -DNDEBUG"
+  echo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 $1 -DNDEBUG"
 }
 kind="${1:?usage: scripts/sanitize.sh asan|tsan}"
 jobs="${UAMP_JOBS:-$(nproc)}"
