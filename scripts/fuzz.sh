@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Builds every libFuzzer fuzzer of tests/fuzz (clang, ASan + UBSan, coverage instrumentation) and
 # runs each for SECONDS (default 60), one after the other. Exits non-zero when any fuzzer crashed,
-# broke a property or leaked; the input that did it is in $UAMP_ASAN_BUILD_DIR/artifacts/ (copy it
+# broke a property or leaked; the input that did it is in $UAMP_FUZZ_BUILD_DIR/artifacts/ (copy it
 # into tests/fuzz/regressions/<fuzzer>/ once fixed, so the fuzz_<fuzzer>_regressions test replays it).
 #
 #   bash scripts/fuzz.sh 600          # ten minutes per fuzzer
 #   UAMP_FUZZERS="task urdf" bash scripts/fuzz.sh 30
 #
-# The build is scripts/sanitize.sh asan's (build-asan/, the same configuration, so one compile serves
-# both). The corpus each run grows is kept in build-asan/corpus/<fuzzer>/;
+# The build is build-fuzz/ (UAMP_FUZZ_BUILD_DIR): scripts/sanitize.sh asan's flags plus libFuzzer's
+# coverage instrumentation (UAMP_FUZZ=ON), only the fuzzers and what they link. The corpus each run
+# grows is kept in build-fuzz/corpus/<fuzzer>/;
 # the seeds are tests/fuzz/seeds/<fuzzer>/, tests/fuzz/regressions/<fuzzer>/ and the bundled files
 # (examples/*.json for the task fuzzer, models/**/*.urdf for the URDF fuzzer).
 set -euo pipefail
@@ -17,11 +18,11 @@ cd "$(dirname "$0")/.."
 flags=(-DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG"
        -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG")
 seconds="${1:-60}"
-build_dir="${UAMP_ASAN_BUILD_DIR:-build-asan}"
+build_dir="${UAMP_FUZZ_BUILD_DIR:-build-fuzz}"
 jobs="${UAMP_JOBS:-$(nproc)}"
 fuzzers=(${UAMP_FUZZERS:-task rpc_line urdf plan_json})
 
-# Keep in step with scripts/sanitize.sh asan.
+# Keep in step with scripts/sanitize.sh asan (and UAMP_FUZZ=ON).
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${flags[@]}" -DUAMP_SANITIZE=address,undefined \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DUAMP_FUZZ=ON -DUAMP_BUILD_BENCHMARKS=OFF >/dev/null
 targets=()

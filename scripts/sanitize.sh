@@ -4,8 +4,11 @@
 #   bash scripts/sanitize.sh asan   # ASan + UBSan (clang): the whole test suite, in build-asan/
 #   bash scripts/sanitize.sh tsan   # TSan (gcc): the server tests and the parallel-collision test, in build-tsan/
 #
-# build-asan is also the fuzzers' build (scripts/fuzz.sh): clang, ASan + UBSan and libFuzzer's
-# coverage instrumentation on every target (UAMP_FUZZ=ON), so CI compiles the tree once for both.
+# build-asan is not the fuzzers' build (scripts/fuzz.sh, build-fuzz/): with libFuzzer's coverage
+# instrumentation on every target as well (UAMP_FUZZ=ON: trace-cmp hooks on every comparison), the
+# planner ran ~30x slower than the normal build (Sampling.FliesThroughAWindow: no path within its
+# 10 s budget in 20 of 20 runs, against 20 solved runs in 6.1 s), with perf showing the coverage and
+# poisoning hooks and Eigen left un-inlined, so the suite's wall-clock sampling budgets ran out.
 #
 # Every report aborts the test that made it (-fno-sanitize-recover=all, halt_on_error), so a report
 # is a failed test. Debian's libraries (OMPL, FCL, ODE, urdfdom, Assimp, …) are not instrumented;
@@ -30,7 +33,7 @@ case "$kind" in
   asan)
     build_dir="${UAMP_ASAN_BUILD_DIR:-build-asan}"
     sanitize="address,undefined"
-    compiler=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DUAMP_FUZZ=ON)
+    compiler=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DUAMP_FUZZ=OFF)
     mapfile -t flags < <(flags -gline-tables-only)
     targets=()            # everything
     ctest_args=()         # the whole suite

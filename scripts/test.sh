@@ -3,7 +3,7 @@
 # `uamp serve` included), then the reliability stages (tests/fuzz/README.md):
 #   1. the whole test suite again under ASan + UBSan  (scripts/sanitize.sh asan, build-asan/)
 #   2. the server and parallel-collision tests under TSan (scripts/sanitize.sh tsan, build-tsan/)
-#   3. every libFuzzer fuzzer for UAMP_FUZZ_SECONDS (default 30) s (scripts/fuzz.sh, build-asan/)
+#   3. every libFuzzer fuzzer for UAMP_FUZZ_SECONDS (default 30) s (scripts/fuzz.sh, build-fuzz/)
 # UAMP_RELIABILITY=0 skips the three stages (a quick local run). The two sanitizer stages run only
 # with UAMP_SANITIZERS=1 for now: they have not yet had a complete clean run on this tree (the
 # machine's time ran out first); turn them on by default once `scripts/sanitize.sh asan` and
