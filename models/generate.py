@@ -578,9 +578,20 @@ BULB_NECK = (0.016, 0.012)
 BULB_GLASS_RADIUS = 0.014
 BULB_GLASS_CENTRE = BULB_SCREW[1] + BULB_NECK[1] + BULB_GLASS_RADIUS  # 0.046
 SOCKET_SEAT_DEPTH = 0.022      # ceiling mount -> seat (down)
-SOCKET_HOLE_HALF, SOCKET_SLEEVE_HALF = 0.013, 0.02
 SOCKET_CANOPY = (0.09, 0.02)
-SOCKET_SLEEVE = (0.02, 0.04)   # z range below the mount: from 0.02 to 0.04
+# The bore fits the screw with 0.5 mm a side (the screw is a 14 mm square, the bore a 15 mm one);
+# the contact at its top is where the screw's tip ends: the seat is a physical stop.
+SOCKET_BORE_HALF, SOCKET_SLEEVE_HALF = 0.0075, 0.02
+SOCKET_CONTACT = (0.020, 0.022)  # z range below the mount: the centre contact
+SOCKET_BORE = (0.020, 0.032)     # the sleeve around the bore
+# Below the bore a chamfered mouth (a funnel) guides a screw that arrives off the axis into the
+# bore: its walls lean SOCKET_FUNNEL_ANGLE from the feed axis, steep enough for the screw to slide
+# up them against friction 0.8 (tan 28° = 0.53 < 1/0.8) and wide enough at the mouth to catch a
+# screw up to ~1 cm off the axis. It ends 6 mm above the fingertips of a hand holding a seated bulb
+# (the fingertips reach 12 mm past the grasp frame: 0.056 below the mount).
+SOCKET_FUNNEL = (0.032, 0.050)   # z range below the mount
+SOCKET_FUNNEL_ANGLE = math.radians(28.0)
+SOCKET_FUNNEL_WALL = 0.003       # wall thickness
 
 
 def make_bulb():
@@ -605,20 +616,43 @@ def make_bulb():
 
 def make_socket():
     canopy = Box((SOCKET_CANOPY[0], SOCKET_CANOPY[0], SOCKET_CANOPY[1]),
-                 (0, 0, -SOCKET_CANOPY[1] / 2), mass=0.12, name="canopy")
-    zr = (-SOCKET_SLEEVE[1], -SOCKET_SLEEVE[0])
-    a, b = SOCKET_HOLE_HALF, SOCKET_SLEEVE_HALF
-    sleeve = [span_box((a, b), (-b, b), zr, mass=0.009, name="sleeve_px"),
-              span_box((-b, -a), (-b, b), zr, mass=0.009, name="sleeve_nx"),
-              span_box((-a, a), (a, b), zr, mass=0.006, name="sleeve_py"),
-              span_box((-a, a), (-b, -a), zr, mass=0.006, name="sleeve_ny")]
-    parts = [canopy] + sleeve
+                 (0, 0, -SOCKET_CANOPY[1] / 2), mass=0.122, name="canopy")
+    a, b = SOCKET_BORE_HALF, SOCKET_SLEEVE_HALF
+    contact = span_box((-a, a), (-a, a), (-SOCKET_CONTACT[1], -SOCKET_CONTACT[0]), mass=0.002,
+                       name="contact")
+    zr = (-SOCKET_BORE[1], -SOCKET_BORE[0])
+    sleeve = [span_box((a, b), (-b, b), zr, mass=0.006, name="sleeve_px"),
+              span_box((-b, -a), (-b, b), zr, mass=0.006, name="sleeve_nx"),
+              span_box((-a, a), (a, b), zr, mass=0.003, name="sleeve_py"),
+              span_box((-a, a), (-b, -a), zr, mass=0.003, name="sleeve_ny")]
+    # Funnel walls: boxes whose inner face runs from the bore's edge at the top of the funnel to
+    # the mouth, leaning SOCKET_FUNNEL_ANGLE outwards; each is as wide as the mouth plus the wall,
+    # so neighbouring walls overlap at the corners (outside the opening).
+    top, bottom = -SOCKET_FUNNEL[0], -SOCKET_FUNNEL[1]
+    th, t = SOCKET_FUNNEL_ANGLE, SOCKET_FUNNEL_WALL
+    mouth = a + (top - bottom) * math.tan(th)
+    length = (top - bottom) / math.cos(th)
+    width = 2.0 * (mouth + t)
+    r_inner = (a + mouth) / 2.0  # inner face's middle, off the axis
+    r_centre = r_inner + 0.5 * t * math.cos(th)
+    z_centre = (top + bottom) / 2.0 + 0.5 * t * math.sin(th)
+    funnel = [Box((t, width, length), (r_centre, 0, z_centre), (0, -th, 0), mass=0.002,
+                  name="funnel_px"),
+              Box((t, width, length), (-r_centre, 0, z_centre), (0, th, 0), mass=0.002,
+                  name="funnel_nx"),
+              Box((width, t, length), (0, r_centre, z_centre), (th, 0, 0), mass=0.002,
+                  name="funnel_py"),
+              Box((width, t, length), (0, -r_centre, z_centre), (-th, 0, 0), mass=0.002,
+                  name="funnel_ny")]
+    parts = [canopy, contact] + sleeve + funnel
     visuals = [with_material(Cylinder(SOCKET_CANOPY[0] / 2, SOCKET_CANOPY[1], canopy.xyz),
-                             "white")] + tint(sleeve, "dark")
+                             "white")] + tint([contact] + sleeve + funnel, "dark")
     links = [Link("socket", composite_inertial(parts, 0.15), parts, visuals, material="white",
                   comment="Frame at the ceiling mount (top of the canopy), z up; the socket "
-                          "hangs below.")]
-    links.append(Link("socket_seat", comment="Where the bulb's root frame ends when screwed in."))
+                          "hangs below: a square bore that fits the bulb's screw, its contact "
+                          "at the seat, and a chamfered mouth.")]
+    links.append(Link("socket_seat", comment="Where the bulb's root frame ends when screwed in: "
+                                             "its tip on the contact."))
     joints = [Joint("socket_seat_mount", "fixed", "socket", "socket_seat",
                     (0, 0, -SOCKET_SEAT_DEPTH), (PI, 0, 0))]
     return robot_xml("socket", "A ceiling lamp socket; the bulb is fed straight up into it.",

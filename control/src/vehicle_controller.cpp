@@ -1,5 +1,6 @@
 #include "uamp/control/vehicle_controller.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,27 @@ void CheckStable(const AxisGains& g, const char* loop) {
   }
 }
 
+// Blended gains k(w) = a + w (b − a), w ∈ [0, 1]: each end stable does not make every blend stable
+// (k1 k2 − k3 is quadratic in w, its w² coefficient (b1 − a1)(b2 − a2)); check its minimum.
+void CheckBlendStable(const AxisGains& a, const AxisGains& b, const char* loop) {
+  for (int i = 0; i < 3; ++i) {
+    const double d1 = b.k1[i] - a.k1[i], d2 = b.k2[i] - a.k2[i], d3 = b.k3[i] - a.k3[i];
+    const double c0 = a.k1[i] * a.k2[i] - a.k3[i];
+    const double c1 = a.k1[i] * d2 + a.k2[i] * d1 - d3;
+    const double c2 = d1 * d2;
+    auto margin = [&](double w) { return c0 + w * (c1 + w * c2); };
+    double worst = std::min(margin(0.0), margin(1.0));
+    if (c2 > 0.0) {
+      const double vertex = -c1 / (2.0 * c2);
+      if (vertex > 0.0 && vertex < 1.0) worst = std::min(worst, margin(vertex));
+    }
+    if (!(worst > 0.0)) {
+      throw std::invalid_argument(std::string(loop) + " gains on axis " + std::to_string(i) +
+                                  ": some blend of the two gain sets is unstable (k1 k2 ≤ k3)");
+    }
+  }
+}
+
 }  // namespace
 
 VehicleController::VehicleController(const PlatformModel& platform,
@@ -27,6 +49,10 @@ VehicleController::VehicleController(const PlatformModel& platform,
     : allocator_(platform, options.allocation), options_(options) {
   CheckStable(options.position, "position");
   CheckStable(options.attitude, "attitude");
+  if (options.attitude_through_tilt) {
+    CheckStable(*options.attitude_through_tilt, "attitude (through tilt)");
+    CheckBlendStable(options.attitude, *options.attitude_through_tilt, "attitude");
+  }
   if (!((options.max_position_integral.array() >= 0.0).all() &&
         (options.max_attitude_integral.array() >= 0.0).all())) {
     throw std::invalid_argument("vehicle controller: integral bounds must be non-negative");
@@ -48,6 +74,21 @@ void VehicleController::Reset(VehicleControllerWorkspace* ws) const {
 void VehicleController::SetActuatorState(const GeneratorCommands& measured,
                                          VehicleControllerWorkspace* ws) const {
   allocator_.SetActuatorState(measured, &ws->allocation);
+}
+
+AxisGains VehicleController::AttitudeGains(const Eigen::Vector3d& force_B) const {
+  const VehicleControllerOptions& o = options_;
+  if (!o.attitude_through_tilt) return o.attitude;
+  const double norm = force_B.norm();
+  // No force to point (free fall commanded): no preferred way of making torque; keep the tilt gains.
+  const double nz2 = norm > 1e-9 ? (force_B.z() / norm) * (force_B.z() / norm) : 0.0;
+  const Eigen::Vector3d weight(nz2, nz2, 1.0 - nz2);  // share of the thrust-difference gains
+  const AxisGains& tilt = *o.attitude_through_tilt;
+  AxisGains g;
+  g.k1 = tilt.k1 + weight.cwiseProduct(o.attitude.k1 - tilt.k1);
+  g.k2 = tilt.k2 + weight.cwiseProduct(o.attitude.k2 - tilt.k2);
+  g.k3 = tilt.k3 + weight.cwiseProduct(o.attitude.k3 - tilt.k3);
+  return g;
 }
 
 VehicleCommand VehicleController::Update(const VehicleState& x, const VehicleReference& r,
@@ -78,8 +119,9 @@ VehicleCommand VehicleController::Update(const VehicleState& x, const VehicleRef
   // Virtual inputs.
   out.u_v = r.a_WB + o.position.k1.cwiseProduct(out.e_v) + o.position.k2.cwiseProduct(out.e_p) +
             o.position.k3.cwiseProduct(ws->position_integral);
-  out.u_w = R_err * r.dw_BB - w.cross(w_r) + o.attitude.k1.cwiseProduct(out.e_w) +
-            o.attitude.k2.cwiseProduct(out.e_R) + o.attitude.k3.cwiseProduct(ws->attitude_integral);
+  const AxisGains attitude = AttitudeGains(R.transpose() * (out.u_v + Eigen::Vector3d(0.0, 0.0, kGravity)));
+  out.u_w = R_err * r.dw_BB - w.cross(w_r) + attitude.k1.cwiseProduct(out.e_w) +
+            attitude.k2.cwiseProduct(out.e_R) + attitude.k3.cwiseProduct(ws->attitude_integral);
 
   // Feedback linearisation with J(q_M) and τ_g(q_M) of the current arm configuration.
   Eigen::Matrix3d I_BO;

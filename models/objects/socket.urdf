@@ -5,12 +5,12 @@
 <robot name="socket">
   <material name="dark"><color rgba="0.15 0.15 0.17 1"/></material>
   <material name="white"><color rgba="0.93 0.93 0.9 1"/></material>
-  <!-- Frame at the ceiling mount (top of the canopy), z up; the socket hangs below. -->
+  <!-- Frame at the ceiling mount (top of the canopy), z up; the socket hangs below: a square bore that fits the bulb's screw, its contact at the seat, and a chamfered mouth. -->
   <link name="socket">
     <inertial>
-      <origin xyz="0 0 -0.014" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.013682442275" rpy="0 0 0"/>
       <mass value="0.15"/>
-      <inertia ixx="0.000101316" ixy="0" ixz="0" iyy="0.00010125" iyz="0" izz="0.000173366"/>
+      <inertia ixx="0.000101170172716" ixy="0" ixz="0" iyy="0.000100895172716" iyz="0" izz="0.000172746787414"/>
     </inertial>
     <visual>
       <origin xyz="0 0 -0.01" rpy="0 0 0"/>
@@ -18,47 +18,92 @@
       <material name="white"/>
     </visual>
     <visual>
-      <origin xyz="0.0165 0 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.007 0.04 0.02"/></geometry>
+      <origin xyz="0 0 -0.021" rpy="0 0 0"/>
+      <geometry><box size="0.015 0.015 0.002"/></geometry>
       <material name="dark"/>
     </visual>
     <visual>
-      <origin xyz="-0.0165 0 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.007 0.04 0.02"/></geometry>
+      <origin xyz="0.01375 0 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.0125 0.04 0.012"/></geometry>
       <material name="dark"/>
     </visual>
     <visual>
-      <origin xyz="0 0.0165 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.026 0.007 0.02"/></geometry>
+      <origin xyz="-0.01375 0 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.0125 0.04 0.012"/></geometry>
       <material name="dark"/>
     </visual>
     <visual>
-      <origin xyz="0 -0.0165 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.026 0.007 0.02"/></geometry>
+      <origin xyz="0 0.01375 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.015 0.0125 0.012"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.01375 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.015 0.0125 0.012"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0.0136098062742 0 -0.0402957926558" rpy="0 -0.488692190558 0"/>
+      <geometry><box size="0.003 0.0401415395398 0.0203862609124"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <visual>
+      <origin xyz="-0.0136098062742 0 -0.0402957926558" rpy="0 0.488692190558 0"/>
+      <geometry><box size="0.003 0.0401415395398 0.0203862609124"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0.0136098062742 -0.0402957926558" rpy="0.488692190558 0 0"/>
+      <geometry><box size="0.0401415395398 0.003 0.0203862609124"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0 -0.0136098062742 -0.0402957926558" rpy="-0.488692190558 0 0"/>
+      <geometry><box size="0.0401415395398 0.003 0.0203862609124"/></geometry>
       <material name="dark"/>
     </visual>
     <collision name="canopy">
       <origin xyz="0 0 -0.01" rpy="0 0 0"/>
       <geometry><box size="0.09 0.09 0.02"/></geometry>
     </collision>
+    <collision name="contact">
+      <origin xyz="0 0 -0.021" rpy="0 0 0"/>
+      <geometry><box size="0.015 0.015 0.002"/></geometry>
+    </collision>
     <collision name="sleeve_px">
-      <origin xyz="0.0165 0 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.007 0.04 0.02"/></geometry>
+      <origin xyz="0.01375 0 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.0125 0.04 0.012"/></geometry>
     </collision>
     <collision name="sleeve_nx">
-      <origin xyz="-0.0165 0 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.007 0.04 0.02"/></geometry>
+      <origin xyz="-0.01375 0 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.0125 0.04 0.012"/></geometry>
     </collision>
     <collision name="sleeve_py">
-      <origin xyz="0 0.0165 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.026 0.007 0.02"/></geometry>
+      <origin xyz="0 0.01375 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.015 0.0125 0.012"/></geometry>
     </collision>
     <collision name="sleeve_ny">
-      <origin xyz="0 -0.0165 -0.03" rpy="0 0 0"/>
-      <geometry><box size="0.026 0.007 0.02"/></geometry>
+      <origin xyz="0 -0.01375 -0.026" rpy="0 0 0"/>
+      <geometry><box size="0.015 0.0125 0.012"/></geometry>
+    </collision>
+    <collision name="funnel_px">
+      <origin xyz="0.0136098062742 0 -0.0402957926558" rpy="0 -0.488692190558 0"/>
+      <geometry><box size="0.003 0.0401415395398 0.0203862609124"/></geometry>
+    </collision>
+    <collision name="funnel_nx">
+      <origin xyz="-0.0136098062742 0 -0.0402957926558" rpy="0 0.488692190558 0"/>
+      <geometry><box size="0.003 0.0401415395398 0.0203862609124"/></geometry>
+    </collision>
+    <collision name="funnel_py">
+      <origin xyz="0 0.0136098062742 -0.0402957926558" rpy="0.488692190558 0 0"/>
+      <geometry><box size="0.0401415395398 0.003 0.0203862609124"/></geometry>
+    </collision>
+    <collision name="funnel_ny">
+      <origin xyz="0 -0.0136098062742 -0.0402957926558" rpy="-0.488692190558 0 0"/>
+      <geometry><box size="0.0401415395398 0.003 0.0203862609124"/></geometry>
     </collision>
   </link>
-  <!-- Where the bulb's root frame ends when screwed in. -->
+  <!-- Where the bulb's root frame ends when screwed in: its tip on the contact. -->
   <link name="socket_seat"/>
   <joint name="socket_seat_mount" type="fixed">
     <parent link="socket"/>

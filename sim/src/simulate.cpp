@@ -48,6 +48,11 @@ using control::kNumGenerators;
 
 // Largest measured offset of a grasp frame from the plan that the reference follows [m].
 constexpr double kMaxReferenceOffset = 0.05;
+// Straight insertion into a seat (a bulb into its socket): the reference is carried this far past the
+// seat along the insertion [m], blended in over the last kInsertionPreloadTime before the release and
+// out again over as long after it [s] — see ClosedLoop::InsertionPreload.
+constexpr double kInsertionPreload = 0.004;
+constexpr double kInsertionPreloadTime = 0.3;
 
 struct InvalidPlan {
   std::string message;
@@ -90,6 +95,10 @@ struct StepTrack {
   Eigen::Vector3d offset_start_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d offset_end_W = Eigen::Vector3d::Zero();
   bool offset_end_in_hand = false;
+  // A straight place into a container with a seat frame: the insertion preload (world axes, its
+  // length kInsertionPreload) and the release time [s, simulated].
+  std::optional<Eigen::Vector3d> preload_W;
+  double release_time = 0.0;
 };
 
 // Quintic blend 0 → 1 over τ ∈ [0, 1] with zero rate and acceleration at both ends: s, ds/dτ, d²s/dτ².
@@ -232,6 +241,7 @@ class ClosedLoop {
       tracks_.push_back(std::move(track));
     }
     total_time_ = t + so.duration_margin_s;
+    for (std::size_t k = 0; k < tracks_.size(); ++k) SetInsertionPreload(k, &tracks_[k]);
     // The planned end-effector position at each pick's attach event (robot forward kinematics at the
     // planned configuration): the measured grasp frame is compared with it when the pick starts.
     std::shared_ptr<const planner::Model> robot_model = task_.robot.model;
@@ -333,7 +343,8 @@ class ClosedLoop {
       a_arm_ref_[j] = ref_qdd_[track.arm_index[j]];
     }
     if (track.gripper_index >= 0) gripper_ref_ = ref_q_[track.gripper_index];
-    const Eigen::Matrix3d offset = ReferenceOffset(track, t);
+    Eigen::Matrix3d offset = ReferenceOffset(track, t) + InsertionPreload(track, t);
+    if (k > 0) offset += InsertionPreload(tracks_[k - 1], t);  // a release at the step's very end
     base_ref_.topRows<3>() += offset;
     reference_ = control::VehicleReferenceFromVirtualJoints(base_ref_.col(0), base_ref_.col(1),
                                                             base_ref_.col(2));
@@ -360,6 +371,52 @@ class ClosedLoop {
     out.col(0) = track.offset_start_W + b[0] * change;
     out.col(1) = b[1] / duration * change;
     out.col(2) = b[2] / (duration * duration) * change;
+    return out;
+  }
+
+  // A straight place into a container link L that declares a seat frame L_seat (the bulb into its
+  // socket): the plan's reference ends exactly at the seat, where the socket's contact stops the
+  // object, and the vehicle trails its reference by a millimetre or two (the funnel of the socket's
+  // mouth, guiding the screw onto the axis, slows it too): released there, the bulb would end short
+  // of its seat. As a real insertion does (an impedance with a set point behind the contact), the
+  // reference is carried kInsertionPreload past the seat along the insertion over the last
+  // kInsertionPreloadTime before the release, so the object is pressed onto the contact when the
+  // gripper lets go (the position loop's stiffness m·K2 ≈ 23 N/m: ≈ 0.1 N), and brought back over as
+  // long after it. The success check is unchanged: the object's root within the step's tolerance of
+  // its target on the simulated state.
+  void SetInsertionPreload(std::size_t k, StepTrack* track) const {
+    const auto* place = std::get_if<planner::PlaceStep>(&task_.steps[k]);
+    if (!place || !place->straight || !place->release || !place->into_object) return;
+    const std::string link = place->into_link.value_or("");
+    try {
+      physics_->ObjectLinkPose(*place->into_object, link + "_seat");
+    } catch (const std::invalid_argument&) {
+      return;  // no seat: the object rests by contact, nothing to press it onto
+    }
+    for (const planner::StepEvent& e : track->plan->events) {
+      if (e.kind != planner::StepEvent::Kind::kDetach) continue;
+      const Eigen::Isometry3d& X_target =
+          track->plan->target_object_pose ? *track->plan->target_object_pose : place->X_WO;
+      // The planner feeds the object along its own −z into place (PlanPlace's straight segment).
+      track->preload_W = -kInsertionPreload * X_target.linear().col(2);
+      track->release_time = track->start + e.time_s;
+    }
+  }
+
+  // The preload's offset, rate and acceleration at t (columns; zero outside the blend).
+  Eigen::Matrix3d InsertionPreload(const StepTrack& track, double t) const {
+    Eigen::Matrix3d out = Eigen::Matrix3d::Zero();
+    if (!track.preload_W) return out;
+    const double T = kInsertionPreloadTime;
+    const double since = t - (track.release_time - T);
+    if (since <= 0.0 || since >= 2.0 * T) return out;
+    // In over [release − T, release], out over [release, release + T].
+    const bool in = since < T;
+    const Eigen::Vector3d b = Blend(in ? since / T : 2.0 - since / T);
+    const double sign = in ? 1.0 : -1.0;
+    out.col(0) = b[0] * *track.preload_W;
+    out.col(1) = sign * b[1] / T * *track.preload_W;
+    out.col(2) = b[2] / (T * T) * *track.preload_W;
     return out;
   }
 

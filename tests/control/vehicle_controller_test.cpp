@@ -391,6 +391,61 @@ TEST(VehicleController, RejectsUnstableGains) {
                   ::testing::HasSubstr("attitude gains on axis 1")));
 }
 
+// The attitude gains scheduled by how the generators make torque: thrust differences (roll and
+// pitch upright or inverted, yaw on the side) or tilting (the others), weighted by n_z² of the
+// commanded force's direction n.
+TEST(VehicleController, AttitudeGainsFollowTheThrustDirection) {
+  const PlatformModel platform = PlatformModel::FromModel(test::MakeTestUamModel());
+  VehicleControllerOptions options;
+  const AxisGains fast = options.attitude;
+  const AxisGains slow = AxisGains::Uniform(GainsFromPoles(2.5, 5.0, 0.8));
+  // Without the option: the same gains whatever the force.
+  {
+    const VehicleController c(platform, options);
+    const AxisGains g = c.AttitudeGains(Eigen::Vector3d(0.0, 12.0, 0.0));
+    EXPECT_TRUE(test::MatricesNear(g.k2, fast.k2, 0.0));
+  }
+  options.attitude_through_tilt = slow;
+  const VehicleController c(platform, options);
+  auto expect_blend = [&](const Eigen::Vector3d& force, const Eigen::Vector3d& weight) {
+    const AxisGains g = c.AttitudeGains(force);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(g.k1[i], slow.k1[i] + weight[i] * (fast.k1[i] - slow.k1[i]), 1e-12) << i;
+      EXPECT_NEAR(g.k2[i], slow.k2[i] + weight[i] * (fast.k2[i] - slow.k2[i]), 1e-12) << i;
+      EXPECT_NEAR(g.k3[i], slow.k3[i] + weight[i] * (fast.k3[i] - slow.k3[i]), 1e-12) << i;
+    }
+  };
+  expect_blend(Eigen::Vector3d(0.0, 0.0, 12.0), Eigen::Vector3d(1.0, 1.0, 0.0));   // upright
+  expect_blend(Eigen::Vector3d(0.0, 0.0, -12.0), Eigen::Vector3d(1.0, 1.0, 0.0));  // inverted
+  expect_blend(Eigen::Vector3d(0.0, 12.0, 0.0), Eigen::Vector3d(0.0, 0.0, 1.0));   // on its side
+  expect_blend(Eigen::Vector3d(3.0, 4.0, 0.0), Eigen::Vector3d(0.0, 0.0, 1.0));
+  expect_blend(Eigen::Vector3d(0.0, 1.0, 1.0), Eigen::Vector3d(0.5, 0.5, 0.5));    // 45° roll
+  expect_blend(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 1.0));           // no force
+  // Every blend of two stable sets with these gains is stable (the constructor's check).
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  for (int k = 0; k < 200; ++k) {
+    const AxisGains g = c.AttitudeGains(Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_GT(g.k1[i] * g.k2[i], g.k3[i]) << "axis " << i;
+      ASSERT_GE(g.k2[i], std::min(slow.k2[i], fast.k2[i]) - 1e-12);
+      ASSERT_LE(g.k2[i], std::max(slow.k2[i], fast.k2[i]) + 1e-12);
+    }
+  }
+}
+
+// Two stable gain sets whose blend is not: (1, 1, 0.5) and (10, 10, 99) — half-way k1 k2 = 30.25
+// against k3 = 49.75.
+TEST(VehicleController, RejectsAnUnstableBlendOfAttitudeGains) {
+  const PlatformModel platform = PlatformModel::FromModel(test::MakeTestUamModel());
+  VehicleControllerOptions options;
+  options.attitude = AxisGains::Uniform({10.0, 10.0, 99.0});
+  options.attitude_through_tilt = AxisGains::Uniform({1.0, 1.0, 0.5});
+  EXPECT_THAT([&] { VehicleController c(platform, options); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  ::testing::HasSubstr("some blend of the two gain sets is unstable")));
+}
+
 // References from a planner trajectory of the virtual base joints: ω and ω̇ against finite
 // differences of the sampled attitude.
 TEST(Reference, VirtualJointsGiveConsistentRates) {

@@ -7,6 +7,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision_object.h>
 #include <fcl/narrowphase/distance.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
@@ -761,38 +762,95 @@ TEST(ObjectModels, DrawerSlidesOutTowardsTheRobot) {
   EXPECT_TRUE(MatricesNear(open - closed, Eigen::Vector3d(-slider->limits->upper, 0, 0), 1e-12));
 }
 
-TEST(ObjectModels, BulbFitsTheSocketSeatAndItsStraightFeed) {
+// The socket guides the bulb like a real lamp socket: a square bore that fits the screw with 0.5 mm
+// a side, its contact exactly at the seat (a physical stop), and a chamfered mouth (funnel) whose
+// walls lean 28° from the feed axis — below atan(1/μ) = 51° for the simulator's friction μ = 0.8,
+// so a screw pushed up against a wall slides towards the axis instead of sticking.
+TEST(ObjectModels, BulbSeatsOnTheSocketContactAndItsMouthGuidesTheScrew) {
   const urdf::ModelInterfaceSharedPtr socket = LoadUrdf("objects/socket.urdf");
   const urdf::ModelInterfaceSharedPtr bulb = LoadUrdf("objects/bulb.urdf");
   const LinkPoses socket_poses = ComputeLinkPoses(*socket, {});
   const Eigen::Isometry3d& X_SSeat = socket_poses.at("socket_seat");
   EXPECT_TRUE(MatricesNear(X_SSeat.matrix(), Pose({0, 0, -0.022}, Rx(kPi)).matrix(), 1e-11));
   const std::vector<Body> socket_bodies = Bodies(*socket, socket_poses, "socket");
-  auto clearance = [&](const Eigen::Isometry3d& X_SBulb) {
-    double closest = 1e9;
+  // The closest socket part to the bulb at X_SBulb (and which it is).
+  auto closest = [&](const Eigen::Isometry3d& X_SBulb, std::string* socket_part = nullptr,
+                     std::string* bulb_part = nullptr) {
+    double best = 1e9;
     for (const Body& b : Bodies(*bulb, ComputeLinkPoses(*bulb, {}, X_SBulb), "bulb")) {
-      for (const Body& s : socket_bodies) closest = std::min(closest, Distance(b, s));
+      for (const Body& s : socket_bodies) {
+        const double d = Distance(b, s);
+        if (d < best) {
+          best = d;
+          if (socket_part) *socket_part = s.shape;
+          if (bulb_part) *bulb_part = b.shape;
+        }
+      }
     }
-    return closest;
+    return best;
   };
-  // Seated: within a few millimetres of the socket but clear of it.
-  const double seated = clearance(X_SSeat);
-  EXPECT_GE(seated, 0.001);
-  EXPECT_LE(seated, 0.005);
-  // Fed straight up along the seat's axis, from 6 cm below, at any angle about that axis and up
-  // to 1.5 mm off the axis, the bulb stays 1 mm clear of the socket.
+  auto clear_of_all_but_contact = [&](const Eigen::Isometry3d& X_SBulb) {
+    double best = 1e9;
+    for (const Body& b : Bodies(*bulb, ComputeLinkPoses(*bulb, {}, X_SBulb), "bulb")) {
+      for (const Body& s : socket_bodies) {
+        if (s.shape != "contact") best = std::min(best, Distance(b, s));
+      }
+    }
+    return best;
+  };
+  // Seated: the screw's tip on the contact, the screw 0.5 mm clear of the bore.
+  std::string part;
+  EXPECT_NEAR(closest(X_SSeat, &part), 0.0, 1e-9);
+  EXPECT_EQ(part, "contact");
+  EXPECT_NEAR(clear_of_all_but_contact(X_SSeat), 0.0005, 1e-9);
+  // Fed straight up along the seat's axis from 6 cm below, turned about that axis by up to the
+  // place tolerance (0.02 rad: the square screw in the square bore) and up to 0.1 mm off the axis,
+  // the bulb stays 0.2 mm clear of every part but the contact, and clear of that until the seat.
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> angle(-kPi, kPi);
-  std::uniform_real_distribution<double> radius(0.0, 0.0015);
+  std::uniform_real_distribution<double> turn(-0.02, 0.02);
   for (int sample = 0; sample < 200; ++sample) {
     const double s = 0.06 * (sample % 100) / 99.0;  // distance still to go
-    const double r = sample < 100 ? 0.0015 : radius(rng);
+    const double r = sample < 100 ? 0.0001 : 0.0;
     const double direction = angle(rng);
     const Eigen::Isometry3d X_SBulb =
         Pose({r * std::cos(direction), r * std::sin(direction), 0.0}) * X_SSeat *
-        Pose({0, 0, s}, Rz(angle(rng)));
-    ASSERT_GE(clearance(X_SBulb), 0.001) << "sample " << sample << " at " << s << " m to go";
+        Pose({0, 0, s}, Rz(turn(rng)));
+    ASSERT_GE(clear_of_all_but_contact(X_SBulb), 0.0002)
+        << "sample " << sample << " at " << s << " m to go";
+    if (s > 1e-4) {
+      ASSERT_GT(closest(X_SBulb), 0.0) << "sample " << sample << " at " << s << " m to go";
+    }
   }
+  // Fed straight up up to 9 mm off the axis (in any direction), the first thing the bulb touches is
+  // a funnel wall, with its screw: nothing flat faces the feed (where a screw off the axis would
+  // jam), and the wall turns it towards the bore.
+  for (int sample = 0; sample < 120; ++sample) {
+    const double r = 0.009 * (sample % 12 + 1) / 12.0;
+    const double direction = angle(rng);
+    const Eigen::Vector3d off(r * std::cos(direction), r * std::sin(direction), 0.0);
+    double s = 0.06;
+    std::string socket_part, bulb_part;
+    while (s > 0.0 && closest(Pose(off) * X_SSeat * Pose({0, 0, s}, Rz(turn(rng))), &socket_part,
+                              &bulb_part) > 0.0) {
+      s -= 0.0002;
+    }
+    ASSERT_GT(s, 0.0) << "sample " << sample << ": reached the seat " << r << " m off the axis";
+    EXPECT_THAT(socket_part, ::testing::StartsWith("funnel_"))
+        << "sample " << sample << ", " << r << " m off the axis, " << s << " m to go";
+    EXPECT_EQ(bulb_part, "screw") << "sample " << sample << ", " << r << " m off the axis";
+  }
+  // The funnel walls lean 28° from the feed axis (their long side), within the friction cone's
+  // complement: tan 28° = 0.53 < 1/μ = 1.25.
+  int walls = 0;
+  for (const urdf::CollisionSharedPtr& c : socket->getLink("socket")->collision_array) {
+    if (c->name.rfind("funnel_", 0) != 0) continue;
+    ++walls;
+    const Eigen::Vector3d along = ToIsometry(c->origin).linear().col(2);
+    EXPECT_NEAR(std::acos(along.z()), 28.0 * kPi / 180.0, 1e-9) << c->name;
+    EXPECT_LT(std::tan(std::acos(along.z())), 1.0 / 0.8) << c->name;
+  }
+  EXPECT_EQ(walls, 4);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -935,12 +993,14 @@ TEST(Witness, RobotReachesEveryDocumentedGraspClearOfTheScene) {
         }
       }
     }
-    // A held free object (toy, bulb) stays clear of the rest of the scene by 1 mm.
+    // A held free object (toy, bulb) stays clear of the rest of the scene by 1 mm — except the
+    // socket a bulb is screwed into (its tip on the contact, 0.5 mm in the bore: the test above).
     const std::string& held_file = w.scene[w.grasped].file;
     if (held_file.ends_with("toy.urdf") || held_file.ends_with("bulb.urdf")) {
       for (const Body& part : scene[w.grasped]) {
         for (size_t other = 0; other < scene.size(); ++other) {
           if (static_cast<int>(other) == w.grasped) continue;
+          if (held_file.ends_with("bulb.urdf") && w.scene[other].file.ends_with("socket.urdf")) continue;
           for (const Body& rest : scene[other]) {
             EXPECT_GE(Distance(part, rest), 0.001) << Describe(part) << " vs " << Describe(rest);
           }

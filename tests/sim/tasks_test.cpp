@@ -2,6 +2,7 @@
 // over ten seeds, tracking within 2 cm / 2° per step, and a deliberately wrong plan that the physics
 // refuses.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -116,7 +117,7 @@ TEST_P(BundledTask, TracksWithinTwoCentimetresAndTwoDegreesPerStep) {
             << " mm, attitude RMSE " << worst_attitude * 180 / M_PI << " deg\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Examples, BundledTask, ::testing::Values("cabinet", "drawer"));
+INSTANTIATE_TEST_SUITE_P(Examples, BundledTask, ::testing::Values("cabinet", "drawer", "bulb"));
 
 // The drawer task planned in full: the re-grasp of the handle (step 5) used to miss it by 11.7 mm
 // against the 10 mm grasp tolerance — the plan leaves the drawer at 0.24 (within the step's 0.02
@@ -134,21 +135,27 @@ TEST(DrawerTask, SucceedsPhysicallyWithNoiseAndDelay) {
   EXPECT_LE(r.steps[6].error, r.steps[6].tolerance) << "drawer at " << r.steps[6].measured;
 }
 
-// The light-bulb task: NOT MET YET, so disabled. Two causes of the divergence in the flip to inverted
-// flight are fixed (the allocation jumped between sides of a downwash cone near 85° of roll faster than
-// the gimbals swing; a tilt error read across ±π swung a quadcopter a whole turn): with the arm loop's
-// earlier poles (−12, −15 ± 9i) the place step then tracks within 8.5 mm / 0.65° RMSE (max 19 mm).
-// Still failing, measured with the default seed: (1) the stiffer arm loop the drawer task needs makes
-// the wrist oscillate while the bulb is carried inverted (from t ≈ 8.5 s) and the flip diverges again;
-// (2) even when the flip holds, the bulb does not enter the socket — its sleeve leaves ~0.5 mm of
-// clearance and the place tolerance is 1.5 mm, against ~8 mm of tracking error — it jams ~20 mm below
-// its seat and falls when released, and the flip back to upright (goto) diverges at ~110° of roll.
-TEST(BulbTask, DISABLED_SucceedsPhysicallyWithNoiseAndDelay) {
+// The light-bulb task: a roll to inverted flight, the bulb fed straight up into its ceiling socket
+// (1.5 mm / 0.02 rad place tolerance), then the roll back. It used to fail three ways (sim/README.md
+// "The light-bulb task"): mid-way through each roll, on its side, the vehicle's roll and pitch torque
+// can only come from tilting the generators, through the gimbal loops, and the library's attitude
+// poles then oscillated at ~3 Hz and diverged (worse with the stiff arm loop the drawer needs) — the
+// attitude gains are now scheduled by the thrust direction; and the bulb, ~6 mm off the axis, jammed
+// on the old socket's flat rim 20 mm short of its seat — the socket now has a square bore that fits
+// the screw, its contact at the seat, and a chamfered mouth, and the reference presses the bulb 4 mm
+// onto the contact before the release. Checked: seated (within the tolerance, on the simulated
+// state), the roll back holds, every step within 2 cm / 2° RMSE.
+TEST(BulbTask, SucceedsPhysicallyWithNoiseAndDelay) {
   const Planned& p = PlannedTask("bulb");
+  ASSERT_EQ(p.plan.status, planner::PlanStatus::kSuccess) << p.plan.message;
   const SimulationResult r = Simulate(p.task, p.plan);
   Report(r, "bulb");
   EXPECT_TRUE(PhysicallyOk(p, r)) << SimulationStatusName(r.status) << ": " << r.message;
   ExpectTrackingWithinBounds(r, "bulb");
+  ASSERT_EQ(r.steps.size(), 3u);
+  EXPECT_TRUE(r.steps[1].success) << r.steps[1].message;
+  EXPECT_LE(r.steps[1].error, r.steps[1].tolerance) << r.steps[1].message;
+  EXPECT_THAT(r.steps[1].message, ::testing::HasSubstr("; seated in 'socket/socket'"));
 }
 
 // The door-opening step with the base shifted 5 cm off the closed chain: the hand can only follow by

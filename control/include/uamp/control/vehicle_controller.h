@@ -24,6 +24,7 @@
 /// (conditional integration, anti-windup).
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "uamp/control/allocation.h"
 #include "uamp/control/dynamics.h"
@@ -57,6 +58,19 @@ struct VehicleControllerOptions {
   /// Attitude loop, per body axis. Default poles: −4 and −6.4 ± 4.8i rad/s
   /// (K1, K2, K3 = 16.8, 115.2, 256).
   AxisGains attitude = AxisGains::Uniform(GainsFromPoles(4.0, 8.0, 0.8));
+  /// Attitude gains for the axes whose torque the generators can only make by swinging their gimbals
+  /// (tilting the thrust sideways), when set; unset, `attitude` holds at every attitude.
+  /// Thrust differences between generators in the body's x–y plane, all thrusting along the unit
+  /// direction n (B's axes), make the torque Σ d_i × n δT_i: its roll and pitch parts scale with n_z,
+  /// its yaw part with √(n_x² + n_y²). Upright or inverted (n = ±z_B) roll and pitch come from thrust
+  /// differences (behind the motor lag only) and yaw only from tilting; on its side (n in the x–y
+  /// plane, mid-way through a roll to inverted flight) it is the other way round. Torque made by
+  /// tilting also passes through the gimbal loops, whose lag may need slower poles (see the
+  /// simulator's defaults). With n the commanded force's direction, each body axis's gains are
+  /// blended per gain: roll and pitch k = k_tilt + n_z² (k_attitude − k_tilt), yaw
+  /// k = k_tilt + (1 − n_z²) (k_attitude − k_tilt). The integrator ∫e_R is kept in rad·s, so a gain
+  /// change does not move its state.
+  std::optional<AxisGains> attitude_through_tilt;
   Eigen::Vector3d max_position_integral = Eigen::Vector3d::Constant(0.5);  ///< |∫e_p| [m·s]
   Eigen::Vector3d max_attitude_integral = Eigen::Vector3d::Constant(0.3);  ///< |∫e_R| [rad·s]
   /// The dynamics the wrench linearises (kSimplified: the paper's eq. 1–2).
@@ -98,7 +112,8 @@ struct VehicleCommand {
 
 class VehicleController {
  public:
-  /// Throws std::invalid_argument on gains that are not stable (Routh–Hurwitz), negative integral
+  /// Throws std::invalid_argument on gains that are not stable (Routh–Hurwitz; for a blend of
+  /// `attitude` and `attitude_through_tilt`, at every blend weight in [0, 1]), negative integral
   /// bounds, and whatever ControlAllocator throws for the allocation options. Copies the platform.
   explicit VehicleController(const PlatformModel& platform,
                              const VehicleControllerOptions& options = {});
@@ -117,6 +132,10 @@ class VehicleController {
   VehicleCommand Update(const VehicleState& state, const VehicleReference& reference,
                         const Eigen::Ref<const Eigen::VectorXd>& q_arm, double dt_s,
                         VehicleControllerWorkspace* workspace) const;
+
+  /// The attitude gains Update uses when the commanded force is `force_B` (B's axes, any length):
+  /// `attitude`, or its blend with `attitude_through_tilt` by the force's direction (see the option).
+  AxisGains AttitudeGains(const Eigen::Vector3d& force_B) const;
 
   const PlatformModel& platform() const { return allocator_.platform(); }
   const ControlAllocator& allocator() const { return allocator_; }

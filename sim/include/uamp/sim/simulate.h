@@ -68,18 +68,27 @@ struct SimulatorOptions {
   double max_position_error_m = 1.0;
   /// Physics settings (step_s and wind_W are overwritten from the task).
   PhysicsOptions physics;
-  /// The flight stack's settings. The vehicle controller keeps the control library's attitude poles
-  /// (−4, −6.4 ± 4.8i rad/s) on roll and pitch, but yaw gets −2.5 and −4 ± 3i: yaw torque comes only from
-  /// the gimbals' tilt, whose loop (poles −15, −20 ± 15i) plus the 20 ms delay and the motor lag add ~100°
-  /// of phase lag near the default loop's crossover (~17 rad/s), and the yaw loop then oscillates at ~3 Hz
-  /// and diverges (measured, sim/README.md "Controller settings"); with these poles it holds up to a 40 ms
-  /// delay.
+  /// The flight stack's settings. Torque the generators make by tilting their thrust passes through
+  /// the gimbal loops (poles −15, −20 ± 15i), the 20 ms delay and the motor lag: ~100° of extra phase
+  /// lag near the control library's attitude crossover (~17 rad/s), and such an axis oscillates at
+  /// ~3 Hz and diverges (measured, sim/README.md "Controller settings"). Yaw's torque always comes
+  /// that way when upright or inverted: yaw gets −2.5 and −4 ± 3i (holds up to a 40 ms delay). Roll
+  /// and pitch keep the library's −4, −6.4 ± 4.8i where thrust differences make their torque
+  /// (upright, inverted) and blend towards −3, −4.8 ± 3.6i where only tilting does (the vehicle on
+  /// its side, mid-way through the light-bulb task's flip; VehicleControllerOptions::
+  /// attitude_through_tilt).
   control::VehicleControllerOptions vehicle = [] {
     control::VehicleControllerOptions o;
     const control::ThirdOrderGains yaw = control::GainsFromPoles(2.5, 5.0, 0.8);
+    const control::ThirdOrderGains tilted = control::GainsFromPoles(3.0, 6.0, 0.8);
     o.attitude.k1.z() = yaw.k1;
     o.attitude.k2.z() = yaw.k2;
     o.attitude.k3.z() = yaw.k3;
+    control::AxisGains through_tilt = control::AxisGains::Uniform(tilted);
+    through_tilt.k1.z() = yaw.k1;
+    through_tilt.k2.z() = yaw.k2;
+    through_tilt.k3.z() = yaw.k3;
+    o.attitude_through_tilt = through_tilt;
     return o;
   }();
   control::GimbalOptions gimbal;
