@@ -80,7 +80,8 @@ AxisGains VehicleController::AttitudeGains(const Eigen::Vector3d& force_B) const
   const VehicleControllerOptions& o = options_;
   if (!o.attitude_through_tilt) return o.attitude;
   const double norm = force_B.norm();
-  // No force to point (free fall commanded): no preferred way of making torque; keep the tilt gains.
+  // No force to point (free fall commanded): no preferred way of making torque; keep the tilt
+  // gains.
   const double nz2 = norm > 1e-9 ? (force_B.z() / norm) * (force_B.z() / norm) : 0.0;
   const Eigen::Vector3d weight(nz2, nz2, 1.0 - nz2);  // share of the thrust-difference gains
   const AxisGains& tilt = *o.attitude_through_tilt;
@@ -119,7 +120,9 @@ VehicleCommand VehicleController::Update(const VehicleState& x, const VehicleRef
   // Virtual inputs.
   out.u_v = r.a_WB + o.position.k1.cwiseProduct(out.e_v) + o.position.k2.cwiseProduct(out.e_p) +
             o.position.k3.cwiseProduct(ws->position_integral);
-  const AxisGains attitude = AttitudeGains(R.transpose() * (out.u_v + Eigen::Vector3d(0.0, 0.0, kGravity)));
+  // The gains follow the commanded force's direction (B's axes): see attitude_through_tilt.
+  const AxisGains attitude =
+      AttitudeGains(R.transpose() * (out.u_v + Eigen::Vector3d(0.0, 0.0, kGravity)));
   out.u_w = R_err * r.dw_BB - w.cross(w_r) + attitude.k1.cwiseProduct(out.e_w) +
             attitude.k2.cwiseProduct(out.e_R) + attitude.k3.cwiseProduct(ws->attitude_integral);
 

@@ -48,9 +48,9 @@ using control::kNumGenerators;
 
 // Largest measured offset of a grasp frame from the plan that the reference follows [m].
 constexpr double kMaxReferenceOffset = 0.05;
-// Straight insertion into a seat (a bulb into its socket): the reference is carried this far past the
-// seat along the insertion [m], blended in over the last kInsertionPreloadTime before the release and
-// out again over as long after it [s] — see ClosedLoop::InsertionPreload.
+// Straight insertion into a seat (a bulb into its socket): the reference is carried this far past
+// the seat along the insertion [m], blended in over the last kInsertionPreloadTime before the
+// release and out again over as long after it [s] — see ClosedLoop::InsertionPreload.
 constexpr double kInsertionPreload = 0.004;
 constexpr double kInsertionPreloadTime = 0.3;
 
@@ -381,9 +381,9 @@ class ClosedLoop {
   // of its seat. As a real insertion does (an impedance with a set point behind the contact), the
   // reference is carried kInsertionPreload past the seat along the insertion over the last
   // kInsertionPreloadTime before the release, so the object is pressed onto the contact when the
-  // gripper lets go (the position loop's stiffness m·K2 ≈ 23 N/m: ≈ 0.1 N), and brought back over as
-  // long after it. The success check is unchanged: the object's root within the step's tolerance of
-  // its target on the simulated state.
+  // gripper lets go (the position loop's stiffness m·K2 ≈ 23 N/m: ≈ 0.1 N), and brought back over
+  // as long after it. The success check is unchanged: the object's root within the step's tolerance
+  // of its target on the simulated state.
   void SetInsertionPreload(std::size_t k, StepTrack* track) const {
     const auto* place = std::get_if<planner::PlaceStep>(&task_.steps[k]);
     if (!place || !place->straight || !place->release || !place->into_object) return;

@@ -419,8 +419,8 @@ TEST(VehicleController, AttitudeGainsFollowTheThrustDirection) {
   expect_blend(Eigen::Vector3d(0.0, 0.0, -12.0), Eigen::Vector3d(1.0, 1.0, 0.0));  // inverted
   expect_blend(Eigen::Vector3d(0.0, 12.0, 0.0), Eigen::Vector3d(0.0, 0.0, 1.0));   // on its side
   expect_blend(Eigen::Vector3d(3.0, 4.0, 0.0), Eigen::Vector3d(0.0, 0.0, 1.0));
-  expect_blend(Eigen::Vector3d(0.0, 1.0, 1.0), Eigen::Vector3d(0.5, 0.5, 0.5));    // 45° roll
-  expect_blend(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 1.0));           // no force
+  expect_blend(Eigen::Vector3d(0.0, 1.0, 1.0), Eigen::Vector3d(0.5, 0.5, 0.5));  // 45° roll
+  expect_blend(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 1.0));         // no force
   // Every blend of two stable sets with these gains is stable (the constructor's check).
   std::mt19937 rng(3);
   std::normal_distribution<double> normal;

@@ -1000,7 +1000,9 @@ TEST(Witness, RobotReachesEveryDocumentedGraspClearOfTheScene) {
       for (const Body& part : scene[w.grasped]) {
         for (size_t other = 0; other < scene.size(); ++other) {
           if (static_cast<int>(other) == w.grasped) continue;
-          if (held_file.ends_with("bulb.urdf") && w.scene[other].file.ends_with("socket.urdf")) continue;
+          const bool container = held_file.ends_with("bulb.urdf") &&
+                                 w.scene[other].file.ends_with("socket.urdf");
+          if (container) continue;
           for (const Body& rest : scene[other]) {
             EXPECT_GE(Distance(part, rest), 0.001) << Describe(part) << " vs " << Describe(rest);
           }

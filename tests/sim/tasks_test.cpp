@@ -136,15 +136,15 @@ TEST(DrawerTask, SucceedsPhysicallyWithNoiseAndDelay) {
 }
 
 // The light-bulb task: a roll to inverted flight, the bulb fed straight up into its ceiling socket
-// (1.5 mm / 0.02 rad place tolerance), then the roll back. It used to fail three ways (sim/README.md
-// "The light-bulb task"): mid-way through each roll, on its side, the vehicle's roll and pitch torque
-// can only come from tilting the generators, through the gimbal loops, and the library's attitude
-// poles then oscillated at ~3 Hz and diverged (worse with the stiff arm loop the drawer needs) — the
-// attitude gains are now scheduled by the thrust direction; and the bulb, ~6 mm off the axis, jammed
-// on the old socket's flat rim 20 mm short of its seat — the socket now has a square bore that fits
-// the screw, its contact at the seat, and a chamfered mouth, and the reference presses the bulb 4 mm
-// onto the contact before the release. Checked: seated (within the tolerance, on the simulated
-// state), the roll back holds, every step within 2 cm / 2° RMSE.
+// (1.5 mm / 0.02 rad place tolerance), then the roll back. It used to fail three ways
+// (sim/README.md "The light-bulb task"): mid-way through each roll, on its side, the vehicle's roll
+// and pitch torque can only come from tilting the generators, through the gimbal loops, and the
+// library's attitude poles then oscillated at ~3 Hz and diverged (worse with the stiff arm loop the
+// drawer needs) — the attitude gains are now scheduled by the thrust direction; and the bulb, ~6 mm
+// off the axis, jammed on the old socket's flat rim 20 mm short of its seat — the socket now has a
+// square bore that fits the screw, its contact at the seat, and a chamfered mouth, and the
+// reference is carried 4 mm past the seat before the release (pressing the bulb onto the contact). Checked: seated (within the
+// tolerance, on the simulated state), the roll back holds, every step within 2 cm / 2° RMSE.
 TEST(BulbTask, SucceedsPhysicallyWithNoiseAndDelay) {
   const Planned& p = PlannedTask("bulb");
   ASSERT_EQ(p.plan.status, planner::PlanStatus::kSuccess) << p.plan.message;

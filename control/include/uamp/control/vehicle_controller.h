@@ -58,14 +58,14 @@ struct VehicleControllerOptions {
   /// Attitude loop, per body axis. Default poles: −4 and −6.4 ± 4.8i rad/s
   /// (K1, K2, K3 = 16.8, 115.2, 256).
   AxisGains attitude = AxisGains::Uniform(GainsFromPoles(4.0, 8.0, 0.8));
-  /// Attitude gains for the axes whose torque the generators can only make by swinging their gimbals
-  /// (tilting the thrust sideways), when set; unset, `attitude` holds at every attitude.
+  /// Attitude gains for the axes whose torque the generators can only make by swinging their
+  /// gimbals (tilting the thrust sideways), when set; unset, `attitude` holds at every attitude.
   /// Thrust differences between generators in the body's x–y plane, all thrusting along the unit
-  /// direction n (B's axes), make the torque Σ d_i × n δT_i: its roll and pitch parts scale with n_z,
-  /// its yaw part with √(n_x² + n_y²). Upright or inverted (n = ±z_B) roll and pitch come from thrust
-  /// differences (behind the motor lag only) and yaw only from tilting; on its side (n in the x–y
-  /// plane, mid-way through a roll to inverted flight) it is the other way round. Torque made by
-  /// tilting also passes through the gimbal loops, whose lag may need slower poles (see the
+  /// direction n (B's axes), make the torque Σ d_i × n δT_i: its roll and pitch parts scale with
+  /// n_z, its yaw part with √(n_x² + n_y²). Upright or inverted (n = ±z_B) roll and pitch come from
+  /// thrust differences (behind the motor lag only) and yaw only from tilting; on its side (n in
+  /// the x–y plane, mid-way through a roll to inverted flight) it is the other way round. Torque
+  /// made by tilting also passes through the gimbal loops, whose lag may need slower poles (see the
   /// simulator's defaults). With n the commanded force's direction, each body axis's gains are
   /// blended per gain: roll and pitch k = k_tilt + n_z² (k_attitude − k_tilt), yaw
   /// k = k_tilt + (1 − n_z²) (k_attitude − k_tilt). The integrator ∫e_R is kept in rad·s, so a gain
@@ -134,7 +134,8 @@ class VehicleController {
                         VehicleControllerWorkspace* workspace) const;
 
   /// The attitude gains Update uses when the commanded force is `force_B` (B's axes, any length):
-  /// `attitude`, or its blend with `attitude_through_tilt` by the force's direction (see the option).
+  /// `attitude`, or its blend with `attitude_through_tilt` by the force's direction (see the
+  /// option).
   AxisGains AttitudeGains(const Eigen::Vector3d& force_B) const;
 
   const PlatformModel& platform() const { return allocator_.platform(); }

@@ -69,13 +69,13 @@ struct SimulatorOptions {
   /// Physics settings (step_s and wind_W are overwritten from the task).
   PhysicsOptions physics;
   /// The flight stack's settings. Torque the generators make by tilting their thrust passes through
-  /// the gimbal loops (poles −15, −20 ± 15i), the 20 ms delay and the motor lag: ~100° of extra phase
-  /// lag near the control library's attitude crossover (~17 rad/s), and such an axis oscillates at
-  /// ~3 Hz and diverges (measured, sim/README.md "Controller settings"). Yaw's torque always comes
-  /// that way when upright or inverted: yaw gets −2.5 and −4 ± 3i (holds up to a 40 ms delay). Roll
-  /// and pitch keep the library's −4, −6.4 ± 4.8i where thrust differences make their torque
-  /// (upright, inverted) and blend towards −3, −4.8 ± 3.6i where only tilting does (the vehicle on
-  /// its side, mid-way through the light-bulb task's flip; VehicleControllerOptions::
+  /// the gimbal loops (poles −15, −20 ± 15i), the 20 ms delay and the motor lag: ~100° of extra
+  /// phase lag near the control library's attitude crossover (~17 rad/s), and such an axis
+  /// oscillates at ~3 Hz and diverges (measured, sim/README.md "Controller settings"). Yaw's torque
+  /// always comes that way when upright or inverted: yaw gets −2.5 and −4 ± 3i (holds up to a 40 ms
+  /// delay). Roll and pitch keep the library's −4, −6.4 ± 4.8i where thrust differences make their
+  /// torque (upright, inverted) and blend towards −3, −4.8 ± 3.6i where only tilting does (the
+  /// vehicle on its side, mid-way through the light-bulb task's flip; VehicleControllerOptions::
   /// attitude_through_tilt).
   control::VehicleControllerOptions vehicle = [] {
     control::VehicleControllerOptions o;
