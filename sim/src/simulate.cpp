@@ -109,6 +109,31 @@ Eigen::Vector3d Blend(double tau) {
           60.0 * tau * (1.0 - 3.0 * tau + 2.0 * t2)};
 }
 
+// The base's roll, pitch and yaw knots made continuous: a planner may report the same attitude as
+// +π at one knot and −π at the next (the light-bulb task's inverted flight sits exactly there), and
+// interpolated as written that reference would turn the vehicle a whole turn between two knots. Each
+// angle is shifted by the multiple of 2π that puts it within π of the previous knot's: the same
+// rotation at every knot, the short way between them. Returns `trajectory` itself when nothing moved.
+std::shared_ptr<const planner::Trajectory> WithContinuousBaseAngles(
+    std::shared_ptr<const planner::Trajectory> trajectory, const std::array<int, 6>& base_index) {
+  std::vector<Eigen::VectorXd> positions = trajectory->knot_positions();
+  bool changed = false;
+  for (std::size_t k = 1; k < positions.size(); ++k) {
+    for (int b = 3; b < 6; ++b) {
+      const int v = base_index[b];
+      const double turns = std::round((positions[k - 1][v] - positions[k][v]) / (2.0 * M_PI));
+      if (turns != 0.0) {
+        positions[k][v] += 2.0 * M_PI * turns;
+        changed = true;
+      }
+    }
+  }
+  if (!changed) return trajectory;
+  return std::make_shared<planner::Trajectory>(trajectory->knot_times(), std::move(positions),
+                                               trajectory->knot_velocities(),
+                                               trajectory->variable_names());
+}
+
 int FindName(const std::vector<std::string>& names, const std::string& name) {
   for (int i = 0; i < static_cast<int>(names.size()); ++i) {
     if (names[i] == name) return i;
@@ -225,6 +250,7 @@ class ClosedLoop {
                             planner::kVirtualBaseJointNames[b] + "'"};
         }
       }
+      track.trajectory = WithContinuousBaseAngles(track.trajectory, track.base_index);
       for (const std::string& a : arm_names) {
         const int index = FindName(names, a);
         if (index < 0) throw InvalidPlan{"step " + std::to_string(k) + " has no variable '" + a + "'"};

@@ -91,6 +91,34 @@ TEST(Simulate, HoverHoldsPositionWhileTheArmMoves) {
   EXPECT_NEAR(total, 1.21 * 9.81, 0.5);
 }
 
+// The same attitude written +π-ish at one knot and 2π lower at the next (a planner's wrap of an Euler
+// angle): the reference takes the short way (no motion at all here), the vehicle does not turn round.
+TEST(Simulate, BaseAnglesWrappedBetweenKnotsAreTheSameAttitude) {
+  const Eigen::Vector3d p(0.0, 0.0, 1.2);
+  planner::Task task = test::RobotOverFloorTask(p);
+  task.start.X_WB.linear() = Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  planner::GotoStep go;
+  go.X_WB = task.start.X_WB;
+  task.steps.push_back(go);
+  task.simulation.duration_margin_s = 0.5;
+  const Eigen::VectorXd a = Configuration(p, Eigen::Vector3d::Zero(), 3.0);
+  const Eigen::VectorXd b = Configuration(p, Eigen::Vector3d::Zero(), 3.0 - 2.0 * M_PI);
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(10);
+  planner::PlanResult plan;
+  planner::StepPlan step;
+  step.action = "goto";
+  step.status = planner::PlanStatus::kSuccess;
+  step.variable_names = kVariables;
+  step.trajectory = planner::Trajectory({0.0, 1.0, 2.0}, {a, b, b}, {zero, zero, zero}, kVariables);
+  plan.steps.push_back(step);
+  plan.duration_s = 2.0;
+  const SimulationResult result = Simulate(task, plan);
+  ASSERT_EQ(result.status, SimulationStatus::kSuccess) << result.message;
+  const TrackingErrors& t = result.steps[0].tracking;
+  EXPECT_LT(t.attitude_max_rad, 2.0 * M_PI / 180.0) << "attitude max " << t.attitude_max_rad;
+  EXPECT_LT(t.position_max_m, 0.02) << "position max " << t.position_max_m;
+}
+
 TEST(Simulate, SameSeedSameResultOtherSeedOtherNoise) {
   auto [task, plan] = HoverWithArmMoving();
   task.simulation.duration_margin_s = 0.0;
