@@ -4,8 +4,11 @@
 #   bash scripts/sanitize.sh asan   # ASan + UBSan (clang): the whole test suite, in build-asan/
 #   bash scripts/sanitize.sh tsan   # TSan (gcc): the server tests and the parallel-collision test, in build-tsan/
 #
-# build-asan is also the fuzzers' build (scripts/fuzz.sh): clang, ASan + UBSan and libFuzzer's
-# coverage instrumentation on every target (UAMP_FUZZ=ON), so CI compiles the tree once for both.
+# build-asan is not the fuzzers' build (scripts/fuzz.sh, build-fuzz/): with libFuzzer's coverage
+# instrumentation on every target as well (UAMP_FUZZ=ON: trace-cmp hooks on every comparison), the
+# planner ran ~30x slower than the normal build (Sampling.FliesThroughAWindow: no path within its
+# 10 s budget in 20 of 20 runs, against 20 solved runs in 6.1 s), with perf showing the coverage and
+# poisoning hooks and Eigen left un-inlined, so the suite's wall-clock sampling budgets ran out.
 #
 # Every report aborts the test that made it (-fno-sanitize-recover=all, halt_on_error), so a report
 # is a failed test. Debian's libraries (OMPL, FCL, ODE, urdfdom, Assimp, …) are not instrumented;
@@ -13,11 +16,13 @@
 # UAMP_JOBS (default nproc) bounds the build and the test run; CCACHE_DISABLE=1 measures a cold build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# -O1 and line tables only: the sanitizers' own advice, and a much quicker build than -O2 -g (a
-# report's stack trace still has files and lines). gcc spells line tables -g1.
+# -O2 and line tables only (a report's stack trace still has files and lines; gcc spells line
+# tables -g1). Not -O1: with Eigen's expression templates left un-inlined and every access checked
+# by UBSan, -O1 ran the planner ~200x slower than the normal build, so that the tests' sampling
+# budgets (wall-clock, like the users') ran out; -O2 keeps the sanitizers' checks and inlines them.
 flags() {
-  echo "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 $1 -DNDEBUG"
-  echo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 $1 -DNDEBUG"
+  echo "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 $1 -DNDEBUG"
+  echo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 $1 -DNDEBUG"
 }
 kind="${1:?usage: scripts/sanitize.sh asan|tsan}"
 jobs="${UAMP_JOBS:-$(nproc)}"
@@ -28,7 +33,7 @@ case "$kind" in
   asan)
     build_dir="${UAMP_ASAN_BUILD_DIR:-build-asan}"
     sanitize="address,undefined"
-    compiler=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DUAMP_FUZZ=ON)
+    compiler=(-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DUAMP_FUZZ=OFF)
     mapfile -t flags < <(flags -gline-tables-only)
     targets=()            # everything
     ctest_args=()         # the whole suite
