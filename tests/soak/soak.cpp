@@ -134,42 +134,20 @@ class Serve {
   int exit_status_ = -1;
 };
 
+// The server tests' small flight (tests/server/rpc_client.h), lighter still: 8 waypoints and no
+// optimisation stage, so that 16 clients can keep two workers busy without a backlog.
 json Hop(std::uint32_t seed) {
-  json task = json::parse(R"({
-    "format": "uamp.task/1", "name": "hop",
-    "start": {"base": {"xyz": [0, 0, 1.0]}},
-    "scene": [{"name": "floor", "box": {"size": [6, 6, 0.02]}, "pose": {"xyz": [0, 0, -0.01]}},
-              {"name": "pillar", "cylinder": {"radius": 0.15, "length": 2.0}, "pose": {"xyz": [0.8, 0, 1.0]}}],
-    "steps": [{"action": "goto", "base": {"xyz": [1.6, 0.1, 1.0]}}],
-    "planner": {"waypoints": 8, "optimizer": "none"}
-  })");
-  task["planner"]["seed"] = seed;
+  json task = uamp::test::SmallTask(seed);
+  task["planner"]["waypoints"] = 8;
+  task["planner"]["optimizer"] = "none";
   return task;
 }
 
-// A flight into a closed cage: sampling never finds a path, so the plan runs until its
-// timeout_s or a cancel stops it.
-json Cage() {
-  return json::parse(R"({
-    "format": "uamp.task/1", "name": "cage",
-    "start": {"base": {"xyz": [0, 0, 1.0]}},
-    "scene": [{"name": "floor", "box": {"size": [8, 8, 0.02]}, "pose": {"xyz": [0, 0, -0.01]}},
-              {"name": "cage_bottom", "box": {"size": [1.6, 1.6, 0.05]}, "pose": {"xyz": [2.5, 0, 0.2]}},
-              {"name": "cage_top", "box": {"size": [1.6, 1.6, 0.05]}, "pose": {"xyz": [2.5, 0, 1.8]}},
-              {"name": "cage_left", "box": {"size": [1.6, 0.05, 1.6]}, "pose": {"xyz": [2.5, 0.8, 1.0]}},
-              {"name": "cage_right", "box": {"size": [1.6, 0.05, 1.6]}, "pose": {"xyz": [2.5, -0.8, 1.0]}},
-              {"name": "cage_front", "box": {"size": [0.05, 1.6, 1.6]}, "pose": {"xyz": [1.7, 0, 1.0]}},
-              {"name": "cage_back", "box": {"size": [0.05, 1.6, 1.6]}, "pose": {"xyz": [3.3, 0, 1.0]}}],
-    "steps": [{"action": "goto", "base": {"xyz": [2.5, 0, 1.0]}}],
-    "planner": {"seed": 1, "sampling_time_s": 600, "time_limit_s": 600}
-  })");
-}
+// The server tests' cage with a 600 s sampling budget: the plan runs until its timeout_s or a
+// cancel stops it.
+json Cage() { return uamp::test::CageTask(600.0); }
 
-json Call(const std::string& method, const json& params, const json& id) {
-  json request = {{"jsonrpc", "2.0"}, {"method", method}, {"id", id}};
-  if (!params.is_null()) request["params"] = params;
-  return request;
-}
+using uamp::test::Request;
 
 struct Tally {
   std::mutex mutex;
@@ -256,32 +234,32 @@ class Client {
     const json id = NextId();
     // Pool requests may also meet a full queue (-32002) while the other clients keep it busy.
     if (r < 15) {
-      client_->Send(Call("ping", nullptr, id));
+      client_->Send(Request("ping", nullptr, id));
       tally_->Count("ping", Expect("ping", id, {"result"}), 1);
     } else if (r < 20) {
-      client_->Send(Call("server.info", nullptr, id));
+      client_->Send(Request("server.info", nullptr, id));
       tally_->Count("server.info", Expect("server.info", id, {"result"}), 1);
     } else if (r < 32) {
-      client_->Send(Call("task.validate", {{"task", Hop(1)}}, id));
+      client_->Send(Request("task.validate", {{"task", Hop(1)}}, id));
       tally_->Count("validate valid", Expect("validate valid", id, {"result", "-32002"}), 1);
     } else if (r < 40) {
       json task = Hop(1);
       task["steps"][0]["object"] = "nothing";
       task["scene"][1]["cylinder"]["radius"] = -1;
-      client_->Send(Call("task.validate", {{"task", task}}, id));
+      client_->Send(Request("task.validate", {{"task", task}}, id));
       tally_->Count("validate invalid", Expect("validate invalid", id, {"result", "-32002"}), 1);
     } else if (r < 52) {
-      client_->Send(Call("plan", {{"task", Hop(static_cast<std::uint32_t>(counter_ % 5))}, {"timeout_s", 60}}, id));
+      client_->Send(Request("plan", {{"task", Hop(static_cast<std::uint32_t>(counter_ % 5))}, {"timeout_s", 60}}, id));
       tally_->Count("plan", Expect("plan", id, {"result", "-32002", "-32001"}), 1);
     } else if (r < 57) {
-      client_->Send(Call("plan", {{"task", Cage()}, {"timeout_s", 0.3}}, id));
+      client_->Send(Request("plan", {{"task", Cage()}, {"timeout_s", 0.3}}, id));
       tally_->Count("plan timeout", Expect("plan timeout", id, {"-32001", "-32002"}), 1);
     } else if (r < 62) {
       // A plan cancelled mid-flight: two answers, in either order.
-      client_->Send(Call("plan", {{"task", Cage()}, {"timeout_s", 30}}, id));
+      client_->Send(Request("plan", {{"task", Cage()}, {"timeout_s", 30}}, id));
       std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 200)(random_)));
       const json cancel_id = NextId();
-      client_->Send(Call("cancel", {{"id", id}}, cancel_id));
+      client_->Send(Request("cancel", {{"id", id}}, cancel_id));
       std::string plan_outcome;
       std::string cancel_outcome;
       for (int i = 0; i < 2; ++i) {
@@ -304,7 +282,7 @@ class Client {
       }
       tally_->Count("plan cancelled", plan_outcome, 2);
     } else if (r < 65) {
-      client_->Send(Call("simulate", {{"task", Hop(1)}, {"plan", {{"format", "uamp.plan/1"}}}}, id));
+      client_->Send(Request("simulate", {{"task", Hop(1)}, {"plan", {{"format", "uamp.plan/1"}}}}, id));
       tally_->Count("simulate bad plan", Expect("simulate bad plan", id, {"-32602", "-32002"}), 1);
     } else if (r < 72) {
       client_->SendRaw(std::string(R"({"jsonrpc":"2.0","method":"ping","id":)") + "[1,2\n");
@@ -313,16 +291,16 @@ class Client {
       client_->Send({{"jsonrpc", "1.0"}, {"method", "ping"}, {"id", id}, {"extra", true}});
       tally_->Count("invalid request", Expect("invalid request", id, {"-32600"}), 1);
     } else if (r < 80) {
-      client_->Send(Call("no.such.method", nullptr, id));
+      client_->Send(Request("no.such.method", nullptr, id));
       tally_->Count("unknown method", Expect("unknown method", id, {"-32601"}), 1);
     } else if (r < 86) {
-      client_->Send(Call("plan", {{"task", Hop(1)}, {"timeout_s", "soon"}, {"colour", "red"}}, id));
+      client_->Send(Request("plan", {{"task", Hop(1)}, {"timeout_s", "soon"}, {"colour", "red"}}, id));
       tally_->Count("invalid params", Expect("invalid params", id, {"-32602"}), 1);
     } else if (r < 91) {
       const json ping_id = NextId();
       const json bad_id = NextId();
-      json batch = json::array({Call("ping", nullptr, ping_id), json{{"jsonrpc", "2.0"}, {"method", "ping"}},
-                                Call("task.validate", {{"task", {{"format", "uamp.task/0"}}}}, bad_id)});
+      json batch = json::array({Request("ping", nullptr, ping_id), json{{"jsonrpc", "2.0"}, {"method", "ping"}},
+                                Request("task.validate", {{"task", {{"format", "uamp.task/0"}}}}, bad_id)});
       client_->Send(batch);
       const std::optional<std::string> line = client_->ReadLine(120.0);
       json answer = line ? json::parse(*line, nullptr, false) : json();
@@ -336,16 +314,16 @@ class Client {
     } else if (r < 95) {
       // A notification gets no answer; the ping after it must be the next line.
       client_->Send({{"jsonrpc", "2.0"}, {"method", "ping"}});
-      client_->Send(Call("ping", nullptr, id));
+      client_->Send(Request("ping", nullptr, id));
       tally_->Count("notification + ping", Expect("notification", id, {"result"}), 1);
     } else if (r < 97) {
       client_->SendRaw(std::string(kMaxLineBytes + 1000, ' ') + "\n");
       tally_->Count("too large", Expect("too large", nullptr, {"-32003"}), 1);
     } else {
       // Reconnect: a client that goes away with a plan in flight.
-      client_->Send(Call("plan", {{"task", Cage()}, {"timeout_s", 30}}, id));
+      client_->Send(Request("plan", {{"task", Cage()}, {"timeout_s", 30}}, id));
       client_ = std::make_unique<RpcClient>(port_);
-      client_->Send(Call("ping", nullptr, id));
+      client_->Send(Request("ping", nullptr, id));
       tally_->Count("disconnect mid-plan", Expect("disconnect mid-plan", id, {"result"}), 1);
     }
   }
