@@ -55,12 +55,13 @@ class ActiveSetQp {
                  int num_initial = 0) {
     llt_.compute(H);
     if (llt_.info() != Eigen::Success) return QpStatus::kNotConvex;
-    const auto L = llt_.matrixL();
-    g_hat_ = g;
-    L.solveInPlace(g_hat_);
+    // L⁻¹ once (one triangular solve against the identity), then ĝ and the rows of Ĉ by fixed-size
+    // products: a triangular solve per row costs more than the product for these sizes.
+    L_inv_.setIdentity();
+    llt_.matrixL().solveInPlace(L_inv_);
+    g_hat_.noalias() = L_inv_ * g;
     for (int j = 0; j < m_; ++j) {
-      VectorN row = C.row(j).transpose();
-      L.solveInPlace(row);
+      const VectorN row = L_inv_ * C.row(j).transpose();
       C_hat_.row(j) = row.transpose();
       row_norm_[j] = row.norm();
       in_working_[j] = false;
@@ -169,6 +170,7 @@ class ActiveSetQp {
   bool in_working_[MaxM] = {};
   double row_norm_[MaxM] = {};
   Eigen::LLT<MatrixN> llt_;
+  MatrixN L_inv_ = MatrixN::Identity();
   VectorN g_hat_ = VectorN::Zero();
   MatrixC C_hat_ = MatrixC::Zero();
   MatrixN Q_ = MatrixN::Zero();

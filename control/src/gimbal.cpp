@@ -11,8 +11,11 @@ namespace uamp::control {
 
 Eigen::Vector3d MotorPosition(const QuadcopterParameters& quad, int motor) {
   UAMP_DEMAND(motor >= 0 && motor < kMotorsPerGenerator, "motor index out of range");
-  const double angle = M_PI / 4.0 + M_PI / 2.0 * motor;
-  return {quad.motor_arm_length * std::cos(angle), quad.motor_arm_length * std::sin(angle), 0.0};
+  // At 45° + 90°·motor: (cos, sin) of those angles are (±1/√2, ±1/√2).
+  constexpr double kSx[kMotorsPerGenerator] = {1.0, -1.0, -1.0, 1.0};
+  constexpr double kSy[kMotorsPerGenerator] = {1.0, 1.0, -1.0, -1.0};
+  const double a = quad.motor_arm_length * M_SQRT1_2;
+  return {kSx[motor] * a, kSy[motor] * a, 0.0};
 }
 
 double MotorSpin(int motor) { return motor % 2 == 0 ? 1.0 : -1.0; }

@@ -550,6 +550,26 @@ struct PhysicsWorld::Impl {
     }
   }
 
+  // True when every body's state is finite and within the runaway bounds: the check after every
+  // step, on squared norms (a NaN or an infinity fails every comparison), without building a message.
+  bool StateWithinBounds() const {
+    const double max_d2 = options.max_distance * options.max_distance;
+    const double max_v2 = options.max_speed * options.max_speed;
+    const double max_w2 = options.max_angular_speed * options.max_angular_speed;
+    for (dBodyID body : bodies) {
+      const dReal* p = dBodyGetPosition(body);
+      const dReal* v = dBodyGetLinearVel(body);
+      const dReal* w = dBodyGetAngularVel(body);
+      const dReal* q = dBodyGetQuaternion(body);
+      const double p2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+      const double v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+      const double w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+      const double q2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+      if (!(p2 <= max_d2 && v2 <= max_v2 && w2 <= max_w2 && std::isfinite(q2))) return false;
+    }
+    return true;
+  }
+
   // Non-finite or runaway state: the reason, or empty.
   std::string CheckState() const {
     for (std::size_t b = 0; b < bodies.size(); ++b) {
@@ -661,7 +681,7 @@ struct PhysicsWorld::Impl {
       last_contact_force = std::max(last_contact_force, ToEigen(feedback[k].f1).norm());
     }
     last_grasp_force = grasp_joint ? ToEigen(grasp_feedback.f1).norm() : 0.0;
-    problem = CheckState();
+    if (!StateWithinBounds()) problem = CheckState();
     if (!problem.empty()) {
       diverged = true;
       divergence = problem + " at t = " + std::to_string(time) + " s";

@@ -685,8 +685,13 @@ class ClosedLoop {
     for (int j = 0; j < q_arm_.size(); ++j) row_[c++] = q_arm_ref_[j];
     for (int j = 0; j < q_arm_.size(); ++j) row_[c++] = q_true[j];
     for (int i = 0; i < kNumGenerators; ++i) row_[c++] = physics_->GeneratorThrust(i);
-    for (int i = 0; i < kNumGenerators; ++i) row_[c++] = physics_->Gimbal(i).alpha;
-    for (int i = 0; i < kNumGenerators; ++i) row_[c++] = physics_->Gimbal(i).beta;
+    // Columns α_1..α_4 then β_1..β_4, from one reading of each gimbal.
+    for (int i = 0; i < kNumGenerators; ++i) {
+      const GimbalState g = physics_->Gimbal(i);
+      row_[c + i] = g.alpha;
+      row_[c + kNumGenerators + i] = g.beta;
+    }
+    c += 2 * kNumGenerators;
     for (int j = 0; j < object_q_.size(); ++j) row_[c++] = object_q_[j];
     result_.timeseries.data.insert(result_.timeseries.data.end(), row_.begin(), row_.end());
     if (k >= 0) {
