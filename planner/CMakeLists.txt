@@ -22,6 +22,7 @@ uamp_add_module(planner
     src/optimization_problem.cpp
     src/optimization_nlopt.cpp
     src/optimization.cpp
+    src/scene_object_model.cpp
     src/task_planner.cpp
     src/benchmark.cpp
   PUBLIC_DEPS Eigen3::Eigen

@@ -11,6 +11,7 @@
 #include "uamp/planner/math.h"
 #include "uamp/planner/optimization.h"
 #include "uamp/planner/sampling.h"
+#include "uamp/planner/scene_object_model.h"
 #include "uamp/planner/urdf.h"
 #include "uamp/planner/world.h"
 
@@ -67,41 +68,6 @@ struct StepFailure {
   PlanStatus status;
   std::string message;
 };
-
-// One object of the scene as a single-link model (primitives and meshes).
-std::shared_ptr<Model> PrimitiveModel(const SceneObject& object) {
-  Link link;
-  link.name = object.name;
-  Shape shape;
-  shape.name = object.name;
-  switch (object.kind) {
-    case ObjectKind::kBox:
-      shape.geometry.type = GeometryType::kBox;
-      shape.geometry.box_size = object.box_size;
-      break;
-    case ObjectKind::kCylinder:
-      shape.geometry.type = GeometryType::kCylinder;
-      shape.geometry.radius = object.radius;
-      shape.geometry.length = object.length;
-      break;
-    case ObjectKind::kSphere:
-      shape.geometry.type = GeometryType::kSphere;
-      shape.geometry.radius = object.radius;
-      break;
-    case ObjectKind::kMesh:
-    case ObjectKind::kUrdf:
-      break;
-  }
-  link.collisions.push_back(shape);
-  link.visuals.push_back(shape);
-  // A nominal mass so that a movable primitive can be simulated: 0.1 kg, solid-box inertia.
-  link.inertial.mass = 0.1;
-  link.inertial.I_Cm_L = Eigen::Matrix3d::Identity() * 1e-4;
-  auto model = std::make_shared<Model>(object.name);
-  model->AddLink(std::move(link));
-  model->Finalize();
-  return model;
-}
 
 // Sums and extremes of a waypoint path, per StepMetrics' definitions.
 void AccumulatePathMetrics(const Vkc& vkc, const std::vector<Eigen::VectorXd>& path,
@@ -290,20 +256,8 @@ class TaskPlanner {
           }
           state.model = imported.model;
         }
-      } else if (object.kind == ObjectKind::kMesh) {
-        Link link;
-        link.name = object.name;
-        Shape shape;
-        shape.geometry.type = GeometryType::kMesh;
-        shape.geometry.mesh_file = object.mesh_path;
-        shape.geometry.mesh_scale = object.mesh_scale;
-        const std::string xml = "<robot name=\"" + object.name + "\"><link name=\"" +
-                                object.name + "\"><collision><geometry><mesh filename=\"file://" +
-                                object.mesh_path + "\"/></geometry></collision></link></robot>";
-        UrdfImport imported = LoadUrdfString(xml, "/", {}, object.name);
-        state.model = imported.model;
       } else {
-        state.model = PrimitiveModel(object);
+        state.model = SingleLinkObjectModel(object);
       }
       state.q = state.model->HomePositions();
       for (const auto& [name, value] : object.joints) {

@@ -10,6 +10,7 @@
 #include "ode_runtime.h"
 #include "uamp/planner/kinematics.h"
 #include "uamp/planner/math.h"
+#include "uamp/planner/scene_object_model.h"
 #include "uamp/planner/urdf.h"
 
 namespace uamp::sim {
@@ -59,44 +60,6 @@ void SetBodyPose(dBodyID body, const Eigen::Isometry3d& X) {
 }
 
 Eigen::Vector3d ToEigen(const dReal* v) { return {v[0], v[1], v[2]}; }
-
-// One object of the scene as a single-link model (primitives and meshes), as the planner builds it.
-std::shared_ptr<const Model> PrimitiveModel(const planner::SceneObject& object) {
-  planner::Link link;
-  link.name = object.name;
-  planner::Shape shape;
-  shape.name = object.name;
-  switch (object.kind) {
-    case planner::ObjectKind::kBox:
-      shape.geometry.type = planner::GeometryType::kBox;
-      shape.geometry.box_size = object.box_size;
-      break;
-    case planner::ObjectKind::kCylinder:
-      shape.geometry.type = planner::GeometryType::kCylinder;
-      shape.geometry.radius = object.radius;
-      shape.geometry.length = object.length;
-      break;
-    case planner::ObjectKind::kSphere:
-      shape.geometry.type = planner::GeometryType::kSphere;
-      shape.geometry.radius = object.radius;
-      break;
-    case planner::ObjectKind::kMesh:
-      shape.geometry.type = planner::GeometryType::kMesh;
-      shape.geometry.mesh_file = object.mesh_path;
-      if (object.mesh) shape.geometry.mesh = object.mesh->mesh;
-      break;
-    case planner::ObjectKind::kUrdf:
-      break;
-  }
-  link.collisions.push_back(shape);
-  // The planner's nominal mass of a movable primitive: 0.1 kg.
-  link.inertial.mass = 0.1;
-  link.inertial.I_Cm_L = Eigen::Matrix3d::Identity() * 1e-4;
-  auto model = std::make_shared<Model>(object.name);
-  model->AddLink(std::move(link));
-  model->Finalize();
-  return model;
-}
 
 }  // namespace
 
@@ -846,7 +809,7 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
     if (object.kind == planner::ObjectKind::kUrdf) {
       instance.model = object.model ? object.model : planner::LoadUrdfFile(object.urdf_path).model;
     } else {
-      instance.model = PrimitiveModel(object);
+      instance.model = planner::SingleLinkObjectModel(object);
     }
     instance.movable = object.movable;
     const Model& model = *instance.model;

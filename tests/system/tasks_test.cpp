@@ -146,5 +146,35 @@ TEST(PartNetDoor, OpensByItsKnob) {
   EXPECT_EQ(door_variables, 1) << "only the hinge moves; the knob joint is locked";
 }
 
+// A mesh obstacle is planned at its task's scale. The wedge of tests/proto/data/wedge.stl is a
+// tetrahedron of 0.1 m legs; at scale 10 its slanted face (x + y + z = 1 m in the wedge's frame)
+// passes through the goal's base position, at scale 1 the wedge is 0.5 m from it.
+TEST(MeshObstacle, IsPlannedAtItsScale) {
+  const auto plan_with_scale = [](double scale) {
+    const std::string mesh = std::string(UAMP_TEST_SOURCE_DIR) + "/tests/proto/data/wedge.stl";
+    const std::string text = R"({
+      "format": "uamp.task/1", "name": "wedge",
+      "start": {"base": {"xyz": [-0.6, 0, 1.0]}},
+      "scene": [{"name": "wedge", "mesh": {"file": ")" + mesh + R"(", "scale": [)" +
+                             std::to_string(scale) + "," + std::to_string(scale) + "," +
+                             std::to_string(scale) + R"(]},
+                 "pose": {"xyz": [0.5, -0.3, 0.6]}}],
+      "steps": [{"action": "goto", "base": {"xyz": [0.8, 0.0, 1.0]}}],
+      "planner": {"waypoints": 12, "seed": 3, "optimizer": "none"}
+    })";
+    const std::string path = ::testing::TempDir() + "/mesh_obstacle_" + std::to_string(scale) + ".json";
+    std::ofstream(path) << text;
+    const Task task = LoadTask(path);
+    std::remove(path.c_str());
+    EXPECT_EQ(task.scene.at(0).mesh_scale, Eigen::Vector3d::Constant(scale));
+    return PlanTask(task);
+  };
+  const PlanResult small = plan_with_scale(1.0);
+  EXPECT_EQ(small.status, PlanStatus::kSuccess) << small.message;
+  const PlanResult large = plan_with_scale(10.0);
+  EXPECT_NE(large.status, PlanStatus::kSuccess);
+  EXPECT_NE(large.message.find("wedge"), std::string::npos) << large.message;
+}
+
 }  // namespace
 }  // namespace uamp::planner
