@@ -36,9 +36,6 @@ Matrix6 MotionCross(const Vector6& v) {
   return X;
 }
 
-// v ×* = −(v ×)ᵀ: the force cross product.
-Matrix6 ForceCross(const Vector6& v) { return -MotionCross(v).transpose(); }
-
 // B(h) with B(h) w = w ×* h; skew-symmetric.
 Matrix6 MomentumCross(const Vector6& h) {
   Matrix6 B = Matrix6::Zero();
@@ -112,26 +109,58 @@ void ArmDynamics::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
                                   const Eigen::Vector3d& g_B, Eigen::Ref<Eigen::VectorXd> tau,
                                   const ArmBaseMotion& base) const {
   const int n = num_joints();
-  UAMP_DEMAND(v.size() == n && a.size() == n && tau.size() == n, "arm vector sizes");
-  Kinematics k;
-  CalcKinematics(bodies_, q, &k);
+  UAMP_DEMAND(q.size() == n && v.size() == n && a.size() == n && tau.size() == n,
+              "arm vector sizes");
+  // RNEA with the spatial operators written out on their 3-vector halves [angular; linear]
+  // (the 6 × 6 ones are MotionTransform, MotionCross, SpatialInertia, and v ×* = −(v ×)ᵀ):
+  //   X v = [Rᵀω; Rᵀ(v − p × ω)],  Xᵀ f = [R n + p × (R f); R f],
+  //   v × u = [ω × ω_u; ω × v_u + v × ω_u],  v ×* h = [ω × h_n + v × h_f; ω × h_f],
+  //   I v = [I_Cm ω + m c × (v − c × ω); m (v − c × ω)].
+  struct Half {
+    Eigen::Vector3d w, v;  // angular, linear (or moment, force)
+  };
+  const auto inertia_times = [](const MassProperties& m, const Half& x) {
+    const Eigen::Vector3d slip = x.v - m.p_FCm.cross(x.w);
+    return Half{m.I_Cm_F * x.w + m.mass * m.p_FCm.cross(slip), m.mass * slip};
+  };
+  std::array<Eigen::Matrix3d, kMaxArmJoints> R;
+  std::array<Eigen::Vector3d, kMaxArmJoints> p;
+  std::array<Half, kMaxArmJoints> f;
   // Base: body velocity [ω; v_O], body acceleration [ω̇; a_O − ω × v_O], minus gravity.
-  Vector6 v_parent, a_parent;
-  v_parent << base.w_B, base.v_O;
-  a_parent << base.dw_B, base.a_O - base.w_B.cross(base.v_O) - g_B;
-  std::array<Vector6, kMaxArmJoints> f;
+  Half v_parent{base.w_B, base.v_O};
+  Half a_parent{base.dw_B, base.a_O - base.w_B.cross(base.v_O) - g_B};
   for (int i = 0; i < n; ++i) {
-    const Vector6 vj = k.S[i] * v[i];
-    const Vector6 vi = k.X[i] * v_parent + vj;
-    const Vector6 ai = k.X[i] * a_parent + k.S[i] * a[i] + MotionCross(vi) * vj;
-    const Matrix6 I = SpatialInertia(bodies_[i].inertia);
-    f[i] = I * ai + ForceCross(vi) * (I * vi);
+    const ArmBody& b = bodies_[i];
+    R[i] = b.X_PJ.linear();
+    p[i] = b.X_PJ.translation();
+    Half s{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // joint motion subspace
+    if (b.prismatic) {
+      p[i] += R[i] * b.axis * q[i];
+      s.v = b.axis;
+    } else {
+      R[i] = R[i] * Eigen::AngleAxisd(q[i], b.axis).toRotationMatrix();
+      s.w = b.axis;
+    }
+    const Eigen::Matrix3d Rt = R[i].transpose();
+    const Half vj{s.w * v[i], s.v * v[i]};
+    const Half vi{Rt * v_parent.w + vj.w, Rt * (v_parent.v - p[i].cross(v_parent.w)) + vj.v};
+    const Half ai{Rt * a_parent.w + s.w * a[i] + vi.w.cross(vj.w),
+                  Rt * (a_parent.v - p[i].cross(a_parent.w)) + s.v * a[i] + vi.w.cross(vj.v) +
+                      vi.v.cross(vj.w)};
+    const Half Ia = inertia_times(b.inertia, ai);
+    const Half h = inertia_times(b.inertia, vi);
+    f[i] = Half{Ia.w + vi.w.cross(h.w) + vi.v.cross(h.v), Ia.v + vi.w.cross(h.v)};
     v_parent = vi;
     a_parent = ai;
   }
   for (int i = n - 1; i >= 0; --i) {
-    tau[i] = k.S[i].dot(f[i]);
-    if (i > 0) f[i - 1] += k.X[i].transpose() * f[i];
+    const ArmBody& b = bodies_[i];
+    tau[i] = b.prismatic ? b.axis.dot(f[i].v) : b.axis.dot(f[i].w);
+    if (i > 0) {
+      const Eigen::Vector3d force = R[i] * f[i].v;
+      f[i - 1].w += R[i] * f[i].w + p[i].cross(force);
+      f[i - 1].v += force;
+    }
   }
 }
 
