@@ -1,6 +1,8 @@
 #include "uamp/proto/plan.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -181,10 +183,19 @@ PlanResult PlanFromJson(const std::string& text) {
   plan.status = ReadStatus(Member(j, "status", ""), "/status");
   if (j.contains("message")) plan.message = ReadString(j["message"], "/message");
   if (j.contains("failed_step") && !j["failed_step"].is_null()) {
-    plan.failed_step = j["failed_step"].get<int>();
+    const Json& f = j["failed_step"];
+    if (!f.is_number_integer() || f.get<std::int64_t>() < 0 ||
+        f.get<std::int64_t>() > std::numeric_limits<int>::max()) {
+      Fail("/failed_step", "expected a step index (an integer >= 0) or null");
+    }
+    plan.failed_step = static_cast<int>(f.get<std::int64_t>());
   }
   if (j.contains("warnings")) {
-    for (const Json& w : j["warnings"]) plan.warnings.push_back(ReadString(w, "/warnings"));
+    const Json& warnings = j["warnings"];
+    if (!warnings.is_array()) Fail("/warnings", "expected an array of strings");
+    for (std::size_t k = 0; k < warnings.size(); ++k) {
+      plan.warnings.push_back(ReadString(warnings[k], "/warnings/" + std::to_string(k)));
+    }
   }
   const Json& steps = Member(j, "steps", "");
   if (!steps.is_array()) Fail("/steps", "expected an array");
@@ -230,6 +241,7 @@ PlanResult PlanFromJson(const std::string& text) {
       }
     }
     if (s.contains("events")) {
+      if (!s["events"].is_array()) Fail(p + "/events", "expected an array of events");
       for (std::size_t k = 0; k < s["events"].size(); ++k) {
         const std::string ep = p + "/events/" + std::to_string(k);
         const Json& e = s["events"][k];
