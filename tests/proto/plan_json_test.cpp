@@ -1,0 +1,108 @@
+// The plan document: a real plan of the bundled cabinet task is valid under
+// proto/schema/plan.schema.json and reads back (PlanFromJson) to the same document; the reader
+// rejects, with a pointer, the malformed plans that the schema rejects.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "json_schema.h"
+#include "test_util.h"
+#include "uamp/planner/task_planner.h"
+#include "uamp/proto/plan.h"
+#include "uamp/proto/task.h"
+
+namespace uamp::proto {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+const test::JsonSchema& Schema() {
+  static const test::JsonSchema schema = [] {
+    std::ifstream file(test::SourceDir() + "/proto/schema/plan.schema.json");
+    std::ostringstream text;
+    text << file.rdbuf();
+    return test::JsonSchema(Json::parse(text.str()));
+  }();
+  return schema;
+}
+
+// The cabinet task's plan document (every step kind but goto: pick, move_joint, release, place).
+const std::string& CabinetPlan() {
+  static const std::string text = [] {
+    const TaskParseResult parsed = ParseTaskFile(test::SourceDir() + "/examples/cabinet.json");
+    EXPECT_TRUE(parsed.ok()) << FormatProblems(parsed.problems);
+    const planner::PlanResult plan = planner::PlanTask(*parsed.task);
+    EXPECT_EQ(plan.status, planner::PlanStatus::kSuccess) << plan.message;
+    return PlanToJson(plan, "cabinet");
+  }();
+  return text;
+}
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string all;
+  for (const std::string& l : lines) all += l + "\n";
+  return all;
+}
+
+TEST(PlanJson, ABundledPlanIsSchemaValidAndReadsBackToTheSameDocument) {
+  const Json j = Json::parse(CabinetPlan());
+  const std::vector<std::string> errors = Schema().Validate(j);
+  EXPECT_TRUE(errors.empty()) << Joined(errors);
+  ASSERT_EQ(j["steps"].size(), 8u);
+  EXPECT_EQ(j["steps"][1]["action"], "move_joint");
+  EXPECT_TRUE(j["steps"][1]["target"].contains("joint"));
+  EXPECT_FALSE(j["steps"][0]["events"].empty());
+  const planner::PlanResult back = PlanFromJson(CabinetPlan());
+  // Without the wall-clock figures (not read back) the documents are the same, byte for byte.
+  PlanJsonOptions no_timing;
+  no_timing.include_timing = false;
+  Json original = j;
+  original.erase("timing");
+  for (Json& s : original["steps"]) s.erase("timing");
+  Json again = Json::parse(PlanToJson(back, "cabinet", no_timing));
+  // Metrics are not part of what the reader keeps (the simulator needs none of them).
+  for (Json* doc : {&original, &again}) {
+    for (Json& s : (*doc)["steps"]) s.erase("metrics");
+    doc->erase("totals");
+  }
+  EXPECT_EQ(original.dump(), again.dump());
+}
+
+TEST(PlanJson, TheReaderRejectsWhatTheSchemaRejects) {
+  struct Case {
+    std::string name;
+    std::string pointer;  // where the reader's message points
+    void (*mutate)(Json&);
+  };
+  const std::vector<Case> cases = {
+      {"events an object", "/steps/0/events", [](Json& j) { j["steps"][0]["events"] = Json::object(); }},
+      {"warnings an object", "/warnings", [](Json& j) { j["warnings"] = Json{{"a", 1}}; }},
+      {"failed_step a string", "/failed_step", [](Json& j) { j["failed_step"] = "2"; }},
+      {"failed_step negative", "/failed_step", [](Json& j) { j["failed_step"] = -1; }},
+      {"failed_step fractional", "/failed_step", [](Json& j) { j["failed_step"] = 1.5; }},
+      {"unknown event", "/steps/0/events/0/kind", [](Json& j) { j["steps"][0]["events"][0]["kind"] = "jump"; }},
+      {"unknown status", "/status", [](Json& j) { j["status"] = "fine"; }},
+      {"joints not an array", "/steps/0/joints", [](Json& j) { j["steps"][0]["joints"] = "base_x"; }},
+      {"no steps", "/steps", [](Json& j) { j.erase("steps"); }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    Json j = Json::parse(CabinetPlan());
+    c.mutate(j);
+    EXPECT_FALSE(Schema().Validate(j).empty()) << "the schema accepts it";
+    try {
+      PlanFromJson(j.dump());
+      ADD_FAILURE() << "the reader accepts it";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(c.pointer, 0), 0u) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace uamp::proto
