@@ -6,10 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <atomic>
 #include <cstdlib>
 #include <random>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 namespace uamp::test {
 
@@ -42,5 +45,29 @@ template <typename A, typename B>
     << expected.format(format);
   return ::testing::AssertionFailure() << s.str();
 }
+
+/// Threads that keep the machine's cores busy while they live (for tests of results that must
+/// not depend on the machine's load). Stopped and joined by the destructor.
+class CpuLoad {
+ public:
+  explicit CpuLoad(int threads) {
+    for (int i = 0; i < threads; ++i) {
+      threads_.emplace_back([this] {
+        while (!stop_.load(std::memory_order_relaxed)) {
+        }
+      });
+    }
+  }
+  ~CpuLoad() {
+    stop_ = true;
+    for (std::thread& t : threads_) t.join();
+  }
+  CpuLoad(const CpuLoad&) = delete;
+  CpuLoad& operator=(const CpuLoad&) = delete;
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 
 }  // namespace uamp::test

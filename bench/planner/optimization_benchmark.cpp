@@ -72,7 +72,7 @@ const Step& GetStep(int which) {
   SeedOmplOnce(7);
   SamplingOptions sampling;
   sampling.seed = 7;
-  sampling.time_s = 5.0;
+  sampling.max_work = SamplingWork(5.0);
   sampling.simplify = true;
   const SamplingResult r = PlanSeedPath(*s.checker, start, s.goal, sampling);
   s.seed = r.path;

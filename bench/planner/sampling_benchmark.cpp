@@ -24,7 +24,7 @@ void Run(benchmark::State& state, const ConfigurationChecker& checker, const Eig
          const StepGoal& goal, const char* sampler) {
   SamplingOptions options;
   options.planner = sampler;
-  options.time_s = 5.0;
+  options.max_work = SamplingWork(5.0);
   options.simplify = true;
   std::uint32_t seed = 1;
   int solved = 0, runs = 0;

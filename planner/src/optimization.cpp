@@ -143,6 +143,8 @@ const char* OptimizationStatusName(OptimizationStatus status) {
       return "failed";
     case OptimizationStatus::kCancelled:
       return "cancelled";
+    case OptimizationStatus::kTimedOut:
+      return "timed out";
   }
   return "unknown";
 }
@@ -370,12 +372,21 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
       OptimizationOptions budget = resolved;
       budget.time_limit_s = options.time_limit_s - Seconds(solving);
       budget.max_evaluations = options.max_evaluations - r.evaluations;
-      if (solve > 0 && (budget.time_limit_s <= 0.0 || budget.max_evaluations <= 0)) break;
-      const SolveReport report = SolveTrajectoryProblem(&problem, z, budget, cancel);
+      if (solve > 0 && budget.max_evaluations <= 0) break;
+      const bool out_of_time = solve > 0 && budget.time_limit_s <= 0.0;
+      const SolveReport report =
+          out_of_time ? SolveReport{} : SolveTrajectoryProblem(&problem, z, budget, cancel);
       r.evaluations += report.evaluations;
       r.solve_time_s += report.time_s;
       r.nlopt_result += (solve ? "; " : "") + report.message;
       if (report.cancelled) return finish(OptimizationStatus::kCancelled, "cancelled");
+      if (out_of_time || report.timed_out) {
+        r.path = seed;
+        return finish(OptimizationStatus::kTimedOut,
+                      Format("the optimiser's wall-clock cap of %.3g s ran out", options.time_limit_s) +
+                          " after " + std::to_string(r.evaluations) + " of its " +
+                          std::to_string(options.max_evaluations) + " evaluations");
+      }
 
       // Candidates: NLopt's answer, then the best iterate that met every constraint — unless
       // they are the seed itself.

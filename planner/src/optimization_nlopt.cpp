@@ -146,7 +146,13 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
   for (int round = 0; round < kMaxRounds; ++round) {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     const int used = problem->evaluations() - evaluations_before;
-    if (round > 0 && (elapsed >= options.time_limit_s || used >= options.max_evaluations)) break;
+    if (round > 0 && used >= options.max_evaluations) break;
+    if (round > 0 && elapsed >= options.time_limit_s) {
+      // Another round was due: stopping here would make the answer depend on the clock.
+      report.timed_out = true;
+      message << "; the wall-clock limit ran out before round " << round + 1;
+      break;
+    }
 
     nlopt_algorithm algorithm = NLOPT_LD_SLSQP;
     bool equalities_as_inequalities = false;
@@ -248,6 +254,10 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
     if (data.cancelled) {
       report.cancelled = true;
       message << " (cancelled)";
+      break;
+    }
+    if (result == NLOPT_MAXTIME_REACHED) {
+      report.timed_out = true;
       break;
     }
     if (result < 0 && result != NLOPT_FORCED_STOP) {

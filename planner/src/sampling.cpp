@@ -2,6 +2,7 @@
 
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -48,6 +49,8 @@ const char* SamplingStatusName(SamplingStatus status) {
       return "no_path";
     case SamplingStatus::kCancelled:
       return "cancelled";
+    case SamplingStatus::kTimeout:
+      return "timeout";
   }
   return "unknown";
 }
@@ -82,6 +85,9 @@ void ReseedOmpl(std::uint32_t seed) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Searches after a path failed the dense re-validation (each within the rest of the budget).
+constexpr int kMaxRevalidationAttempts = 16;
 
 double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
@@ -157,6 +163,7 @@ class ChainConstraint : public ob::Constraint {
         h[r] = residual[rows_[r]];
         J.row(r) = s->J.row(rows_[r]);
       }
+      iterations_.fetch_add(1, std::memory_order_relaxed);
       norm = h.squaredNorm();
       if (!(norm > squared_tolerance) || iteration >= getMaxIterations()) break;
       Eigen::MatrixXd normal = J * J.transpose();
@@ -166,6 +173,9 @@ class ChainConstraint : public ob::Constraint {
     Return(std::move(s));
     return norm < squared_tolerance;
   }
+
+  /// Newton iterations of project() so far (part of the sampling budget's work count).
+  std::int64_t iterations() const { return iterations_.load(std::memory_order_relaxed); }
 
  private:
   struct Data {
@@ -193,8 +203,10 @@ class ChainConstraint : public ob::Constraint {
   std::vector<int> path_;  ///< Joints from the root to the chain's link.
   mutable std::mutex mutex_;
   mutable std::vector<Scratch> pool_;
+  mutable std::atomic<std::int64_t> iterations_{0};
 };
 
+// Counts its checks, the main part of the sampling budget's work count (SamplingOptions::max_work).
 class Validity : public ob::StateValidityChecker {
  public:
   Validity(const ob::SpaceInformationPtr& si, const ConfigurationChecker& checker)
@@ -202,11 +214,13 @@ class Validity : public ob::StateValidityChecker {
     specs_.clearanceComputationType = ob::StateValidityCheckerSpecs::EXACT;
   }
   bool isValid(const ob::State* state) const override {
+    checks_.fetch_add(1, std::memory_order_relaxed);
     return checker_.IsValid(Values(state));
   }
   double clearance(const ob::State* state) const override {
     return checker_.Clearance(Values(state));
   }
+  std::int64_t checks() const { return checks_.load(std::memory_order_relaxed); }
 
  private:
   Eigen::Map<const Eigen::VectorXd> Values(const ob::State* state) const {
@@ -214,6 +228,8 @@ class Validity : public ob::StateValidityChecker {
   }
   const ConfigurationChecker& checker_;
   Eigen::Index n_;
+  // Relaxed: PRM checks from two threads; the count only has to be exact once they joined.
+  mutable std::atomic<std::int64_t> checks_{0};
 };
 
 ob::PlannerPtr MakePlanner(const std::string& name, const ob::SpaceInformationPtr& si) {
@@ -423,13 +439,14 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
     ob::StateSpacePtr space = ambient;
     ob::SpaceInformationPtr si;
     const bool constrained = vkc.closed_chain().has_value();
+    std::shared_ptr<ChainConstraint> chain_constraint;
     if (constrained) {
       std::vector<int> rows;
       for (int r = 0; r < 6; ++r) {
         if (vkc.closed_chain()->weights[r] != 0.0) rows.push_back(r);
       }
-      auto constraint = std::make_shared<ChainConstraint>(vkc, rows, 1e-6);
-      auto projected = std::make_shared<ob::ProjectedStateSpace>(ambient, constraint);
+      chain_constraint = std::make_shared<ChainConstraint>(vkc, rows, 1e-6);
+      auto projected = std::make_shared<ob::ProjectedStateSpace>(ambient, chain_constraint);
       // Manifold steps small enough that the chord between two path states stays within the
       // chain tolerance.
       projected->setDelta(0.02);
@@ -440,7 +457,8 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
     }
     space->setLongestValidSegmentFraction(
         std::min(1.0, options.motion_resolution / space->getMaximumExtent()));
-    si->setStateValidityChecker(std::make_shared<Validity>(si, checker));
+    auto validity = std::make_shared<Validity>(si, checker);
+    si->setStateValidityChecker(validity);
     si->setup();
 
     auto pdef = std::make_shared<ob::ProblemDefinition>(si);
@@ -471,33 +489,57 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
     planner->setup();
 
     const std::atomic<bool>* cancel = options.cancel;
+    const std::int64_t budget = std::max<std::int64_t>(1, options.max_work);
+    // State checks, and on the chain manifold the projection's Newton iterations, which cost about
+    // as much as a check each and outnumber the checks there.
+    auto work = [&] {
+      return validity->checks() + (chain_constraint ? chain_constraint->iterations() : 0);
+    };
+    // The wall clock only caps the search (a timeout, never a shorter search): the work count
+    // decides where a search ends, so that the path depends on the seed alone.
     const Clock::time_point deadline =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(options.time_s));
+                           std::chrono::duration<double>(std::min(options.time_limit_s, 1e9)));
+    // Atomic: PRM evaluates the condition in its second thread too.
+    std::atomic<bool> capped{false};
+    const ob::PlannerTerminationCondition ptc([&] {
+      if (cancel && cancel->load()) return true;
+      if (work() >= budget) return true;
+      if (Clock::now() >= deadline) capped = true;
+      return capped.load();
+    });
     // OMPL checks motions at motion_resolution; a path that clips an obstacle between those checks
-    // fails the dense re-validation and is planned again, within the same time budget.
+    // fails the dense re-validation and is planned again, within the rest of the same budget.
     for (int attempt = 0;; ++attempt) {
       pdef->clearSolutionPaths();
       planner->clear();
-      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
-      ob::PlannerTerminationCondition ptc = ob::plannerOrTerminationCondition(
-          ob::timedPlannerTerminationCondition(std::max(remaining, 0.0)),
-          ob::PlannerTerminationCondition([cancel] { return cancel && cancel->load(); }));
       const ob::PlannerStatus status = planner->solve(ptc);
       result.valid_motions =
           static_cast<std::int64_t>(si->getMotionValidator()->getValidMotionCount());
       result.invalid_motions =
           static_cast<std::int64_t>(si->getMotionValidator()->getInvalidMotionCount());
+      result.work = work();
       if (cancel && cancel->load()) {
         result.status = SamplingStatus::kCancelled;
         result.message = "cancelled";
         result.planner_time_s = SecondsSince(plan_start);
         return result;
       }
+      // The clock stopped the search (an anytime planner such as RRT* may hold a path by then,
+      // but which one depends on the machine's speed).
+      if (capped) {
+        result.status = SamplingStatus::kTimeout;
+        result.message = "the sampling stage's wall-clock cap of " +
+                         Format("%.3g", options.time_limit_s) + " s ran out before " +
+                         options.planner + " used its budget (" + std::to_string(result.work) +
+                         " of " + std::to_string(budget) + " work units)";
+        result.planner_time_s = SecondsSince(plan_start);
+        return result;
+      }
       if (status != ob::PlannerStatus::EXACT_SOLUTION) {
         result.status = SamplingStatus::kNoPath;
         std::ostringstream s;
-        s << options.planner << " found no path in " << Format("%.2f", options.time_s) << " s ("
+        s << options.planner << " found no path within " << budget << " work units ("
           << result.goals.size() << " goal configurations";
         if (!constrained) {
           s << "; " << result.valid_motions << " valid and " << result.invalid_motions
@@ -521,6 +563,7 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
         result.simplified = true;
       }
       if (constrained) path->interpolate();
+      result.work = work();
       result.path.clear();
       result.path.reserve(path->getStateCount());
       for (std::size_t i = 0; i < path->getStateCount(); ++i) {
@@ -532,7 +575,7 @@ SamplingResult PlanSeedPath(const ConfigurationChecker& checker, const Eigen::Ve
       const int bad =
           FirstInvalidSegment(checker, result.path, options.check_resolution, &where);
       if (bad < 0) break;
-      if (Clock::now() >= deadline) {
+      if (work() >= budget || attempt + 1 >= kMaxRevalidationAttempts) {
         result.status = SamplingStatus::kNoPath;
         result.message = "the sampled path is invalid between waypoints " +
                          std::to_string(bad) + " and " + std::to_string(bad + 1) +

@@ -123,16 +123,18 @@ void AccumulatePathMetrics(const Vkc& vkc, const std::vector<Eigen::VectorXd>& p
 // falls back to the seed).
 OptimizationResult OptimizePath(const ConfigurationChecker& checker,
                                 const std::vector<Eigen::VectorXd>& seed_path, const StepGoal& goal,
-                                const PlannerOptions& planner, const std::atomic<bool>* cancel) {
+                                const PlannerOptions& planner, double time_cap_s,
+                                const std::atomic<bool>* cancel) {
   OptimizationOptions options;
   options.algorithm = ParseOptimizerAlgorithm(planner.optimizer);
   options.waypoints = planner.waypoints;
   options.velocity_weight = planner.velocity_weight;
   options.acceleration_weight = planner.acceleration_weight;
   options.safety_distance = planner.safety_distance;
-  // The evaluation limit ends a solve; the wall-clock limit is only a safety net, so that the
-  // result does not depend on the machine's load (same seed, same plan).
-  options.time_limit_s = 10.0;
+  // The evaluation limit ends a solve; the wall-clock limit is only a safety cap (reaching it is a
+  // timeout, kTimedOut), so that the result does not depend on the machine's load (same seed,
+  // same plan).
+  options.time_limit_s = time_cap_s;
   return OptimizeTrajectory(checker, seed_path, goal, options, cancel);
 }
 
@@ -628,8 +630,12 @@ class TaskPlanner {
         if (attempt > 0) ++step->metrics.retries;
         SamplingOptions sampling;
         sampling.planner = task_.planner.sampler;
+        // The budget in work (the same search on any machine); the clock only caps it, and the
+        // task's time limit above all.
+        sampling.max_work = SamplingWork(task_.planner.sampling_time_s);
         const double remaining = task_.planner.time_limit_s - SecondsSince(start_time_);
-        sampling.time_s = std::max(0.01, std::min(task_.planner.sampling_time_s, remaining));
+        sampling.time_limit_s =
+            std::max(0.01, std::min(SamplingWallCap(task_.planner.sampling_time_s), remaining));
         sampling.seed = SegmentSeed(attempt);
         sampling.cancel = context_.cancel;
         sampling.simplify = true;
@@ -639,6 +645,10 @@ class TaskPlanner {
         step->metrics.invalid_motions += sampled.invalid_motions;
         if (sampled.status == SamplingStatus::kCancelled) {
           throw StepFailure{PlanStatus::kCancelled, "cancelled"};
+        }
+        if (sampled.status == SamplingStatus::kTimeout) {
+          // Not retried with the next seed: the plan must not depend on the machine's speed.
+          throw StepFailure{PlanStatus::kTimeout, sampled.message};
         }
         if (sampled.status == SamplingStatus::kInvalidStart) {
           throw StepFailure{PlanStatus::kInvalidStart, sampled.message};
@@ -653,12 +663,18 @@ class TaskPlanner {
         bool optimized = false;
         if (task_.planner.optimizer != "none") {
           const OptimizationResult refined =
-              OptimizePath(*checker, path, segment.goal, task_.planner, context_.cancel);
+              OptimizePath(*checker, path, segment.goal, task_.planner,
+                           std::max(0.01, std::min(kOptimizerWallCap, task_.planner.time_limit_s -
+                                                                          SecondsSince(start_time_))),
+                           context_.cancel);
           step->metrics.optimization_time_s += refined.time_s;
           step->metrics.optimizer = task_.planner.optimizer;
           step->metrics.optimizer_outcome = refined.message;
           if (refined.status == OptimizationStatus::kCancelled) {
             throw StepFailure{PlanStatus::kCancelled, "cancelled"};
+          }
+          if (refined.status == OptimizationStatus::kTimedOut) {
+            throw StepFailure{PlanStatus::kTimeout, refined.message};
           }
           if (refined.status != OptimizationStatus::kFailed) {
             path = refined.path;

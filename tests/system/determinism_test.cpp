@@ -11,11 +11,12 @@
 // round-trip form, so parse + dump is the identity on numbers). A difference in any bit of any
 // number, any key or its order shows.
 //
-// The plans depend on wall-clock budgets only when a budget runs out: OMPL's sampling time per step
-// (2 s by default) and the optimiser's 1 s per segment. On a loaded 2-core machine (or under ASan)
-// the drawer's sampling can run out of its 2 s, so both front ends get the bundled tasks with
-// "sampling_time_s": 60 (the same document to both); the optimiser keeps its default (AUGLAG),
-// whose segments end far inside their budget on these tasks (bench/RESULTS.md).
+// The planner's budgets are counted in work (OMPL's state checks and projections, NLopt's
+// evaluations), not in seconds, so a loaded machine plans the same; the wall clock only caps them,
+// and reaching a cap fails the plan as a timeout. The bundled tasks go to both front ends with
+// "sampling_time_s": 60 all the same, so that an ASan build's slowdown cannot reach a cap.
+// CommandLinePlanUnderLoadIsTheIdlePlan then plans with budgets that do run out (a segment
+// retried with the next seed), once on an idle machine and once with every core busy.
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -31,6 +32,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "server/rpc_client.h"
 #include "test_util.h"
@@ -136,6 +138,42 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
   // And the CLI with itself: a second run writes the same bytes.
   EXPECT_EQ(CliPlan((dir / "cabinet.json").string(), dir / "again.plan.json"),
             ReadFile(dir / "cabinet.plan.json"));
+  fs::remove_all(dir);
+}
+
+// The drawer with a sampling budget of 0.05 s (15,000 work units) per attempt: the closing
+// move_joint runs out of it twice and succeeds with the third seed. With wall-clock budgets, how
+// many attempts run out depends on the machine's load, and so does the plan.
+TEST(Determinism, CommandLinePlanUnderLoadIsTheIdlePlan) {
+  const fs::path dir = fs::temp_directory_path() / ("uamp_load_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  nlohmann::json task = nlohmann::json::parse(ReadFile(test::SourceDir() + "/examples/drawer.json"));
+  task["planner"]["sampling_time_s"] = 0.05;
+  const std::string task_path = (dir / "drawer.json").string();
+  std::ofstream(task_path) << task.dump(2);
+  const auto idle_start = std::chrono::steady_clock::now();
+  const std::string idle = CliPlan(task_path, dir / "idle.plan.json");
+  const double idle_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - idle_start).count();
+  std::string loaded;
+  double loaded_s = 0.0;
+  {
+    const test::CpuLoad load(2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    const auto start = std::chrono::steady_clock::now();
+    loaded = CliPlan(task_path, dir / "loaded.plan.json");
+    loaded_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  std::printf("drawer: %.2f s idle, %.2f s with every core busy\n", idle_s, loaded_s);
+  ASSERT_FALSE(idle.empty());
+  const nlohmann::json plan = nlohmann::json::parse(idle);
+  int retries = 0;
+  for (const nlohmann::json& step : plan.at("steps")) retries += step.at("metrics").at("retries").get<int>();
+  // The budget must run out somewhere, or this proves nothing about it.
+  EXPECT_GT(retries, 0) << "no segment ran out of its sampling budget";
+  EXPECT_EQ(plan.at("status"), "success");
+  EXPECT_EQ(loaded.size(), idle.size());
+  EXPECT_TRUE(loaded == idle) << "the loaded plan differs first at byte "
+                              << std::mismatch(loaded.begin(), loaded.end(), idle.begin(), idle.end()).first -
+                                     loaded.begin();
   fs::remove_all(dir);
 }
 

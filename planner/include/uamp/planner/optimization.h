@@ -110,9 +110,11 @@ struct OptimizationOptions {
   double max_step = 0.0;
   /// ẍ_max, the largest ‖Δ²x‖∞ per step [m or rad]; 0 = automatic: the automatic ẋ_max.
   double max_step_change = 0.0;
-  /// Objective and gradient evaluations NLopt may use (≥ 1).
+  /// Objective and gradient evaluations NLopt may use (≥ 1): the budget that ends a solve, so
+  /// that the result depends on the inputs alone, not on the machine or its load.
   int max_evaluations = 500;
-  /// Wall-clock limit of the NLopt solve [s] (> 0); the re-check comes on top.
+  /// Wall-clock safety cap of the NLopt solves [s] (> 0; the re-checks come on top). Reaching it
+  /// before the evaluation budget is kTimedOut, never a different trajectory.
   double time_limit_s = 1.0;
   /// Relative tolerance on the objective that ends the solve (measured on the door, window and
   /// grove steps: 1e-3 ends within ~0.2 % of the 1e-6 optimum with a third of the evaluations).
@@ -182,6 +184,9 @@ enum class OptimizationStatus {
   kSkipped,    ///< algorithm kNone: the seed as given.
   kFailed,     ///< Nothing passed the re-check, not even the seed (returned as given).
   kCancelled,  ///< The cancel flag was set: the seed as given, not re-checked.
+  /// The wall-clock cap (time_limit_s) ran out before the evaluation budget: the seed as given,
+  /// not re-checked (what NLopt reached by then depends on the machine's speed).
+  kTimedOut,
 };
 /// "optimized", "seed kept", "skipped", "failed", "cancelled".
 const char* OptimizationStatusName(OptimizationStatus status);
@@ -458,6 +463,8 @@ struct SolveReport {
   int rounds = 0;        ///< Solves (1 + the rounds that added violated step limits).
   double time_s = 0.0;
   bool cancelled = false;
+  /// The wall-clock limit stopped NLopt (or a further round) before the evaluation budget did.
+  bool timed_out = false;
 };
 
 /// Minimises the problem from z0 with `options.algorithm` (not kNone) within the options'

@@ -13,8 +13,13 @@
 /// SamplingOptions::seed; OMPL's RNG is process-global and is seeded once per process
 /// (ompl::RNG::setSeed, see SeedOmplOnce), so paths are reproducible for a fresh process with the
 /// same seed and the same sequence of requests, not across requests in a long-lived server.
+/// The search's budget is counted in work (state validity checks and projections), not in seconds, so that a
+/// single-threaded planner (every planner here but PRM, whose roadmap grows in a second thread)
+/// returns the same path on a fast, a slow or a loaded machine; the wall clock only caps it, and
+/// reaching that cap is a failure of its own (kTimeout), never a different path.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -37,9 +42,38 @@ struct StepGoal {
   double variable_tolerance = 0.02;     ///< [rad or m]
 };
 
+/// Work units (SamplingOptions::max_work) that stand for one second of sampling: the budget of
+/// PlannerOptions::sampling_time_s (the task document's option, in seconds of a reference
+/// machine) is sampling_time_s × this. RRTConnect on the bundled tasks did 330,000–410,000 work
+/// units per second on the 2-core reference machine (bench/RESULTS.md), free flight and the
+/// closed chain alike.
+inline constexpr double kWorkPerSamplingSecond = 300000.0;
+
+/// The wall-clock cap of a sampling budget of `work_s` seconds of work: kWallCapFactor × work_s,
+/// at least kMinWallCap [s]. Only a machine (or a sanitizer build) far slower than the reference
+/// reaches it.
+inline constexpr double kWallCapFactor = 20.0;
+inline constexpr double kMinWallCap = 30.0;
+
+/// The work budget (SamplingOptions::max_work) of `sampling_time_s` seconds of sampling.
+inline std::int64_t SamplingWork(double sampling_time_s) {
+  return std::max<std::int64_t>(1, std::llround(sampling_time_s * kWorkPerSamplingSecond));
+}
+
+/// The wall-clock cap (SamplingOptions::time_limit_s) of `sampling_time_s` seconds of sampling [s].
+inline double SamplingWallCap(double sampling_time_s) {
+  return std::max(kMinWallCap, kWallCapFactor * sampling_time_s);
+}
+
 struct SamplingOptions {
   std::string planner = "RRTConnect";  ///< An OMPL geometric planner name (kSamplerNames).
-  double time_s = 1.0;                 ///< OMPL's time budget [s].
+  /// The search's budget in work units (≥ 1): OMPL stops when its state validity checks (the
+  /// states of every motion check included) plus, on a closed chain, the Newton iterations of its
+  /// projection onto the chain reach this count, and a path that fails the dense re-validation is
+  /// searched again within the rest of it. A count, not a duration, so that the same options and
+  /// seed give the same result on any machine and under any load.
+  std::int64_t max_work = 300000;
+  double time_limit_s = 60.0;
   std::uint32_t seed = 1;
   /// Goal configurations to find (collision-free IK solutions), and IK attempts allowed.
   int goal_samples = 6;
@@ -58,7 +92,9 @@ struct SamplingOptions {
   const std::atomic<bool>* cancel = nullptr;
 };
 
-enum class SamplingStatus { kSuccess, kInvalidStart, kNoGoal, kNoPath, kCancelled };
+/// kNoPath: no path within the work budget (SamplingOptions::max_work); kTimeout: the
+/// wall-clock cap (time_limit_s) ran out first.
+enum class SamplingStatus { kSuccess, kInvalidStart, kNoGoal, kNoPath, kCancelled, kTimeout };
 const char* SamplingStatusName(SamplingStatus status);
 
 struct SamplingResult {
@@ -70,6 +106,7 @@ struct SamplingResult {
   double planner_time_s = 0.0;    ///< Time in OMPL (solve + simplify) [s].
   std::int64_t valid_motions = 0;
   std::int64_t invalid_motions = 0;
+  std::int64_t work = 0;  ///< Work units used (SamplingOptions::max_work).
   bool simplified = false;
 };
 

@@ -229,10 +229,13 @@ inline const char* StepActionName(const Step& step) {
 struct PlannerOptions {
   std::uint32_t seed = 0;  ///< Same seed + same input = same result.
   std::string sampler = std::string(kDefaultSampler);      ///< One of kSamplerNames.
-  double sampling_time_s = 2.0;                            ///< [s] per step for the OMPL seed, > 0.
+  /// Budget of one sampling attempt (OMPL seed path) in seconds of the reference machine, > 0:
+  /// counted in work (SamplingWork, sampling.h), so that the plan does not depend on the
+  /// machine's speed or load; the wall clock only caps it (SamplingWallCap: a timeout).
+  double sampling_time_s = 2.0;
   std::string optimizer = std::string(kDefaultOptimizer);  ///< One of kOptimizerNames.
   int waypoints = 30;                                      ///< Per step, in [2, kMaxWaypoints].
-  double time_limit_s = 120.0;                             ///< [s] for the whole task, > 0.
+  double time_limit_s = 120.0;  ///< Wall-clock cap [s] of the whole task (> 0): a timeout.
   double safety_distance = 0.005;                          ///< [m] clearance kept from obstacles, >= 0.
   double velocity_weight = 5.0;      ///< Weight of Σ‖x_{t+1} − x_t‖², >= 0.
   double acceleration_weight = 5.0;  ///< Weight of Σ‖x_{t+1} − 2x_t + x_{t−1}‖², >= 0.

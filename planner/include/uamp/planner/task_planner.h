@@ -47,6 +47,9 @@ inline constexpr double kLiftHeight = 0.05;        ///< [m] lift after grasping 
 inline constexpr double kPlaceClearance = 0.03;    ///< [m] pre-place height above the target.
 inline constexpr double kStraightDistance = 0.06;  ///< [m] straight final segment of `place`.
 inline constexpr int kAttemptsPerSegment = 4;      ///< Sampling/optimisation attempts (seeds).
+/// Wall-clock cap of one segment's optimisation stage [s] (within the task's time limit). Its
+/// budget is NLopt's evaluation count; reaching this cap first fails the step as a timeout.
+inline constexpr double kOptimizerWallCap = 60.0;
 
 struct PlanningContext {
   /// Set to true from another thread to stop; the result is then "cancelled".
