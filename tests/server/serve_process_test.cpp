@@ -216,13 +216,11 @@ json WithoutTiming(json plan) {
 TEST(ServeProcess, PlanEqualsTheCommandLinePlan) {
   const fs::path dir = fs::temp_directory_path() / ("uamp_serve_same_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  // The optimisation stage is off: it has a wall-clock budget per segment (1 s,
-  // OptimizationOptions::time_limit_s), so on a loaded machine its outcome changes from one run to
-  // the next, in the CLI as well ("MAXTIME_REACHED" instead of "FTOL_REACHED"). What is checked here
-  // is the part the server controls: OMPL's process-global random numbers.
+  // The planner's budgets are counts (OMPL's work, NLopt's evaluations), so the optimisation stage
+  // stays on: what differs between the server and the CLI is only what the server controls, OMPL's
+  // process-global random numbers, and the load of the other workers.
   std::vector<json> tasks = {test::SmallTask(3), test::SmallTask(4), test::SmallTask(5)};
   tasks[2]["steps"][0]["base"] = {{"xyz", {1.5, -0.4, 1.2}}, {"rpy", {0, 0, 0.5}}};
-  for (json& task : tasks) task["planner"]["optimizer"] = "none";
   std::vector<json> expected;
   for (std::size_t i = 0; i < tasks.size(); ++i) {
     const fs::path task_path = dir / ("task" + std::to_string(i) + ".json");

@@ -123,6 +123,9 @@ TEST(BundledTask, SameSeedGivesTheSamePlanDocument) {
 
 // A PartNet-Mobility door (meshes, two missing; y-up, stood upright) opened by its knob: the chain
 // inverts through the knob's joint and the hinge.
+// The optimisation stage is off in this task: near the door's many convex pieces an NLopt
+// evaluation costs ~0.3 s (213 in 60 s, against ~1 ms in the bundled scenes), so the evaluation
+// budget would take minutes and the stage's 60 s wall-clock cap ends it as a timeout.
 TEST(PartNetDoor, OpensByItsKnob) {
   const std::string path = std::string(UAMP_TEST_SOURCE_DIR) + "/tests/system/partnet_door.json";
   const proto::TaskParseResult parsed = proto::ParseTaskFile(path);
