@@ -628,9 +628,10 @@ class TaskPlanner {
             throw StepFailure{PlanStatus::kCancelled, "cancelled"};
           }
           if (refined.status == OptimizationStatus::kTimedOut) {
-            throw StepFailure{PlanStatus::kTimeout, refined.message};
-          }
-          if (refined.status != OptimizationStatus::kFailed) {
+            // The OMPL path, as for a failed solve: what NLopt reached by the cap depends on the
+            // machine, the seed does not.
+            step->metrics.optimizer_outcome = "seed kept: " + refined.message;
+          } else if (refined.status != OptimizationStatus::kFailed) {
             path = refined.path;
             optimized = true;
             resampled_seed_length = refined.seed_length;

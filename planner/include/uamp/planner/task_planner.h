@@ -48,8 +48,11 @@ inline constexpr double kPlaceClearance = 0.03;    ///< [m] pre-place height abo
 inline constexpr double kStraightDistance = 0.06;  ///< [m] straight final segment of `place`.
 inline constexpr int kAttemptsPerSegment = 4;      ///< Sampling/optimisation attempts (seeds).
 /// Wall-clock cap of one segment's optimisation stage [s] (within the task's time limit). Its
-/// budget is NLopt's evaluation count; reaching this cap first fails the step as a timeout.
-inline constexpr double kOptimizerWallCap = 60.0;
+/// budget is NLopt's evaluation count; reaching this cap first keeps the segment's OMPL path (the
+/// step goes on; its optimizer_outcome says "seed kept: …"), as a failed solve does. A solve that
+/// always needs longer (a scene of many convex mesh pieces: ~0.3 s per evaluation) keeps its seed on
+/// every machine; only one that ends near the cap can differ between machines.
+inline constexpr double kOptimizerWallCap = 10.0;
 
 struct PlanningContext {
   /// Set to true from another thread to stop; the result is then "cancelled".
