@@ -97,8 +97,8 @@ OptimizationResult OptimizePath(const ConfigurationChecker& checker,
   options.velocity_weight = planner.velocity_weight;
   options.acceleration_weight = planner.acceleration_weight;
   options.safety_distance = planner.safety_distance;
-  // The evaluation limit ends a solve; the wall-clock limit is only a safety cap (reaching it is a
-  // timeout, kTimedOut), so that the result does not depend on the machine's load (same seed,
+  // The evaluation limit ends a solve; the wall-clock limit is only a safety cap (kTimedOut: the
+  // caller keeps the seed), so that the result does not depend on the machine's load (same seed,
   // same plan).
   options.time_limit_s = time_cap_s;
   return OptimizeTrajectory(checker, seed_path, goal, options, cancel);
