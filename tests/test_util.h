@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <random>
@@ -47,10 +48,10 @@ template <typename A, typename B>
 }
 
 /// Threads that keep the machine's cores busy while they live (for tests of results that must
-/// not depend on the machine's load). Stopped and joined by the destructor.
+/// not depend on the machine's load): by default two per core. Stopped and joined by the destructor.
 class CpuLoad {
  public:
-  explicit CpuLoad(int threads) {
+  explicit CpuLoad(int threads = 2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))) {
     for (int i = 0; i < threads; ++i) {
       threads_.emplace_back([this] {
         while (!stop_.load(std::memory_order_relaxed)) {

@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
-#include <thread>
 #include <vector>
 
 #include "planning_scenes.h"
@@ -170,7 +169,7 @@ TEST(Sampling, SameSeedSameSearchWhateverTheLoad) {
       if (run == 0) {
         runs[run] = PlanSeedPath(*f.checker, f.start, goal, options);
       } else {
-        const uamp::test::CpuLoad load(2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+        const uamp::test::CpuLoad load;
         runs[run] = PlanSeedPath(*f.checker, f.start, goal, options);
       }
     }

@@ -1,8 +1,10 @@
 #include "json_schema.h"
 
 #include <cmath>
+#include <fstream>
 #include <regex>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace uamp::test {
@@ -64,6 +66,18 @@ std::size_t Utf8Length(const std::string& text) {
 }  // namespace
 
 JsonSchema::JsonSchema(Json schema) : root_(std::move(schema)) { CheckKeywords(root_, "#"); }
+
+JsonSchema JsonSchema::FromFile(const std::string& path) {
+  std::ifstream file(path);
+  if (!file) throw std::invalid_argument("cannot read the schema " + path);
+  std::ostringstream text;
+  text << file.rdbuf();
+  try {
+    return JsonSchema(Json::parse(text.str()));
+  } catch (const Json::exception& e) {
+    throw std::invalid_argument("the schema " + path + " is not JSON: " + e.what());
+  }
+}
 
 void JsonSchema::CheckKeywords(const Json& schema, const std::string& where) const {
   if (schema.is_boolean()) return;

@@ -13,6 +13,8 @@ class JsonSchema {
  public:
   /// Throws std::invalid_argument when the schema uses a keyword outside the supported subset.
   explicit JsonSchema(nlohmann::ordered_json schema);
+  /// The schema in the file at `path` (std::invalid_argument when it cannot be read or parsed).
+  static JsonSchema FromFile(const std::string& path);
 
   /// The violations of `instance`, each "pointer: what" (empty when valid).
   std::vector<std::string> Validate(const nlohmann::ordered_json& instance) const;

@@ -4,8 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,12 +20,8 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 const test::JsonSchema& Schema() {
-  static const test::JsonSchema schema = [] {
-    std::ifstream file(test::SourceDir() + "/proto/schema/plan.schema.json");
-    std::ostringstream text;
-    text << file.rdbuf();
-    return test::JsonSchema(Json::parse(text.str()));
-  }();
+  static const test::JsonSchema schema =
+      test::JsonSchema::FromFile(test::SourceDir() + "/proto/schema/plan.schema.json");
   return schema;
 }
 

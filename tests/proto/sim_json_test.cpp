@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 
 #include "json_schema.h"
@@ -17,12 +16,8 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 const test::JsonSchema& Schema() {
-  static const test::JsonSchema schema = [] {
-    std::ifstream file(test::SourceDir() + "/proto/schema/sim.schema.json");
-    std::ostringstream text;
-    text << file.rdbuf();
-    return test::JsonSchema(Json::parse(text.str()));
-  }();
+  static const test::JsonSchema schema =
+      test::JsonSchema::FromFile(test::SourceDir() + "/proto/schema/sim.schema.json");
   return schema;
 }
 

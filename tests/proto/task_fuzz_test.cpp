@@ -80,7 +80,7 @@ void RandomEdit(std::mt19937& rng, Json* document, const std::vector<std::string
 }
 
 TEST(TaskParserProperties, RandomEditsGiveWellFormedProblemsAndAgreeWithTheSchema) {
-  const test::JsonSchema schema(Json::parse(ReadFile(test::SourceDir() + "/proto/schema/task.schema.json")));
+  const test::JsonSchema schema = test::JsonSchema::FromFile(test::SourceDir() + "/proto/schema/task.schema.json");
   std::vector<Json> bases = {test::BaseTask()};
   for (const char* name : {"drawer", "bulb", "options"}) {
     bases.push_back(Json::parse(ReadFile(test::SourceDir() + "/proto/examples/valid/" + name + ".json")));

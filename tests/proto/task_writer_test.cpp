@@ -62,7 +62,7 @@ std::vector<std::pair<std::string, std::string>> Documents() {
 }
 
 TEST(TaskWriter, CanonicalDocumentParsesBackToTheSameTask) {
-  const test::JsonSchema schema(Json::parse(ReadFile(test::SourceDir() + "/proto/schema/task.schema.json")));
+  const test::JsonSchema schema = test::JsonSchema::FromFile(test::SourceDir() + "/proto/schema/task.schema.json");
   const TaskContext context = TaskFileContext(test::SourceDir() + "/proto/examples/valid/task.json");
   for (const auto& [name, text] : Documents()) {
     SCOPED_TRACE(name);

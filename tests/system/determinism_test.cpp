@@ -12,8 +12,8 @@
 // number, any key or its order shows.
 //
 // The planner's budgets are counted in work (OMPL's state checks and projections, NLopt's
-// evaluations), not in seconds, so a loaded machine plans the same; the wall clock only caps them,
-// and reaching a cap fails the plan as a timeout. The bundled tasks go to both front ends with
+// evaluations), not in seconds, so a loaded machine plans the same; the wall clock only caps them
+// (a sampling cap fails the plan as a timeout, an optimisation cap keeps the segment's seed). The bundled tasks go to both front ends with
 // "sampling_time_s": 60 all the same, so that an ASan build's slowdown cannot reach a cap.
 // CommandLinePlanUnderLoadIsTheIdlePlan then plans with budgets that do run out (a segment
 // retried with the next seed), once on an idle machine and once with every core busy.
@@ -157,7 +157,7 @@ TEST(Determinism, CommandLinePlanUnderLoadIsTheIdlePlan) {
   std::string loaded;
   double loaded_s = 0.0;
   {
-    const test::CpuLoad load(2 * static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    const test::CpuLoad load;
     const auto start = std::chrono::steady_clock::now();
     loaded = CliPlan(task_path, dir / "loaded.plan.json");
     loaded_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
