@@ -64,26 +64,31 @@ struct Kinematics {
   std::array<Eigen::Vector3d, kMaxArmJoints> p;  // Origin of body k in k−1.
 };
 
+// Orientation R and origin p of body `b` in its parent at joint value q.
+void JointPose(const ArmBody& b, double q, Eigen::Matrix3d* R, Eigen::Vector3d* p) {
+  *R = b.X_PJ.linear();
+  *p = b.X_PJ.translation();
+  if (b.prismatic) {
+    *p += *R * b.axis * q;
+  } else {
+    *R = *R * Eigen::AngleAxisd(q, b.axis).toRotationMatrix();
+  }
+}
+
 void CalcKinematics(const std::vector<ArmBody>& bodies, const Eigen::Ref<const Eigen::VectorXd>& q,
                     Kinematics* k) {
   k->n = static_cast<int>(bodies.size());
   UAMP_DEMAND(q.size() == k->n, "arm configuration has the wrong size");
   for (int i = 0; i < k->n; ++i) {
     const ArmBody& b = bodies[i];
-    Eigen::Matrix3d R = b.X_PJ.linear();
-    Eigen::Vector3d p = b.X_PJ.translation();
-    Vector6 S = Vector6::Zero();
+    JointPose(b, q[i], &k->R[i], &k->p[i]);
+    k->S[i] = Vector6::Zero();
     if (b.prismatic) {
-      p += R * b.axis * q[i];
-      S.tail<3>() = b.axis;
+      k->S[i].tail<3>() = b.axis;
     } else {
-      R = R * Eigen::AngleAxisd(q[i], b.axis).toRotationMatrix();
-      S.head<3>() = b.axis;
+      k->S[i].head<3>() = b.axis;
     }
-    k->R[i] = R;
-    k->p[i] = p;
-    k->S[i] = S;
-    k->X[i] = MotionTransform(R, p);
+    k->X[i] = MotionTransform(k->R[i], k->p[i]);
   }
 }
 
@@ -131,16 +136,9 @@ void ArmDynamics::InverseDynamics(const Eigen::Ref<const Eigen::VectorXd>& q,
   Half a_parent{base.dw_B, base.a_O - base.w_B.cross(base.v_O) - g_B};
   for (int i = 0; i < n; ++i) {
     const ArmBody& b = bodies_[i];
-    R[i] = b.X_PJ.linear();
-    p[i] = b.X_PJ.translation();
+    JointPose(b, q[i], &R[i], &p[i]);
     Half s{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // joint motion subspace
-    if (b.prismatic) {
-      p[i] += R[i] * b.axis * q[i];
-      s.v = b.axis;
-    } else {
-      R[i] = R[i] * Eigen::AngleAxisd(q[i], b.axis).toRotationMatrix();
-      s.w = b.axis;
-    }
+    (b.prismatic ? s.v : s.w) = b.axis;
     const Eigen::Matrix3d Rt = R[i].transpose();
     const Half vj{s.w * v[i], s.v * v[i]};
     const Half vi{Rt * v_parent.w + vj.w, Rt * (v_parent.v - p[i].cross(v_parent.w)) + vj.v};

@@ -188,7 +188,7 @@ enum class OptimizationStatus {
   /// not re-checked (what NLopt reached by then depends on the machine's speed).
   kTimedOut,
 };
-/// "optimized", "seed kept", "skipped", "failed", "cancelled".
+/// "optimized", "seed kept", "skipped", "failed", "cancelled", "timed out".
 const char* OptimizationStatusName(OptimizationStatus status);
 
 /// What the re-check measured on a path.
