@@ -24,6 +24,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(Warnings)
+include(DebugInfo)
 include(Dependencies)
 include(UampModule)
 
