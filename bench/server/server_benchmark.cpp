@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "../../tests/server/rpc_client.h"
+#include "uamp/server/scheduling.h"
 #include "uamp/server/server.h"
 
 namespace {
@@ -39,10 +40,11 @@ using Clock = std::chrono::steady_clock;
 
 class BenchServer {
  public:
-  explicit BenchServer(int workers) {
+  explicit BenchServer(int workers, bool short_io_slice = true) {
     uamp::server::ServerOptions options;
     options.port = 0;
     options.workers = workers;
+    options.short_io_slice = short_io_slice;
     options.queue = 256;
     options.log = [](const std::string&) {};
     server_ = std::make_unique<uamp::server::Server>(options);
@@ -100,28 +102,38 @@ class BusyWorkers {
   std::vector<std::unique_ptr<RpcClient>> planners_;
 };
 
-// Args: clients, busy (1: both workers plan a never-ending task meanwhile). Every client pings in a
-// closed loop (next ping when the answer is in) for the benchmark's iterations.
+// Args: clients, busy (1: both workers plan a never-ending task meanwhile), pause_ms, slices.
+// Every client pings in a closed loop for the benchmark's iterations: the next ping when the answer
+// is in (pause_ms 0: flat out; the clients and the I/O thread then keep both cores busy by
+// themselves) or pause_ms after it (a client polling the server, e.g. a mission executive at
+// 100 Hz). slices: 0 every thread has the kernel's default time slice; 1 the server's I/O thread
+// asks for the short one (ServerOptions::short_io_slice, the default); 2 the client threads as well
+// (RequestShortTimeSlice), so that what is left of the round trip is the server's.
 void BM_PingRoundTrip(benchmark::State& state) {
   const int clients = static_cast<int>(state.range(0));
   const bool busy = state.range(1) != 0;
-  BenchServer server(2);
+  const auto pause = std::chrono::milliseconds(state.range(2));
+  const int slices = static_cast<int>(state.range(3));
+  BenchServer server(2, slices >= 1);
   const BusyWorkers planners(server.port(), busy);
   std::vector<std::unique_ptr<RpcClient>> connections;
   for (int c = 0; c < clients; ++c) connections.push_back(std::make_unique<RpcClient>(server.port()));
   std::vector<double> all_ms;
   std::mutex mutex;
+  std::atomic<bool> no_short_slice{false};
   for (auto _ : state) {
     // One iteration: every client makes 50 round trips, all clients at once.
     std::vector<std::thread> threads;
     const Clock::time_point start = Clock::now();
     for (int c = 0; c < clients; ++c) {
       threads.emplace_back([&, c] {
+        if (slices >= 2 && !uamp::server::RequestShortTimeSlice()) no_short_slice = true;
         std::vector<double> ms;
         for (int i = 0; i < 50; ++i) {
           const Clock::time_point t = Clock::now();
           connections[c]->Call("ping", nullptr, i);
           ms.push_back(1e3 * std::chrono::duration<double>(Clock::now() - t).count());
+          if (pause.count() > 0) std::this_thread::sleep_for(pause);
         }
         std::lock_guard<std::mutex> lock(mutex);
         all_ms.insert(all_ms.end(), ms.begin(), ms.end());
@@ -130,17 +142,23 @@ void BM_PingRoundTrip(benchmark::State& state) {
     for (std::thread& t : threads) t.join();
     state.SetIterationTime(std::chrono::duration<double>(Clock::now() - start).count());
   }
+  if (no_short_slice) state.SkipWithError("the kernel gives the client threads no short time slice");
   state.counters["p50_ms"] = Percentile(all_ms, 0.50);
   state.counters["p99_ms"] = Percentile(all_ms, 0.99);
   state.counters["max_ms"] = Percentile(all_ms, 1.0);
   state.counters["pings"] = static_cast<double>(all_ms.size());
 }
 BENCHMARK(BM_PingRoundTrip)
-    ->ArgNames({"clients", "busy"})
-    ->Args({1, 0})
-    ->Args({1, 1})
-    ->Args({32, 0})
-    ->Args({32, 1})
+    ->ArgNames({"clients", "busy", "pause_ms", "slices"})
+    ->Args({1, 0, 0, 1})
+    ->Args({1, 1, 0, 1})
+    ->Args({32, 0, 0, 1})
+    ->Args({32, 1, 0, 0})
+    ->Args({32, 1, 0, 1})
+    ->Args({32, 0, 10, 1})
+    ->Args({32, 1, 10, 0})
+    ->Args({32, 1, 10, 1})
+    ->Args({32, 1, 10, 2})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);

@@ -21,6 +21,7 @@
 #include "envelope.h"
 #include "methods.h"
 #include "uamp/proto/problem.h"
+#include "uamp/server/scheduling.h"
 #include "reply.h"
 #include "worker_pool.h"
 
@@ -128,6 +129,9 @@ class Server::Impl {
       });
     }
     Accept();
+    if (options_.short_io_slice && !RequestShortTimeSlice()) {
+      Log(UtcNow() + " note: the kernel keeps the I/O thread's default time slice");
+    }
     io_.run();
     const bool stopped = pool_.WaitIdle(shutdown_deadline_);
     Log(UtcNow() + (stopped ? " stopped" : " stopped with work still running"));

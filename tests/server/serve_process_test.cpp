@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -75,6 +76,7 @@ class ServeProcess {
     return static_cast<std::uint16_t>(std::stoi(line.substr(colon + 1)));
   }
   void Signal(int signal) { ::kill(pid_, signal); }
+  pid_t pid() const { return pid_; }
   /// The exit status, waiting at most `limit_s` (-1: still running, -2: killed by a signal).
   int Wait(double limit_s) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
@@ -133,6 +135,26 @@ TEST(ServeProcess, SigtermCancelsThePlanInFlightAndExitsZero) {
   EXPECT_NE(log.find("error -32800"), std::string::npos) << log;
   EXPECT_NE(log.find(" stopped"), std::string::npos) << log;
   EXPECT_THROW(RpcClient{port}, std::runtime_error);
+}
+
+// The I/O thread's time slice (uamp/server/scheduling.h) as the kernel reports it: the `se.slice`
+// line of /proc/PID/task/TID/sched [ns] (Linux >= 6.6).
+TEST(ServeProcess, TheIoThreadRunsWithTheShortTimeSlice) {
+  ServeProcess serve({"--port", "0", "--workers", "2"});
+  RpcClient client(serve.Port());
+  EXPECT_EQ(client.Call("ping", nullptr, 1)["result"]["pong"], true);  // Run() is past the request
+  std::vector<long> slices_ns;
+  for (const fs::directory_entry& task : fs::directory_iterator("/proc/" + std::to_string(serve.pid()) + "/task")) {
+    std::ifstream sched(task.path() / "sched");
+    for (std::string line; std::getline(sched, line);) {
+      if (line.rfind("se.slice", 0) == 0) slices_ns.push_back(std::stol(line.substr(line.find(':') + 1)));
+    }
+  }
+  if (slices_ns.empty()) GTEST_SKIP() << "this kernel does not report se.slice";
+  // The I/O thread at 0.1 ms; the workers (and ASan's or the runtime's helper threads) keep theirs.
+  EXPECT_EQ(std::count(slices_ns.begin(), slices_ns.end(), 100'000L), 1) << ::testing::PrintToString(slices_ns);
+  EXPECT_GE(slices_ns.size(), 3u);  // the I/O thread and two workers
+  EXPECT_EQ(serve.Stderr().find("default time slice"), std::string::npos) << serve.Stderr();
 }
 
 TEST(ServeProcess, SigintWhenIdleExitsZero) {

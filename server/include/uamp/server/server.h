@@ -56,6 +56,9 @@ struct ServerOptions {
   std::size_t max_line_bytes = std::size_t{16} << 20;  ///< Longest request line, newline excluded.
   /// How long a shutdown waits for cancelled work to stop and answers to be written [s].
   double shutdown_grace_s = 5.0;
+  /// The I/O thread asks for the shortest time slice (uamp/server/scheduling.h), so that it
+  /// preempts busy workers as soon as a request arrives. Off: the kernel's default slice.
+  bool short_io_slice = true;
   /// Receives one line per request (and the start/stop lines), without the newline. Called from
   /// the I/O thread only. Empty: standard error.
   std::function<void(const std::string& line)> log;
