@@ -35,6 +35,13 @@ fi
 
 build_dir="${UAMP_BUILD_DIR:-build}"
 jobs="${UAMP_JOBS:-$(nproc)}"
+# A full disk fails the build with the compiler's "No space left on device" deep in its log: say it
+# first. A build folder takes ~1.7 GB; scripts/test.sh's sanitizer and fuzzer folders ~2 GB more.
+free_mb=$(df -Pm . | awk 'NR == 2 { print $4 }')
+if [ -n "$free_mb" ] && ((free_mb < 4096)); then
+  echo "setup: warning: only $free_mb MB free on $(df -P . | awk 'NR == 2 { print $6 }');" \
+       "building and testing uamp needs ~4 GB" >&2
+fi
 # shellcheck disable=SC2086
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="${UAMP_BUILD_TYPE:-RelWithDebInfo}" \
   ${UAMP_CMAKE_ARGS:-}

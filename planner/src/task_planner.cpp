@@ -57,6 +57,25 @@ const char* StepEventName(StepEvent::Kind kind) {
 
 namespace {
 
+#if defined(__has_feature)
+#define UAMP_HAS_FEATURE(x) __has_feature(x)
+#else
+#define UAMP_HAS_FEATURE(x) 0
+#endif
+// A sanitizer build plans ~35x slower than the normal one (ASan + UBSan, measured on the bundled
+// tasks; bench/RESULTS.md "Sanitizers"), so that the wall-clock caps of the sampling and the
+// optimisation stages, meant to catch only a runaway, would decide plans there and make them depend
+// on the machine's speed. Such a build's caps are longer by this factor; its plans then are the
+// normal build's (the determinism tests run under ASan too). The task's own time_limit_s is the
+// user's and is not scaled.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || \
+    UAMP_HAS_FEATURE(address_sanitizer) || UAMP_HAS_FEATURE(thread_sanitizer)
+constexpr double kWallCapScale = 50.0;
+#else
+constexpr double kWallCapScale = 1.0;
+#endif
+#undef UAMP_HAS_FEATURE
+
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point start) {
@@ -589,7 +608,7 @@ class TaskPlanner {
         sampling.max_work = SamplingWork(task_.planner.sampling_time_s);
         const double remaining = task_.planner.time_limit_s - SecondsSince(start_time_);
         sampling.time_limit_s =
-            std::max(0.01, std::min(SamplingWallCap(task_.planner.sampling_time_s), remaining));
+            std::max(0.01, std::min(kWallCapScale * SamplingWallCap(task_.planner.sampling_time_s), remaining));
         sampling.seed = SegmentSeed(attempt);
         sampling.cancel = context_.cancel;
         sampling.simplify = true;
@@ -616,11 +635,10 @@ class TaskPlanner {
         std::vector<Eigen::VectorXd> path = sampled.path;
         bool optimized = false;
         if (task_.planner.optimizer != "none") {
-          const OptimizationResult refined =
-              OptimizePath(*checker, path, segment.goal, task_.planner,
-                           std::max(0.01, std::min(kOptimizerWallCap, task_.planner.time_limit_s -
-                                                                          SecondsSince(start_time_))),
-                           context_.cancel);
+          const double cap_s = std::min(kWallCapScale * kOptimizerWallCap,
+                                        task_.planner.time_limit_s - SecondsSince(start_time_));
+          const OptimizationResult refined = OptimizePath(*checker, path, segment.goal, task_.planner,
+                                                          std::max(0.01, cap_s), context_.cancel);
           step->metrics.optimization_time_s += refined.time_s;
           step->metrics.optimizer = task_.planner.optimizer;
           step->metrics.optimizer_outcome = refined.message;
