@@ -118,6 +118,7 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
   for (const std::string name : {"cabinet", "drawer", "bulb"}) {
     nlohmann::json task = nlohmann::json::parse(ReadFile(test::SourceDir() + "/examples/" + name + ".json"));
     task["planner"]["sampling_time_s"] = 60;
+    task["planner"]["time_limit_s"] = 3600;  // as in CommandLinePlanUnderLoadIsTheIdlePlan
     // Beside the bundled file, so that its package:// and relative paths mean the same.
     const std::string task_path = (dir / (name + ".json")).string();
     std::ofstream(task_path) << task.dump(2);
@@ -149,6 +150,9 @@ TEST(Determinism, CommandLinePlanUnderLoadIsTheIdlePlan) {
   fs::create_directories(dir);
   nlohmann::json task = nlohmann::json::parse(ReadFile(test::SourceDir() + "/examples/drawer.json"));
   task["planner"]["sampling_time_s"] = 0.05;
+  // The task's own wall-clock limit (120 s by default) is not what this test is about: a sanitizer
+  // build plans ~35x slower and, under the load below, reached it.
+  task["planner"]["time_limit_s"] = 3600;
   const std::string task_path = (dir / "drawer.json").string();
   std::ofstream(task_path) << task.dump(2);
   const auto idle_start = std::chrono::steady_clock::now();
