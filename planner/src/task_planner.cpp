@@ -607,8 +607,8 @@ class TaskPlanner {
         // task's time limit above all.
         sampling.max_work = SamplingWork(task_.planner.sampling_time_s);
         const double remaining = task_.planner.time_limit_s - SecondsSince(start_time_);
-        sampling.time_limit_s =
-            std::max(0.01, std::min(kWallCapScale * SamplingWallCap(task_.planner.sampling_time_s), remaining));
+        const double wall_cap_s = kWallCapScale * SamplingWallCap(task_.planner.sampling_time_s);
+        sampling.time_limit_s = std::max(0.01, std::min(wall_cap_s, remaining));
         sampling.seed = SegmentSeed(attempt);
         sampling.cancel = context_.cancel;
         sampling.simplify = true;
@@ -637,8 +637,8 @@ class TaskPlanner {
         if (task_.planner.optimizer != "none") {
           const double cap_s = std::min(kWallCapScale * kOptimizerWallCap,
                                         task_.planner.time_limit_s - SecondsSince(start_time_));
-          const OptimizationResult refined = OptimizePath(*checker, path, segment.goal, task_.planner,
-                                                          std::max(0.01, cap_s), context_.cancel);
+          const OptimizationResult refined = OptimizePath(
+              *checker, path, segment.goal, task_.planner, std::max(0.01, cap_s), context_.cancel);
           step->metrics.optimization_time_s += refined.time_s;
           step->metrics.optimizer = task_.planner.optimizer;
           step->metrics.optimizer_outcome = refined.message;
