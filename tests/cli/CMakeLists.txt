@@ -12,8 +12,13 @@ add_dependencies(cli_contract_test uamp)
 find_program(UAMP_OMPL_BENCHMARK_STATISTICS ompl_benchmark_statistics)
 find_package(Python3 COMPONENTS Interpreter)
 if(UAMP_OMPL_BENCHMARK_STATISTICS AND Python3_Interpreter_FOUND)
+  # A sanitizer build runs the same checks on fewer and shorter runs (bench_check.py).
+  set(uamp_bench_check_args "")
+  if(UAMP_SANITIZE)
+    set(uamp_bench_check_args --sanitizer-build)
+  endif()
   add_test(NAME cli_bench_test
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bench_check.py
-                   $<TARGET_FILE:uamp> ${UAMP_OMPL_BENCHMARK_STATISTICS})
+                   $<TARGET_FILE:uamp> ${UAMP_OMPL_BENCHMARK_STATISTICS} ${uamp_bench_check_args})
   set_tests_properties(cli_bench_test PROPERTIES LABELS cli TIMEOUT 1200)
 endif()

@@ -13,6 +13,10 @@ import sys
 import tempfile
 
 UAMP, STATISTICS = sys.argv[1], sys.argv[2]
+# A sanitizer build (CMake passes --sanitizer-build) plans 35-50x slower; the same checks run on
+# one run per configuration and a shorter sampling budget (counted in work, so the same searches
+# as the normal build's with that budget), which RRTConnect's ~30 ms for this step still fits.
+SANITIZER_BUILD = "--sanitizer-build" in sys.argv[3:]
 SAMPLERS = ["RRTConnect", "RRTstar", "BITstar", "PRM", "KPIECE1"]
 CONFIGURATIONS = sorted(f"{m}_{s}_{r}" for m in ["vkc", "decoupled"] for s in SAMPLERS
                         for r in ["simplifier", "nlopt"])
@@ -21,7 +25,8 @@ CONFIGURATIONS = sorted(f"{m}_{s}_{r}" for m in ["vkc", "decoupled"] for s in SA
 DETERMINISTIC = ["vkc_RRTConnect_simplifier", "vkc_RRTConnect_nlopt"]
 TASK_CONFIGURATIONS = sorted(f"{m}_RRTConnect_{r}" for m in ["vkc", "decoupled"]
                              for r in ["simplifier", "nlopt"])
-RUNS = 2
+RUNS = 1 if SANITIZER_BUILD else 2
+TIME_S = "0.1" if SANITIZER_BUILD else "0.5"
 failures = []
 
 
@@ -35,7 +40,7 @@ def bench(out, task_runs):
     # The first step of the cabinet task (RRTConnect needs ~30 ms of CPU for it, far within the
     # budget even on a loaded machine), every configuration of the cross product.
     command = [UAMP, "bench", "--suite", "paper", "--runs", str(RUNS), "--seed", "7",
-               "--time", "0.5", "--jobs", "2", "--max-problems", "1",
+               "--time", TIME_S, "--jobs", "2", "--max-problems", "1",
                "--samplers", ",".join(SAMPLERS), "--refinements", "simplifier,nlopt",
                "--models", "vkc,decoupled", "--task-runs", str(task_runs), "--out", out]
     done = subprocess.run(command, capture_output=True, text=True, timeout=900)

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -60,11 +61,24 @@ struct SeedsCase {
   int required;
 };
 
+// The task's name, so that CTest's test name does not carry the bytes of the struct (a pointer).
+void PrintTo(const SeedsCase& c, std::ostream* out) { *out << c.task; }
+
+// Seeds of the sweep in a sanitizer build. Its plans are the normal build's (the planner's budgets
+// are counted in work), so the success rate over 20 seeds is measured by the normal build; at
+// 35-50x the cost (the drawer's sweep alone took 996 s under ASan), the sanitizer build plans
+// seeds 1..3 through the same code and keeps the same slack in failures.
+constexpr int kSanitizerBuildSeeds = 3;
+
 class BundledTask : public ::testing::TestWithParam<SeedsCase> {};
 
 // The bar: the default seed and ≥ 19 of 20 seeds plan every step.
 TEST_P(BundledTask, PlansWithTheDefaultSeedAndAcrossSeeds) {
-  const SeedsCase c = GetParam();
+  SeedsCase c = GetParam();
+  if (test::kSanitizerBuild) {
+    c.required = kSanitizerBuildSeeds - (c.seeds - c.required);
+    c.seeds = kSanitizerBuildSeeds;
+  }
   Task task = LoadTask(Example(c.task));
   {
     const PlanResult plan = PlanTask(task);
