@@ -3,12 +3,11 @@
 # `uamp serve` included), then the reliability stages (tests/fuzz/README.md):
 #   1. the server and parallel-collision tests under TSan (scripts/sanitize.sh tsan, build-tsan/)
 #   2. every libFuzzer fuzzer for UAMP_FUZZ_SECONDS (default 30) s (scripts/fuzz.sh, build-fuzz/)
-#   3. only with UAMP_ASAN=1: the whole test suite again under ASan + UBSan (scripts/sanitize.sh
-#      asan, build-asan/). It is not on by default because it does not fit into CI's 90 minutes
-#      beside the rest: on two cores its build took 861 s and the suite 2,549 s (bench/RESULTS.md,
-#      "Sanitizers"); run `bash scripts/sanitize.sh asan` on its own, or raise UAMP_TEST_BUDGET_S.
-# UAMP_RELIABILITY=0 skips every stage after CTest (a quick local run); UAMP_TSAN=0 skips TSan;
-# UAMP_SANITIZERS=1 is UAMP_ASAN=1.
+#   3. the whole test suite again under ASan + UBSan (scripts/sanitize.sh asan, build-asan/): on
+#      two cores a cold build of ~860 s and the suite in ~1,600 s (bench/RESULTS.md, "Sanitizers";
+#      a sanitizer build sweeps fewer seeds and bench runs, tests/test_util.h kSanitizerBuild)
+# UAMP_RELIABILITY=0 skips every stage after CTest (a quick local run); UAMP_TSAN=0 skips TSan,
+# UAMP_ASAN=0 the whole suite under ASan.
 #
 # Time budget: CI stops a run after 90 minutes and then nothing lands, so the reliability stages
 # share UAMP_TEST_BUDGET_S (default 4800 s = 80 min, counted from the start of this script): a stage
@@ -60,10 +59,10 @@ if [ "${UAMP_RELIABILITY:-1}" != 0 ]; then
     timings+=("$(printf '%-30s %-28s' "TSan: server, collision" "not run (UAMP_TSAN=0)")")
   fi
   stage "fuzz ${UAMP_FUZZ_SECONDS:-30} s each" 600 bash scripts/fuzz.sh "${UAMP_FUZZ_SECONDS:-30}"
-  if [ "${UAMP_ASAN:-${UAMP_SANITIZERS:-0}}" = 1 ]; then
-    stage "ASan+UBSan: whole suite" 3600 bash scripts/sanitize.sh asan
+  if [ "${UAMP_ASAN:-1}" = 1 ]; then
+    stage "ASan+UBSan: whole suite" 2500 bash scripts/sanitize.sh asan
   else
-    timings+=("$(printf '%-30s %-28s' "ASan+UBSan: whole suite" "not run (UAMP_ASAN=1)")")
+    timings+=("$(printf '%-30s %-28s' "ASan+UBSan: whole suite" "not run (UAMP_ASAN=0)")")
   fi
 fi
 printf 'test.sh: %s\n' "${timings[@]}"
