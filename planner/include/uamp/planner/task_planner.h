@@ -51,7 +51,9 @@ inline constexpr int kAttemptsPerSegment = 4;      ///< Sampling/optimisation at
 /// budget is NLopt's evaluation count; reaching this cap first keeps the segment's OMPL path (the
 /// step goes on; its optimizer_outcome says "seed kept: …"), as a failed solve does. A solve that
 /// always needs longer (a scene of many convex mesh pieces: ~0.3 s per evaluation) keeps its seed on
-/// every machine; only one that ends near the cap can differ between machines.
+/// every machine; only one that ends near the cap can differ between machines. A sanitizer build
+/// multiplies this cap and the sampling stage's by 50 (kWallCapScale, task_planner.cpp), since it
+/// plans ~35x slower.
 inline constexpr double kOptimizerWallCap = 10.0;
 
 struct PlanningContext {
