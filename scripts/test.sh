@@ -4,7 +4,7 @@
 #   1. the server and parallel-collision tests under TSan (scripts/sanitize.sh tsan, build-tsan/)
 #   2. every libFuzzer fuzzer for UAMP_FUZZ_SECONDS (default 30) s (scripts/fuzz.sh, build-fuzz/)
 #   3. the whole test suite again under ASan + UBSan (scripts/sanitize.sh asan, build-asan/): on
-#      two cores a cold build of ~860 s and the suite in ~1,600 s (bench/RESULTS.md, "Sanitizers";
+#      two cores a cold build of 770-860 s and the suite in ~1,400 s (bench/RESULTS.md, "Sanitizers";
 #      a sanitizer build sweeps fewer seeds and bench runs, tests/test_util.h kSanitizerBuild)
 # UAMP_RELIABILITY=0 skips every stage after CTest (a quick local run); UAMP_TSAN=0 skips TSan,
 # UAMP_ASAN=0 the whole suite under ASan.
