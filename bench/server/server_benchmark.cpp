@@ -40,11 +40,12 @@ using Clock = std::chrono::steady_clock;
 
 class BenchServer {
  public:
-  explicit BenchServer(int workers, bool short_io_slice = true) {
+  explicit BenchServer(int workers, bool short_io_slice = true, bool short_worker_slice = true) {
     uamp::server::ServerOptions options;
     options.port = 0;
     options.workers = workers;
     options.short_io_slice = short_io_slice;
+    options.short_worker_slice = short_worker_slice;
     options.queue = 256;
     options.log = [](const std::string&) {};
     server_ = std::make_unique<uamp::server::Server>(options);
@@ -107,14 +108,15 @@ class BusyWorkers {
 // is in (pause_ms 0: flat out; the clients and the I/O thread then keep both cores busy by
 // themselves) or pause_ms after it (a client polling the server, e.g. a mission executive at
 // 100 Hz). slices: 0 every thread has the kernel's default time slice; 1 the server's I/O thread
-// asks for the short one (ServerOptions::short_io_slice, the default); 2 the client threads as well
+// asks for the short one (ServerOptions::short_io_slice); 2 its workers as well
+// (ServerOptions::short_worker_slice; 2 is the server's default); 3 the client threads as well
 // (RequestShortTimeSlice), so that what is left of the round trip is the server's.
 void BM_PingRoundTrip(benchmark::State& state) {
   const int clients = static_cast<int>(state.range(0));
   const bool busy = state.range(1) != 0;
   const auto pause = std::chrono::milliseconds(state.range(2));
   const int slices = static_cast<int>(state.range(3));
-  BenchServer server(2, slices >= 1);
+  BenchServer server(2, slices >= 1, slices >= 2);
   const BusyWorkers planners(server.port(), busy);
   std::vector<std::unique_ptr<RpcClient>> connections;
   for (int c = 0; c < clients; ++c) connections.push_back(std::make_unique<RpcClient>(server.port()));
@@ -127,7 +129,7 @@ void BM_PingRoundTrip(benchmark::State& state) {
     const Clock::time_point start = Clock::now();
     for (int c = 0; c < clients; ++c) {
       threads.emplace_back([&, c] {
-        if (slices >= 2 && !uamp::server::RequestShortTimeSlice()) no_short_slice = true;
+        if (slices >= 3 && !uamp::server::RequestShortTimeSlice()) no_short_slice = true;
         std::vector<double> ms;
         for (int i = 0; i < 50; ++i) {
           const Clock::time_point t = Clock::now();
@@ -150,15 +152,16 @@ void BM_PingRoundTrip(benchmark::State& state) {
 }
 BENCHMARK(BM_PingRoundTrip)
     ->ArgNames({"clients", "busy", "pause_ms", "slices"})
-    ->Args({1, 0, 0, 1})
-    ->Args({1, 1, 0, 1})
-    ->Args({32, 0, 0, 1})
+    ->Args({1, 0, 0, 2})
+    ->Args({1, 1, 0, 2})
+    ->Args({32, 0, 0, 2})
     ->Args({32, 1, 0, 0})
-    ->Args({32, 1, 0, 1})
-    ->Args({32, 0, 10, 1})
+    ->Args({32, 1, 0, 2})
+    ->Args({32, 0, 10, 2})
     ->Args({32, 1, 10, 0})
     ->Args({32, 1, 10, 1})
     ->Args({32, 1, 10, 2})
+    ->Args({32, 1, 10, 3})
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);

@@ -10,7 +10,9 @@
 
 namespace uamp::server {
 
-bool RequestShortTimeSlice() {
+bool RequestShortTimeSlice() { return RequestTimeSlice(100'000); }
+
+bool RequestTimeSlice(unsigned long slice_ns) {
 #if defined(__linux__) && defined(SYS_sched_setattr)
   struct SchedAttr {  // struct sched_attr, SCHED_ATTR_SIZE_VER0 (glibc 2.36 has no wrapper)
     std::uint32_t size;
@@ -30,7 +32,7 @@ bool RequestShortTimeSlice() {
   attr.size = sizeof(attr);
   attr.sched_policy = SCHED_OTHER;
   attr.sched_nice = nice;
-  attr.sched_runtime = 100'000;
+  attr.sched_runtime = slice_ns;
   return syscall(SYS_sched_setattr, 0, &attr, 0) == 0;
 #else
   return false;

@@ -98,7 +98,7 @@ class Server::Impl {
         acceptor_(io_),
         signals_(io_),
         shutdown_timer_(io_),
-        pool_(options_.workers, options_.queue) {
+        pool_(options_.workers, options_.queue, options_.short_worker_slice) {
     asio::error_code ec;
     const asio::ip::address address = asio::ip::make_address(options_.host, ec);
     if (ec) throw std::runtime_error("cannot listen on \"" + options_.host + "\": not an IP address");

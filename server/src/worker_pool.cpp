@@ -6,9 +6,12 @@
 
 #include <algorithm>
 
+#include "uamp/server/scheduling.h"
+
 namespace uamp::server {
 
-WorkerPool::WorkerPool(int workers, int queue_capacity) : capacity_(queue_capacity) {
+WorkerPool::WorkerPool(int workers, int queue_capacity, bool short_slice)
+    : capacity_(queue_capacity), short_slice_(short_slice) {
   alive_ = workers;
   threads_.reserve(static_cast<std::size_t>(workers));
   for (int i = 0; i < workers; ++i) threads_.emplace_back([this] { Loop(); });
@@ -80,6 +83,8 @@ void WorkerPool::Loop() {
   // busy planning, a ping still gets the CPU as soon as it arrives (Linux: per-thread nice value;
   // raising one's own nice value needs no privilege; a failure changes nothing but latency).
   (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
+  // A short slice changes how soon a waking thread preempts a worker, not the worker's share.
+  if (short_slice_) (void)RequestTimeSlice(kWorkerSliceNs);
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });

@@ -25,8 +25,13 @@ class WorkerPool {
  public:
   /// Nice value of the worker threads (the I/O thread keeps the process's).
   static constexpr int kWorkerNice = 10;
+  /// Time slice the workers ask for when `short_slice` is set [ns]. Twice the I/O thread's
+  /// (RequestShortTimeSlice): the kernel lets a waking thread cut the running one's slice short
+  /// only when its own slice is strictly shorter.
+  static constexpr unsigned long kWorkerSliceNs = 200'000;
 
-  WorkerPool(int workers, int queue_capacity);
+  /// With `short_slice`, every worker asks for a short time slice (kWorkerSliceNs).
+  WorkerPool(int workers, int queue_capacity, bool short_slice = false);
   ~WorkerPool();  // Shutdown() + join.
   WorkerPool(const WorkerPool&) = delete;
   WorkerPool& operator=(const WorkerPool&) = delete;
@@ -50,6 +55,7 @@ class WorkerPool {
   void Loop();
 
   const int capacity_;
+  const bool short_slice_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable idle_;

@@ -137,22 +137,29 @@ TEST(ServeProcess, SigtermCancelsThePlanInFlightAndExitsZero) {
   EXPECT_THROW(RpcClient{port}, std::runtime_error);
 }
 
-// The I/O thread's time slice (uamp/server/scheduling.h) as the kernel reports it: the `se.slice`
+// The time slices of the I/O thread and the workers (uamp/server/scheduling.h) as the kernel reports them: the `se.slice`
 // line of /proc/PID/task/TID/sched [ns] (Linux >= 6.6).
-TEST(ServeProcess, TheIoThreadRunsWithTheShortTimeSlice) {
+TEST(ServeProcess, TheIoThreadAndTheWorkersRunWithTheShortTimeSlice) {
   ServeProcess serve({"--port", "0", "--workers", "2"});
   RpcClient client(serve.Port());
   EXPECT_EQ(client.Call("ping", nullptr, 1)["result"]["pong"], true);  // Run() is past the request
+  // The I/O thread at 0.1 ms, and each worker at 0.2 ms (WorkerPool::kWorkerSliceNs) as soon as it
+  // has started; ASan's helper threads, if any, keep theirs.
   std::vector<long> slices_ns;
-  for (const fs::directory_entry& task : fs::directory_iterator("/proc/" + std::to_string(serve.pid()) + "/task")) {
-    std::ifstream sched(task.path() / "sched");
-    for (std::string line; std::getline(sched, line);) {
-      if (line.rfind("se.slice", 0) == 0) slices_ns.push_back(std::stol(line.substr(line.find(':') + 1)));
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    slices_ns.clear();
+    for (const fs::directory_entry& task : fs::directory_iterator("/proc/" + std::to_string(serve.pid()) + "/task")) {
+      std::ifstream sched(task.path() / "sched");
+      for (std::string line; std::getline(sched, line);) {
+        if (line.rfind("se.slice", 0) == 0) slices_ns.push_back(std::stol(line.substr(line.find(':') + 1)));
+      }
     }
+    if (slices_ns.empty() || std::count(slices_ns.begin(), slices_ns.end(), 200'000L) >= 2) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   if (slices_ns.empty()) GTEST_SKIP() << "this kernel does not report se.slice";
-  // The I/O thread at 0.1 ms; the workers (and ASan's or the runtime's helper threads) keep theirs.
   EXPECT_EQ(std::count(slices_ns.begin(), slices_ns.end(), 100'000L), 1) << ::testing::PrintToString(slices_ns);
+  EXPECT_EQ(std::count(slices_ns.begin(), slices_ns.end(), 200'000L), 2) << ::testing::PrintToString(slices_ns);
   EXPECT_GE(slices_ns.size(), 3u);  // the I/O thread and two workers
   EXPECT_EQ(serve.Stderr().find("default time slice"), std::string::npos) << serve.Stderr();
 }

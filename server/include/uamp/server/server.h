@@ -59,6 +59,13 @@ struct ServerOptions {
   /// The I/O thread asks for the shortest time slice (uamp/server/scheduling.h), so that it
   /// preempts busy workers as soon as a request arrives. Off: the kernel's default slice.
   bool short_io_slice = true;
+  /// The workers ask for a short time slice as well (0.2 ms, twice the I/O thread's). A worker then
+  /// keeps the CPU for at most that long after it was last picked before a waking thread that is
+  /// due (a client on the same machine) gets it, instead of up to the default slice (1.4 ms on two
+  /// cores), and the I/O thread, whose slice is shorter still, preempts it at once. Their share of
+  /// the CPU is unchanged: that is set by their nice value (WorkerPool::kWorkerNice). Off: the
+  /// kernel's default slice.
+  bool short_worker_slice = true;
   /// Receives one line per request (and the start/stop lines), without the newline. Called from
   /// the I/O thread only. Empty: standard error.
   std::function<void(const std::string& line)> log;
