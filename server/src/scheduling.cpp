@@ -10,7 +10,7 @@
 
 namespace uamp::server {
 
-bool RequestShortTimeSlice() { return RequestTimeSlice(100'000); }
+bool RequestShortTimeSlice() { return RequestTimeSlice(kShortTimeSliceNs); }
 
 bool RequestTimeSlice(unsigned long slice_ns) {
 #if defined(__linux__) && defined(SYS_sched_setattr)

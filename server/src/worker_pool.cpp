@@ -6,8 +6,6 @@
 
 #include <algorithm>
 
-#include "uamp/server/scheduling.h"
-
 namespace uamp::server {
 
 WorkerPool::WorkerPool(int workers, int queue_capacity, bool short_slice)

@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include "uamp/server/scheduling.h"
+
 namespace uamp::server {
 
 /// One unit of work. `run` is called on a worker thread with the job's cancel flag, which another
@@ -28,7 +30,7 @@ class WorkerPool {
   /// Time slice the workers ask for when `short_slice` is set [ns]. Twice the I/O thread's
   /// (RequestShortTimeSlice): the kernel lets a waking thread cut the running one's slice short
   /// only when its own slice is strictly shorter.
-  static constexpr unsigned long kWorkerSliceNs = 200'000;
+  static constexpr unsigned long kWorkerSliceNs = 2 * kShortTimeSliceNs;
 
   /// With `short_slice`, every worker asks for a short time slice (kWorkerSliceNs).
   WorkerPool(int workers, int queue_capacity, bool short_slice = false);

@@ -5,6 +5,9 @@
 
 namespace uamp::server {
 
+/// The shortest time slice Linux gives a fair (SCHED_OTHER) thread [ns].
+inline constexpr unsigned long kShortTimeSliceNs = 100'000;
+
 /// Asks Linux for the shortest time slice (0.1 ms) for the calling thread, keeping its policy
 /// (SCHED_OTHER) and its nice value. Under the EEVDF scheduler (Linux >= 6.6; a fair task's slice
 /// is settable since 6.12) a thread that wakes with a shorter slice than the running one gets an
