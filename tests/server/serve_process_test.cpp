@@ -137,8 +137,8 @@ TEST(ServeProcess, SigtermCancelsThePlanInFlightAndExitsZero) {
   EXPECT_THROW(RpcClient{port}, std::runtime_error);
 }
 
-// The time slices of the I/O thread and the workers (uamp/server/scheduling.h) as the kernel reports them: the `se.slice`
-// line of /proc/PID/task/TID/sched [ns] (Linux >= 6.6).
+// The time slices of the I/O thread and the workers (uamp/server/scheduling.h) as the kernel
+// reports them: the `se.slice` line of /proc/PID/task/TID/sched [ns] (Linux >= 6.6).
 TEST(ServeProcess, TheIoThreadAndTheWorkersRunWithTheShortTimeSlice) {
   ServeProcess serve({"--port", "0", "--workers", "2"});
   RpcClient client(serve.Port());
