@@ -18,11 +18,12 @@ void PrintSimulationSummary(const sim::SimulationResult& result, std::ostream& o
   constexpr double kDeg = 180.0 / M_PI;
   for (const sim::StepSimulation& s : result.steps) {
     const sim::TrackingErrors& t = s.tracking;
-    std::snprintf(line, sizeof(line), "%-3d %-10s %-4s %9.2f %9.2f %9.3f %9.3f %9.3f %9.2f  %s\n", s.index,
-                  s.action.c_str(), s.success ? "yes" : "NO", 1000 * t.position_rmse_m,
+    // The message is written on its own: it can be longer than the line buffer.
+    std::snprintf(line, sizeof(line), "%-3d %-10s %-4s %9.2f %9.2f %9.3f %9.3f %9.3f %9.2f  ",
+                  s.index, s.action.c_str(), s.success ? "yes" : "NO", 1000 * t.position_rmse_m,
                   1000 * t.position_max_m, kDeg * t.attitude_rmse_rad, kDeg * t.attitude_max_rad,
-                  kDeg * t.arm_rmse_rad, s.max_contact_force_n, s.message.c_str());
-    out << line;
+                  kDeg * t.arm_rmse_rad, s.max_contact_force_n);
+    out << line << s.message << "\n";
   }
   const sim::TrackingErrors& t = result.tracking;
   std::snprintf(line, sizeof(line),

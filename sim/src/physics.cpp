@@ -165,7 +165,10 @@ struct PhysicsWorld::Impl {
   std::vector<int> seated_in;   // per instance: the container instance, or -1
   // Contacts.
   std::vector<dJointFeedback> feedback;
+  // Per feedback slot: the robot's geom owner and the other side's.
+  std::vector<std::pair<const GeomOwner*, const GeomOwner*>> feedback_owners;
   int feedback_used = 0;
+  int last_contact_slot = -1;  // The feedback slot of the largest robot contact, or -1.
   std::vector<dContact> contact_buffer;
   double last_contact_force = 0.0;
   double last_grasp_force = 0.0;
@@ -488,6 +491,8 @@ struct PhysicsWorld::Impl {
       dJointID joint = dJointCreateContact(world, contacts, &c);
       dJointAttach(joint, ba, bb);
       if (robot && feedback_used < kMaxContactFeedback) {
+        feedback_owners[feedback_used] =
+            oa->instance == 0 ? std::make_pair(oa, ob) : std::make_pair(ob, oa);
         dJointSetFeedback(joint, &feedback[feedback_used++]);
       }
     }
@@ -640,8 +645,13 @@ struct PhysicsWorld::Impl {
     }
     time += options.step_s;
     last_contact_force = 0.0;
+    last_contact_slot = -1;
     for (int k = 0; k < feedback_used; ++k) {
-      last_contact_force = std::max(last_contact_force, ToEigen(feedback[k].f1).norm());
+      const double f = ToEigen(feedback[k].f1).norm();
+      if (f > last_contact_force) {
+        last_contact_force = f;
+        last_contact_slot = k;
+      }
     }
     last_grasp_force = grasp_joint ? ToEigen(grasp_feedback.f1).norm() : 0.0;
     if (!StateWithinBounds()) problem = CheckState();
@@ -685,6 +695,7 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   s.static_space = dHashSpaceCreate(s.space);
   s.contacts = dJointGroupCreate(0);
   s.feedback.resize(kMaxContactFeedback);
+  s.feedback_owners.resize(kMaxContactFeedback);
   s.contact_buffer.resize(options.max_contacts_per_pair);
 
   // --- Robot.
@@ -1111,6 +1122,16 @@ void PhysicsWorld::SetHandContactExclusion(const std::string& object, const std:
 }
 
 double PhysicsWorld::last_robot_contact_force() const { return impl_->last_contact_force; }
+
+std::string PhysicsWorld::last_robot_contact_pair() const {
+  const Impl& s = *impl_;
+  if (s.last_contact_slot < 0) return "";
+  const auto& [robot, other] = s.feedback_owners[s.last_contact_slot];
+  const ModelInstance& o = s.instances[other->instance];
+  std::string text = s.instances[0].model->link(robot->link).name + " on " + o.name;
+  if (o.model->num_links() > 1) text += "/" + o.model->link(other->link).name;
+  return text;
+}
 double PhysicsWorld::last_grasp_force() const { return impl_->last_grasp_force; }
 
 }  // namespace uamp::sim

@@ -87,6 +87,10 @@ struct StepTrack {
   int samples = 0, arm_samples = 0;
   TrackingErrors errors;
   double max_contact = 0.0, max_grasp = 0.0;
+  // The step's first and largest robot contacts: what they were between (PhysicsWorld's words) and
+  // when [s, simulated]; first_contact_time < 0 while the robot has touched nothing.
+  std::string first_contact_pair, max_contact_pair;
+  double first_contact_time = -1.0, max_contact_time = 0.0;
   bool checked = false;
   // The planned end-effector position at the step's attach event (picks only).
   std::optional<Eigen::Vector3d> p_WE_planned_attach;
@@ -798,7 +802,16 @@ class ClosedLoop {
       }
       result_.simulated_time_s = (n + 1) * h;
       if (k >= 0) {
-        tracks_[k].max_contact = std::max(tracks_[k].max_contact, physics_->last_robot_contact_force());
+        StepTrack& track = tracks_[k];
+        if (track.first_contact_time < 0.0 && physics_->last_robot_contact_force() > 0.0) {
+          track.first_contact_pair = physics_->last_robot_contact_pair();
+          track.first_contact_time = result_.simulated_time_s;
+        }
+        if (physics_->last_robot_contact_force() > track.max_contact) {
+          track.max_contact = physics_->last_robot_contact_force();
+          track.max_contact_pair = physics_->last_robot_contact_pair();
+          track.max_contact_time = result_.simulated_time_s;
+        }
         tracks_[k].max_grasp = std::max(tracks_[k].max_grasp, physics_->last_grasp_force());
       }
       if (n % 100 == 0 && context_.cancel && context_.cancel->load()) {
@@ -844,6 +857,12 @@ class ClosedLoop {
         s.success = false;
         s.message = result_.status == SimulationStatus::kDiverged ? "not completed: the simulation diverged"
                                                                   : "not completed";
+      }
+      // A failed step names the robot's first and largest contacts: most often what went wrong.
+      if (!s.success && track.first_contact_time >= 0.0) {
+        s.message += "; first contact: " + track.first_contact_pair + " at t = " +
+                     Num(track.first_contact_time) + " s; largest: " + Num(track.max_contact) +
+                     " N, " + track.max_contact_pair + " at t = " + Num(track.max_contact_time) + " s";
       }
     }
     result_.steps = step_results_;

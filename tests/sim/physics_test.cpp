@@ -224,5 +224,39 @@ TEST(PhysicsWorld, ObjectsRestOnTheFloorByContact) {
   EXPECT_NEAR(world.ObjectLinkPose("toy").translation().x(), 0.3, 5e-3);
 }
 
+// The robot's largest contact is named by its robot link and what it touched: "<link> on floor" for
+// a one-link object, "<link> on cabinet/<link>" for a link of an articulated one. Nothing before the
+// first touch.
+TEST(PhysicsWorld, TheLargestRobotContactNamesBothSides) {
+  for (const bool over_cabinet : {false, true}) {
+    SCOPED_TRACE(over_cabinet ? "over the cabinet" : "over the floor");
+    planner::Task task = test::RobotOverFloorTask(Eigen::Vector3d(0, 0, over_cabinet ? 1.5 : 0.6));
+    if (over_cabinet) test::AddUrdfObject(&task, "cabinet", "cabinet.urdf", Eigen::Vector3d::Zero(), true);
+    PhysicsWorld world(task);
+    std::string pair;
+    int k = 0;
+    for (; k < 2000 && pair.empty(); ++k) {
+      EXPECT_EQ(world.last_robot_contact_force() > 0.0, !world.last_robot_contact_pair().empty());
+      ASSERT_TRUE(world.Step());
+      pair = world.last_robot_contact_pair();
+    }
+    ASSERT_FALSE(pair.empty()) << "no contact in " << k << " steps";
+    // The robot starts ~0.18 m clear of the floor or the cabinet's top: the contact is the fall's.
+    EXPECT_GT(k, 100) << pair;
+    EXPECT_GT(world.last_robot_contact_force(), 0.0);
+    const std::string other = over_cabinet ? " on cabinet/" : " on floor";
+    const std::size_t at = pair.find(other);
+    ASSERT_NE(at, std::string::npos) << pair;
+    const std::string link = pair.substr(0, at);
+    EXPECT_TRUE(task.robot.model->FindLink(link).has_value()) << pair;
+    if (over_cabinet) {
+      const std::string object_link = pair.substr(at + other.size());
+      EXPECT_TRUE(object_link == "cabinet" || object_link == "door") << pair;
+    } else {
+      EXPECT_EQ(at + other.size(), pair.size()) << pair;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uamp::sim

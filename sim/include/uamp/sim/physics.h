@@ -158,6 +158,9 @@ class PhysicsWorld {
 
   /// Largest contact force [N] between the robot and anything, in the last step.
   double last_robot_contact_force() const;
+  /// What that contact was between: "<robot link> on <object>/<link>" (the other side's link name
+  /// is left out for a one-link object); empty when the robot touched nothing in the last step.
+  std::string last_robot_contact_pair() const;
   /// Force [N] carried by the grasp joint in the last step (0 when nothing is held).
   double last_grasp_force() const;
 
