@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdlib>
+#include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -42,6 +43,14 @@ inline std::string SourceDir() {
 inline std::string SharedAssetsDir() {
   const char* dir = std::getenv("UAMP_SHARED_ASSETS_DIR");
   return dir ? dir : SourceDir() + "/../shared/assets";
+}
+
+/// The whole content of a file (empty when it cannot be read).
+inline std::string ReadFile(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  std::ostringstream text;
+  text << file.rdbuf();
+  return text.str();
 }
 
 /// Max-abs comparison of two matrices, with a message that shows both, the difference and tol.

@@ -6,3 +6,7 @@ uamp_add_test(system_determinism_test SOURCES determinism_test.cpp LIBS uamp::de
 target_compile_definitions(system_determinism_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
 add_dependencies(system_determinism_test uamp)
+uamp_add_test(system_planner_seeds_test SOURCES planner_seeds_test.cpp LIBS uamp::dep::json Eigen3::Eigen LABELS system)
+target_compile_definitions(system_planner_seeds_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
+add_dependencies(system_planner_seeds_test uamp)
