@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <new>
 
+#include "sanitizer_build.h"
+
 namespace {
 std::atomic<std::int64_t> allocations{0};
 void Count() { allocations.fetch_add(1, std::memory_order_relaxed); }
@@ -16,16 +18,8 @@ namespace uamp::test {
 std::int64_t AllocationCount() { return allocations.load(std::memory_order_relaxed); }
 }  // namespace uamp::test
 
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define UAMP_COUNT_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define UAMP_COUNT_MALLOC 0
-#endif
-#endif
-#ifndef UAMP_COUNT_MALLOC
-#define UAMP_COUNT_MALLOC 1
-#endif
+// A sanitizer's runtime owns malloc: counting is left out there.
+#define UAMP_COUNT_MALLOC (!UAMP_TEST_ASAN && !UAMP_TEST_TSAN)
 
 namespace uamp::test {
 bool CountsMalloc() { return UAMP_COUNT_MALLOC != 0; }

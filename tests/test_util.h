@@ -16,22 +16,13 @@
 #include <thread>
 #include <vector>
 
+#include "sanitizer_build.h"
+
 namespace uamp::test {
 
-#if defined(__has_feature)
-#define UAMP_TEST_HAS_FEATURE(x) __has_feature(x)
-#else
-#define UAMP_TEST_HAS_FEATURE(x) 0
-#endif
-/// True in a sanitizer build (ASan, TSan: gcc's __SANITIZE_*__ or clang's __has_feature), where
-/// planning runs 35-50x slower than in the normal build (bench/RESULTS.md, "Sanitizers").
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || \
-    UAMP_TEST_HAS_FEATURE(address_sanitizer) || UAMP_TEST_HAS_FEATURE(thread_sanitizer)
-inline constexpr bool kSanitizerBuild = true;
-#else
-inline constexpr bool kSanitizerBuild = false;
-#endif
-#undef UAMP_TEST_HAS_FEATURE
+/// True in a sanitizer build (ASan, TSan), where planning runs 35-50x slower than in the normal
+/// build (bench/RESULTS.md, "Sanitizers").
+inline constexpr bool kSanitizerBuild = UAMP_TEST_ASAN || UAMP_TEST_TSAN;
 
 /// Root of the source tree (set by CTest; falls back to the compile-time path).
 inline std::string SourceDir() {

@@ -11,6 +11,10 @@
 // have. The server's resident memory is sampled every second; after a warm-up (the first fifth
 // of the run, at least 10 s) it must stay flat: the largest RSS of the last fifth at most 1.25×
 // + 32 MiB the RSS at the end of the warm-up. Then SIGTERM: the server must exit 0.
+// Under ASan (scripts/sanitize.sh, the same build as the server), freed memory is held in ASan's
+// quarantine, up to quarantine_size_mb (256 MiB unless ASAN_OPTIONS sets it), before it is reused,
+// so the server's RSS grows by up to that much whatever the server does: the bound allows it. A
+// leak is still caught there, by LeakSanitizer when the server exits (a non-zero exit status).
 // Exits 0 when every check held, 1 otherwise; prints the counts and the RSS figures.
 
 #include <signal.h>
@@ -33,6 +37,7 @@
 #include <thread>
 #include <vector>
 
+#include "sanitizer_build.h"
 #include "server/rpc_client.h"
 
 namespace {
@@ -337,6 +342,19 @@ class Client {
   long counter_ = 0;
 };
 
+// The RSS [bytes] that ASan may hold for the server beyond what the server itself keeps: the
+// quarantine of freed memory (ASAN_OPTIONS quarantine_size_mb, default 256 MiB); 0 in other builds.
+long SanitizerHeldBytes() {
+  if (!UAMP_TEST_ASAN) return 0;
+  long mib = 256;
+  const char* options = std::getenv("ASAN_OPTIONS");
+  const std::string text = options ? options : "";
+  const std::string key = "quarantine_size_mb=";
+  const std::size_t at = text.find(key);
+  if (at != std::string::npos) mib = std::strtol(text.c_str() + at + key.size(), nullptr, 10);
+  return std::max(0L, mib) * 1024 * 1024;
+}
+
 int Main(const Options& o) {
   const char* data_dir = std::getenv("UAMP_DATA_DIR");
   Serve serve(o, data_dir ? data_dir : "");
@@ -392,7 +410,13 @@ int Main(const Options& o) {
     std::printf("soak: FAILED: the server died (status %d: 128 + signal, or exit status)\n", serve.exit_status());
     ok = false;
   }
-  const bool flat = rss_last_fifth_max <= static_cast<long>(1.25 * rss_warm) + 32L * 1024 * 1024;
+  const long held = SanitizerHeldBytes();
+  const long bound = static_cast<long>(1.25 * rss_warm) + 32L * 1024 * 1024 + held;
+  const std::string quarantine =
+      held > 0 ? " + " + std::to_string(held / (1024 * 1024)) + " MiB of ASan's quarantine" : "";
+  std::printf("soak: RSS bound %.1f MiB (1.25 x the warm-up RSS + 32 MiB%s)\n", bound / mib,
+              quarantine.c_str());
+  const bool flat = rss_last_fifth_max <= bound;
   if (!flat) {
     std::printf("soak: FAILED: memory grew after the warm-up\n");
     ok = false;
