@@ -803,16 +803,17 @@ class ClosedLoop {
       result_.simulated_time_s = (n + 1) * h;
       if (k >= 0) {
         StepTrack& track = tracks_[k];
-        if (track.first_contact_time < 0.0 && physics_->last_robot_contact_force() > 0.0) {
+        const double contact = physics_->last_robot_contact_force();
+        if (track.first_contact_time < 0.0 && contact > 0.0) {
           track.first_contact_pair = physics_->last_robot_contact_pair();
           track.first_contact_time = result_.simulated_time_s;
         }
-        if (physics_->last_robot_contact_force() > track.max_contact) {
-          track.max_contact = physics_->last_robot_contact_force();
+        if (contact > track.max_contact) {
+          track.max_contact = contact;
           track.max_contact_pair = physics_->last_robot_contact_pair();
           track.max_contact_time = result_.simulated_time_s;
         }
-        tracks_[k].max_grasp = std::max(tracks_[k].max_grasp, physics_->last_grasp_force());
+        track.max_grasp = std::max(track.max_grasp, physics_->last_grasp_force());
       }
       if (n % 100 == 0 && context_.cancel && context_.cancel->load()) {
         result_.status = SimulationStatus::kCancelled;

@@ -25,13 +25,6 @@ struct Output {
   std::string err;
 };
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 fs::path Scratch() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const fs::path dir = fs::temp_directory_path() /
@@ -47,8 +40,8 @@ Output Uamp(const std::string& arguments, const fs::path& dir) {
   const int status = std::system(command.c_str());
   Output run;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = ReadFile(dir / "out.txt");
-  run.err = ReadFile(dir / "err.txt");
+  run.out = test::ReadFile(dir / "out.txt");
+  run.err = test::ReadFile(dir / "err.txt");
   return run;
 }
 
@@ -114,7 +107,7 @@ TEST(CliContract, PlanExitStatusAndProgress) {
                               "' plan hop.json -o tty.json\" /dev/null >tty.txt 2>&1 </dev/null";
   const int status = std::system(command.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
-  const std::string tty = ReadFile(dir / "tty.txt");
+  const std::string tty = test::ReadFile(dir / "tty.txt");
   EXPECT_NE(tty.find("planning hop"), std::string::npos) << tty;
   EXPECT_NE(tty.find("step 1/1 goto: success"), std::string::npos) << tty;
   EXPECT_NE(tty.find(" s "), std::string::npos) << tty;  // the elapsed seconds

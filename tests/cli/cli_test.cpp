@@ -23,13 +23,6 @@ struct Output {
   std::string err;
 };
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 std::string ShellQuote(const std::string& text) {
   std::string quoted = "'";
   for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -69,8 +62,8 @@ Output Uamp(const std::string& arguments, const fs::path& dir) {
   const int status = std::system(command.c_str());
   Output run;
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = ReadFile(out);
-  run.err = ReadFile(err);
+  run.out = test::ReadFile(out);
+  run.err = test::ReadFile(err);
   return run;
 }
 
@@ -189,7 +182,7 @@ TEST(CliValidate, ExamplesValidateAsExpected) {
     const Output run = Uamp("validate " + entry.path().filename().string(), examples / "invalid");
     fs::path expected = entry.path();
     expected.replace_extension(".expected");
-    std::istringstream lines(ReadFile(expected));
+    std::istringstream lines(test::ReadFile(expected));
     std::vector<std::string> expected_lines;
     for (std::string line; std::getline(lines, line);) expected_lines.push_back(line);
     EXPECT_EQ(run.exit_code, 2) << entry.path();
@@ -223,15 +216,15 @@ TEST(CliSimulate, PlanAndSimulateTheBundledCabinetWritesThreeFiles) {
   for (const char* file : {"plan.json", "sim.json", "timeseries.csv"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / file)) << file;
   }
-  const std::string csv = ReadFile(dir / "out" / "timeseries.csv");
+  const std::string csv = test::ReadFile(dir / "out" / "timeseries.csv");
   EXPECT_EQ(csv.substr(0, 30), "t,step,ref_x,ref_y,ref_z,ref_r");
   EXPECT_NE(csv.find(",beta_4,cabinet/door_hinge\n"), std::string::npos);
-  EXPECT_NE(ReadFile(dir / "out" / "sim.json").find("\"format\":\"uamp.sim/1\""), std::string::npos);
+  EXPECT_NE(test::ReadFile(dir / "out" / "sim.json").find("\"format\":\"uamp.sim/1\""), std::string::npos);
   EXPECT_NE(run.out.find("simulation: success"), std::string::npos) << run.out;
   const std::string task = ShellQuote(test::SourceDir() + "/examples/cabinet.json");
   const Output again = Uamp("simulate " + task + " out/plan.json -o again.json --no-timing", dir);
   EXPECT_EQ(again.exit_code, 0) << again.out << again.err;
-  const std::string again_text = ReadFile(dir / "again.json");
+  const std::string again_text = test::ReadFile(dir / "again.json");
   EXPECT_NE(again_text.find("\"status\":\"success\""), std::string::npos);
   EXPECT_EQ(again_text.find("\"timing\""), std::string::npos);
 }

@@ -34,13 +34,6 @@ std::string Quote(const std::string& text) {
   return quoted + "'";
 }
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 void WriteFile(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
 }
@@ -57,7 +50,7 @@ const fs::path& Dir() {
   static const fs::path dir = [] {
     const fs::path d = fs::temp_directory_path() / ("uamp_bad_input_" + std::to_string(::getpid()));
     fs::create_directories(d);
-    const std::string toy = ReadFile(test::SourceDir() + "/models/objects/toy.urdf");
+    const std::string toy = test::ReadFile(test::SourceDir() + "/models/objects/toy.urdf");
     auto replace = [](std::string text, const std::string& from, const std::string& to) {
       const std::size_t at = text.find(from);
       if (at != std::string::npos) text.replace(at, from.size(), to);
@@ -108,8 +101,8 @@ Outcome Uamp(const std::string& arguments) {
   const int status = std::system(command.c_str());
   Outcome run;
   run.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  run.out = ReadFile(out);
-  run.err = ReadFile(err);
+  run.out = test::ReadFile(out);
+  run.err = test::ReadFile(err);
   return run;
 }
 
@@ -161,7 +154,7 @@ json Cabinet() {
   if (run.code != 1) return ::testing::AssertionFailure() << "expected exit 1; " << Show(run);
   json plan;
   try {
-    plan = json::parse(ReadFile(plan_path));
+    plan = json::parse(test::ReadFile(plan_path));
   } catch (const std::exception& e) {
     return ::testing::AssertionFailure() << "no plan document: " << e.what() << "; " << Show(run);
   }
@@ -421,7 +414,7 @@ TEST(BadInput, ZeroMassObjectIsSimulatedAsTheMinimumMass) {
   const Outcome run = UampOnTask("plan-and-simulate", "zero_mass", task.dump(), "--out zero_mass_out");
   ASSERT_LE(run.code, 1) << Show(run);
   ASSERT_GE(run.code, 0) << Show(run);
-  const json sim = json::parse(ReadFile(Dir() / "zero_mass_out" / "sim.json"));
+  const json sim = json::parse(test::ReadFile(Dir() / "zero_mass_out" / "sim.json"));
   ASSERT_EQ(sim["steps"].size(), 2u) << sim.dump().substr(0, 2000);
   for (const json& step : sim["steps"]) EXPECT_TRUE(step.contains("success")) << step.dump().substr(0, 500);
 }

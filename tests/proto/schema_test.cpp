@@ -22,15 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 using test::Json;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 const Json& SchemaJson() {
-  static const Json schema = Json::parse(ReadFile(test::SourceDir() + "/proto/schema/task.schema.json"));
+  static const Json schema = Json::parse(test::ReadFile(test::SourceDir() + "/proto/schema/task.schema.json"));
   return schema;
 }
 
@@ -57,7 +50,7 @@ std::vector<std::string> Lines(const std::vector<Problem>& problems, const std::
 
 std::vector<std::string> ExpectedLines(const fs::path& file) {
   std::vector<std::string> lines;
-  std::istringstream text(ReadFile(file));
+  std::istringstream text(test::ReadFile(file));
   for (std::string line; std::getline(text, line);) {
     // Messages name absolute paths: the examples' folder is written {dir}, the data folder {data}.
     for (const auto& [key, value] :
@@ -106,7 +99,7 @@ TEST(TaskExamples, ValidOnesPassTheParserAndTheSchema) {
     SCOPED_TRACE(file.string());
     const TaskParseResult result = ParseTaskFile(file.string());
     EXPECT_TRUE(result.ok()) << FormatProblems(result.problems);
-    EXPECT_EQ(Schema().Validate(Json::parse(ReadFile(file))), std::vector<std::string>{});
+    EXPECT_EQ(Schema().Validate(Json::parse(test::ReadFile(file))), std::vector<std::string>{});
   }
 }
 
@@ -128,7 +121,7 @@ TEST(TaskExamples, InvalidOnesGiveExactlyTheirExpectedProblems) {
     const std::string stem = file.stem().string();
     Json document;
     try {
-      document = Json::parse(ReadFile(file));
+      document = Json::parse(test::ReadFile(file));
     } catch (const Json::exception&) {
       EXPECT_EQ(stem, "not_json");
       continue;

@@ -19,13 +19,6 @@ namespace {
 
 using test::Json;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 // Every JSON Pointer of a document, containers included ("" is the root).
 void CollectPointers(const Json& value, const std::string& pointer, std::vector<std::string>* pointers) {
   pointers->push_back(pointer);
@@ -83,7 +76,7 @@ TEST(TaskParserProperties, RandomEditsGiveWellFormedProblemsAndAgreeWithTheSchem
   const test::JsonSchema schema = test::JsonSchema::FromFile(test::SourceDir() + "/proto/schema/task.schema.json");
   std::vector<Json> bases = {test::BaseTask()};
   for (const char* name : {"drawer", "bulb", "options"}) {
-    bases.push_back(Json::parse(ReadFile(test::SourceDir() + "/proto/examples/valid/" + name + ".json")));
+    bases.push_back(Json::parse(test::ReadFile(test::SourceDir() + "/proto/examples/valid/" + name + ".json")));
   }
   // Words that are names somewhere in the documents, so edits often stay meaningful.
   const std::vector<std::string> words = {

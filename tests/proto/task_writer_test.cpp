@@ -19,13 +19,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::Json;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 // Structural equality with numbers compared to `tolerance`; returns the first difference.
 std::string Difference(const Json& a, const Json& b, double tolerance, const std::string& pointer = "") {
   if (a.is_number() && b.is_number()) {
@@ -56,7 +49,7 @@ std::string Difference(const Json& a, const Json& b, double tolerance, const std
 std::vector<std::pair<std::string, std::string>> Documents() {
   std::vector<std::pair<std::string, std::string>> documents = {{"base", test::BaseTask().dump()}};
   for (const auto& entry : fs::directory_iterator(fs::path(test::SourceDir()) / "proto" / "examples" / "valid")) {
-    documents.emplace_back(entry.path().string(), ReadFile(entry.path()));
+    documents.emplace_back(entry.path().string(), test::ReadFile(entry.path()));
   }
   return documents;
 }

@@ -42,13 +42,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 // `uamp serve --port 0` as a child process.
 class Serve {
  public:
@@ -96,7 +89,7 @@ std::string CliPlan(const std::string& task_path, const fs::path& out) {
                               "' plan --no-timing -o '" + out.string() + "' '" + task_path + "' >/dev/null 2>&1";
   const int status = std::system(command.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
-  return ReadFile(out);
+  return test::ReadFile(out);
 }
 
 // The server's plan result in the CLI's layout, timing removed.
@@ -116,7 +109,7 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
   test::RpcClient client(serve.port());
   int id = 0;
   for (const std::string name : {"cabinet", "drawer", "bulb"}) {
-    nlohmann::json task = nlohmann::json::parse(ReadFile(test::SourceDir() + "/examples/" + name + ".json"));
+    nlohmann::json task = nlohmann::json::parse(test::ReadFile(test::SourceDir() + "/examples/" + name + ".json"));
     task["planner"]["sampling_time_s"] = 60;
     task["planner"]["time_limit_s"] = 3600;  // as in CommandLinePlanUnderLoadIsTheIdlePlan
     // Beside the bundled file, so that its package:// and relative paths mean the same.
@@ -138,7 +131,7 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
   }
   // And the CLI with itself: a second run writes the same bytes.
   EXPECT_EQ(CliPlan((dir / "cabinet.json").string(), dir / "again.plan.json"),
-            ReadFile(dir / "cabinet.plan.json"));
+            test::ReadFile(dir / "cabinet.plan.json"));
   fs::remove_all(dir);
 }
 
@@ -148,7 +141,7 @@ TEST(Determinism, ServerPlanIsTheCommandLinePlanByteForByte) {
 TEST(Determinism, CommandLinePlanUnderLoadIsTheIdlePlan) {
   const fs::path dir = fs::temp_directory_path() / ("uamp_load_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  nlohmann::json task = nlohmann::json::parse(ReadFile(test::SourceDir() + "/examples/drawer.json"));
+  nlohmann::json task = nlohmann::json::parse(test::ReadFile(test::SourceDir() + "/examples/drawer.json"));
   task["planner"]["sampling_time_s"] = 0.05;
   // The task's own wall-clock limit (120 s by default) is not what this test is about: a sanitizer
   // build plans ~35x slower and, under the load below, reached it.

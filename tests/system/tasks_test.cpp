@@ -109,13 +109,6 @@ INSTANTIATE_TEST_SUITE_P(Seeds, BundledTask,
                                            SeedsCase{"bulb", 20, 19}),
                          [](const auto& param_info) { return std::string(param_info.param.task); });
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Same seed + same input = identical plan document (timing left out), from two runs of `uamp plan`
 // (OMPL's random numbers are process-global: a fresh process per plan, as the CLI is used).
 TEST(BundledTask, SameSeedGivesTheSamePlanDocument) {
@@ -127,7 +120,7 @@ TEST(BundledTask, SameSeedGivesTheSamePlanDocument) {
       const std::string command = std::string(UAMP_EXECUTABLE) + " plan --no-timing " +
                                   Example(name) + " -o " + out + " > /dev/null";
       ASSERT_EQ(std::system(command.c_str()), 0) << command;
-      documents[run] = ReadFile(out);
+      documents[run] = test::ReadFile(out);
       std::remove(out.c_str());
     }
     EXPECT_GT(documents[0].size(), 1000u);
