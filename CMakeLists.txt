@@ -33,9 +33,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Where `package://uamp/...` resolves when UAMP_DATA_DIR is not set: the source tree.
 set(UAMP_DATA_DIR "${PROJECT_SOURCE_DIR}" CACHE PATH "Root that package://uamp/ URIs resolve to")
 
-# Dependency direction: planner <- control <- sim; proto above them; report (the HTML page) beside
-# proto; server and cli on top.
-foreach(module planner control sim proto report server cli)
+# Dependency direction (planner/README.md; tests/layers checks it): the planner's libraries
+# (model <- model_io <- collision <- planner); control needs only the model; sim needs control and
+# the model (model_io for the scene); the benchmark suite (bench/suite) uses the planner; proto
+# above them; report (the HTML page) beside proto; server and cli on top.
+foreach(module planner control sim bench/suite proto report server cli)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

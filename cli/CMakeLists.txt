@@ -14,7 +14,7 @@ add_executable(uamp
   src/progress.cpp
   src/serve_command.cpp)
 target_include_directories(uamp PRIVATE src)
-target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::sim uamp::planner uamp::dep::cli11 uamp::warnings)
+target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::warnings)
 target_compile_definitions(uamp PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
 # GCC 12 reports a false -Wnull-dereference inside libstdc++ strings inlined into CLI11 2.1.2's parser
 # (source options come after the target's warning flags, so this one wins).

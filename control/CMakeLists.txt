@@ -1,6 +1,6 @@
 # control: the seed paper's hierarchical controller. High-level feedback linearisation on SO(3)
 # with control allocation (pseudo-inverse, nullspace, downwash-aware), low-level gimbal loops with
-# motor mixing, and the arm's computed-torque controller. Depends on the planner's Model only.
+# motor mixing, and the arm's computed-torque controller. Depends on the model library only.
 uamp_add_module(control
   SOURCES
     src/platform.cpp
@@ -11,4 +11,4 @@ uamp_add_module(control
     src/vehicle_controller.cpp
     src/gimbal.cpp
     src/reference.cpp
-  PUBLIC_DEPS uamp::planner Eigen3::Eigen)
+  PUBLIC_DEPS uamp::model Eigen3::Eigen)

@@ -1,5 +1,5 @@
 # proto: the JSON documents (task, plan, simulation result), their schemas and their conversion to and
-# from the domain types. JSON stays private: public headers use std types and planner types only.
+# from the domain types. JSON stays private: public headers use std types and the model's types only.
 uamp_add_module(proto
   SOURCES
     src/problem.cpp
@@ -11,5 +11,5 @@ uamp_add_module(proto
     src/task_writer.cpp
     src/benchmark_report.cpp
     src/sim_json.cpp
-  PUBLIC_DEPS uamp::planner uamp::sim
+  PUBLIC_DEPS uamp::bench_suite uamp::sim uamp::model_io uamp::model
   PRIVATE_DEPS uamp::dep::json)

@@ -49,7 +49,7 @@ case "$kind" in
     sanitize="thread"
     compiler=()
     mapfile -t flags < <(flags -g1)
-    targets=(server_test server_ompl_seeds_test planner_collision_test)
+    targets=(server_test planner_ompl_seeds_test planner_collision_test)
     ctest_args=(-R "^(Server|ThreadOmplSeeds|CollisionThreads)\.")
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
     ;;

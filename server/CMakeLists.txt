@@ -6,11 +6,7 @@ uamp_add_module(server
     src/envelope.cpp
     src/methods.cpp
     src/worker_pool.cpp
-    src/ompl_seeds.cpp
     src/scheduling.cpp
   PUBLIC_DEPS uamp::proto uamp::sim uamp::planner
-  PRIVATE_DEPS uamp::dep::asio uamp::dep::json uamp::dep::ompl)
+  PRIVATE_DEPS uamp::dep::asio uamp::dep::json)
 target_compile_definitions(uamp_server PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
-# ompl_seeds.cpp defines ompl::RNG::RNG() for the whole executable (ompl_seeds.h); libompl must
-# find it in the executable's dynamic symbol table to call it.
-target_link_options(uamp_server INTERFACE "LINKER:--export-dynamic-symbol=_ZN4ompl3RNGC1Ev")

@@ -5,5 +5,5 @@ uamp_add_module(sim
     src/ode_runtime.cpp
     src/physics.cpp
     src/simulate.cpp
-  PUBLIC_DEPS uamp::control uamp::planner Eigen3::Eigen
+  PUBLIC_DEPS uamp::control uamp::model_io uamp::model Eigen3::Eigen
   PRIVATE_DEPS uamp::dep::ode)

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/benchmark.h"
+#include "uamp/bench/benchmark.h"
 #include "uamp/planner/sampling.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/task.h"

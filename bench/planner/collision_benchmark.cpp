@@ -17,10 +17,10 @@
 #include <random>
 #include <string>
 
-#include "uamp/planner/collision.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/collision/collision.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::planner {
 namespace {

@@ -5,9 +5,9 @@
 
 #include <random>
 
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::planner {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "uamp/planner/trajectory.h"
+#include "uamp/model/trajectory.h"
 
 namespace uamp::planner {
 namespace {

@@ -7,8 +7,8 @@
 #include <random>
 #include <string>
 
-#include "uamp/planner/mesh.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model_io/mesh.h"
+#include "uamp/model_io/urdf.h"
 
 namespace uamp::planner {
 namespace {

@@ -27,7 +27,7 @@
 
 #include "command.h"
 #include "task_input.h"
-#include "uamp/planner/benchmark.h"
+#include "uamp/bench/benchmark.h"
 #include "uamp/planner/sampling.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/benchmark_report.h"

@@ -14,7 +14,7 @@
 #include "sim_summary.h"
 #include "task_input.h"
 #include "uamp/planner/task_planner.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model_io/urdf.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/sim_json.h"
 #include "uamp/report/report.h"

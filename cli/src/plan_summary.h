@@ -5,7 +5,7 @@
 #include <ostream>
 #include <string>
 
-#include "uamp/planner/plan.h"
+#include "uamp/model/plan.h"
 
 namespace uamp::cli {
 

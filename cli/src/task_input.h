@@ -6,7 +6,7 @@
 #include <ostream>
 #include <string>
 
-#include "uamp/planner/task.h"
+#include "uamp/model/task.h"
 
 namespace uamp::cli {
 

@@ -18,7 +18,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "uamp/planner/demand.h"
+#include "uamp/model/demand.h"
 
 namespace uamp::control::detail {
 

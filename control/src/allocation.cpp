@@ -8,7 +8,7 @@
 #include <string>
 
 #include "active_set_qp.h"
-#include "uamp/planner/demand.h"
+#include "uamp/model/demand.h"
 
 namespace uamp::control {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <utility>
 
-#include "uamp/planner/demand.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/demand.h"
+#include "uamp/model/math.h"
 
 namespace uamp::control {
 namespace {

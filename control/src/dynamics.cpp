@@ -2,7 +2,7 @@
 
 #include <Eigen/LU>
 
-#include "uamp/planner/math.h"
+#include "uamp/model/math.h"
 
 namespace uamp::control {
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "uamp/planner/demand.h"
+#include "uamp/model/demand.h"
 
 namespace uamp::control {
 

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "uamp/planner/demand.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/demand.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model/math.h"
 
 namespace uamp::control {
 namespace {

@@ -4,8 +4,8 @@
 #include <string>
 #include <utility>
 
-#include "uamp/planner/demand.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/demand.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::control {
 

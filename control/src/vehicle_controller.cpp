@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "uamp/planner/demand.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/demand.h"
+#include "uamp/model/math.h"
 
 namespace uamp::control {
 namespace {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <set>
 
-#include "uamp/planner/math.h"
+#include "uamp/model/math.h"
 
 namespace uamp::proto::detail {
 

@@ -1,6 +1,6 @@
 #include "uamp/proto/paths.h"
 
-#include "uamp/planner/urdf.h"
+#include "uamp/model_io/urdf.h"
 
 #include <filesystem>
 #include <fstream>

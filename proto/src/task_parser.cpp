@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "json_checks.h"
-#include "uamp/planner/mesh.h"
+#include "uamp/model_io/mesh.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/task.h"
 

@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "scene.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/world.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/world.h"
 #include "uamp/report/report.h"
 
 namespace uamp::report {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "scene.h"
-#include "uamp/planner/kinematics.h"
+#include "uamp/model/kinematics.h"
 
 namespace uamp::report {
 namespace assets {

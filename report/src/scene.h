@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/model.h"
-#include "uamp/planner/task.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/model.h"
+#include "uamp/model/task.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::report {
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "ompl_seeds.h"
-#include "uamp/planner/task.h"
+#include "uamp/planner/ompl_seeds.h"
+#include "uamp/model/task.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/problem.h"
@@ -136,7 +136,7 @@ std::string OneLine(std::string text) {
 std::optional<std::string> PlanText(const planner::Task& task, const std::atomic<bool>& cancel,
                                     planner::PlanResult* plan) {
   // OMPL's random numbers for this plan: the ones a fresh `uamp plan` process draws (ompl_seeds.h).
-  const ThreadOmplSeeds seeds(task.planner.seed);
+  const planner::ThreadOmplSeeds seeds(task.planner.seed);
   planner::PlanningContext context;
   context.cancel = &cancel;
   *plan = planner::PlanTask(task, context);

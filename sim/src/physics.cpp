@@ -8,10 +8,10 @@
 #include <stdexcept>
 
 #include "ode_runtime.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/scene_object_model.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model/math.h"
+#include "uamp/model_io/scene_object_model.h"
+#include "uamp/model_io/urdf.h"
 
 namespace uamp::sim {
 namespace {

@@ -14,10 +14,10 @@
 #include "uamp/control/gimbal.h"
 #include "uamp/control/reference.h"
 #include "uamp/control/vehicle_controller.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model/math.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::sim {
 

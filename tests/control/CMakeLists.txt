@@ -1,5 +1,4 @@
-uamp_add_test(control_allocation_test SOURCES allocation_test.cpp
-              LIBS uamp::control uamp::dep::nlopt LABELS control)
+uamp_add_test(control_allocation_test SOURCES allocation_test.cpp LIBS uamp::control LABELS control)
 target_compile_definitions(control_allocation_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(control_arm_test SOURCES arm_test.cpp LIBS uamp::control uamp::dep::kdl LABELS control)
 target_compile_definitions(control_arm_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

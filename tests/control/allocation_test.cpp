@@ -1,91 +1,20 @@
 // Property tests of the three allocation methods over random feasible wrenches and attitudes, the
-// 80° pitch downwash case, optimality against an NLopt multi-start reference, infeasible wrenches,
-// and error messages.
+// 80° pitch downwash case, infeasible wrenches, and error messages. Optimality against an NLopt
+// multi-start reference: tests/crosscheck/allocation_reference_test.cpp.
 
 #include "uamp/control/allocation.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <nlopt.hpp>
 #include <random>
 
+#include "allocation_test_util.h"
 #include "test_platform.h"
 #include "test_util.h"
 
 namespace uamp::control {
 namespace {
-
-constexpr double kWrenchTolerance = 1e-6;  // Relative, as the issue asks.
-
-double RelativeError(const Vector6d& achieved, const Vector6d& requested) {
-  return (achieved - requested).norm() / std::max(requested.norm(), 1.0);
-}
-
-Eigen::Matrix3d Attitude(std::mt19937& rng, double tilt) {
-  std::uniform_real_distribution<double> u(-M_PI, M_PI);
-  const double yaw = u(rng);
-  const double axis_angle = u(rng);
-  const Eigen::Vector3d axis(std::cos(axis_angle), std::sin(axis_angle), 0.0);
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, axis))
-      .toRotationMatrix();
-}
-
-Eigen::Vector3d RandomUnit(std::mt19937& rng) {
-  std::normal_distribution<double> n;
-  return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-}
-
-// Is the arm-frame force f allowed by the gimbal limits and outside every cone (solver's angles)?
-bool Admissible(const ControlAllocator& allocator, int i, const Eigen::Vector3d& f) {
-  const Generator& g = allocator.platform().generator(i);
-  const double T = f.norm();
-  if (T > g.max_thrust || T < g.min_thrust) return false;
-  const double beta = std::atan2(f.x(), std::hypot(f.y(), f.z()));
-  if (beta < g.twist.lower || beta > g.twist.upper) return false;
-  if (!g.tilt.unbounded()) {
-    const double alpha = std::atan2(-f.y(), f.z());
-    bool inside = false;
-    for (int k = -1; k <= 1; ++k) {
-      const double a = alpha + 2 * M_PI * k;
-      inside |= a >= g.tilt.lower && a <= g.tilt.upper;
-    }
-    if (!inside) return false;
-  }
-  for (const ControlAllocator::Cone& cone : allocator.cones(i)) {
-    if (std::acos(std::clamp(cone.axis_A.dot(f) / T, -1.0, 1.0)) < cone.half_angle + 1e-3) {
-      return false;
-    }
-  }
-  return true;
-}
-
-// A wrench that is feasible by construction: every generator's force is admissible (limits and
-// downwash cones with the solver's margin). Forces are spread around the hover direction of R_WB.
-Vector6d FeasibleWrench(std::mt19937& rng, const ControlAllocator& allocator,
-                        const Eigen::Matrix3d& R_WB) {
-  const PlatformModel& platform = allocator.platform();
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  const Eigen::Vector3d up_B = R_WB.transpose() * Eigen::Vector3d::UnitZ();
-  Eigen::Matrix<double, 12, 1> F;
-  for (int i = 0; i < kNumGenerators; ++i) {
-    const Generator& g = platform.generator(i);
-    for (int attempt = 0;; ++attempt) {
-      // Direction within ~50° of the world's up, magnitude 0.3–7 N.
-      const Eigen::Vector3d direction_B = (up_B + 0.8 * u(rng) * RandomUnit(rng)).normalized();
-      const Eigen::Vector3d f = g.R_BA.transpose() * direction_B * (0.3 + 6.7 * u(rng));
-      if (Admissible(allocator, i, f)) {
-        F.segment<3>(3 * i) = f;
-        break;
-      }
-      if (attempt > 100000) {
-        ADD_FAILURE() << "no admissible force found";
-        break;
-      }
-    }
-  }
-  return allocator.allocation_matrix() * F;
-}
 
 void ExpectLimitsHold(const PlatformModel& platform, const AllocationResult& r,
                       const std::string& context) {
@@ -100,116 +29,6 @@ void ExpectLimitsHold(const PlatformModel& platform, const AllocationResult& r,
         << context << ": β_" << i + 1 << " = " << c.beta;
   }
 }
-
-// --- NLopt multi-start reference for the minimal total thrust with every constraint (true cones,
-// or the solver's cones with margin). Constraint values are re-checked here, not trusted.
-struct ReferenceProblem {
-  const ControlAllocator* allocator;
-  Eigen::Matrix<double, 12, 1> F0;
-  bool with_margin;
-  Eigen::Matrix<double, 12, 1> Forces(const double* z) const {
-    return F0 + allocator->nullspace() * Eigen::Map<const Eigen::Matrix<double, 6, 1>>(z);
-  }
-};
-
-double ReferenceObjective(unsigned, const double* z, double* grad, void* data) {
-  const auto* p = static_cast<const ReferenceProblem*>(data);
-  const auto F = p->Forces(z);
-  double total = 0.0;
-  Eigen::Matrix<double, 12, 1> dF;
-  for (int i = 0; i < kNumGenerators; ++i) {
-    const double phi = std::sqrt(F.segment<3>(3 * i).squaredNorm() + 1e-10);
-    total += phi;
-    dF.segment<3>(3 * i) = F.segment<3>(3 * i) / phi;
-  }
-  if (grad != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 6, 1>> gradient(grad);
-    gradient = p->allocator->nullspace().transpose() * dF;
-  }
-  return total;
-}
-
-// Row layout: per generator, T ≤ T_max then one row per cone (all ≤ 0 when satisfied).
-int NumReferenceRows(const ControlAllocator& a) {
-  int rows = 0;
-  for (int i = 0; i < kNumGenerators; ++i) rows += 1 + static_cast<int>(a.cones(i).size());
-  return rows;
-}
-
-void ReferenceConstraints(unsigned m, double* result, unsigned, const double* z, double* grad,
-                          void* data) {
-  const auto* p = static_cast<const ReferenceProblem*>(data);
-  const auto F = p->Forces(z);
-  const auto& N = p->allocator->nullspace();
-  unsigned row = 0;
-  for (int i = 0; i < kNumGenerators; ++i) {
-    const Eigen::Vector3d f = F.segment<3>(3 * i);
-    const double rho = std::max(f.norm(), 1e-12);
-    const Eigen::Vector3d u = f / rho;
-    result[row] = rho - p->allocator->platform().generator(i).max_thrust;
-    if (grad != nullptr) {
-      Eigen::Map<Eigen::Matrix<double, 1, 6>> gradient(grad + 6 * row);
-      gradient = u.transpose() * N.middleRows<3>(3 * i);
-    }
-    ++row;
-    for (const ControlAllocator::Cone& cone : p->allocator->cones(i)) {
-      const double h = p->with_margin ? cone.half_angle : cone.true_half_angle;
-      // e·f − cos h ‖f‖ ≤ 0 keeps f outside the cone.
-      result[row] = cone.axis_A.dot(f) - std::cos(h) * rho;
-      if (grad != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, 1, 6>> gradient(grad + 6 * row);
-        gradient = (cone.axis_A - std::cos(h) * u).transpose() * N.middleRows<3>(3 * i);
-      }
-      ++row;
-    }
-  }
-  EXPECT_EQ(row, m);
-}
-
-// Best feasible total thrust over many SLSQP starts (the solver's own solution among them).
-double ReferenceMinimumThrust(const ControlAllocator& allocator, const Vector6d& u,
-                              const Eigen::Matrix<double, 12, 1>& F_start, bool with_margin,
-                              std::mt19937& rng) {
-  ReferenceProblem problem{&allocator, allocator.pseudo_inverse() * u, with_margin};
-  const int rows = NumReferenceRows(allocator);
-  nlopt::opt opt(nlopt::LD_SLSQP, 6);
-  opt.set_min_objective(ReferenceObjective, &problem);
-  opt.add_inequality_mconstraint(ReferenceConstraints, &problem, std::vector<double>(rows, 1e-10));
-  opt.set_xtol_rel(1e-10);
-  opt.set_maxeval(400);
-  std::normal_distribution<double> n(0.0, 3.0);
-  double best = std::numeric_limits<double>::infinity();
-  for (int start = 0; start < 24; ++start) {
-    std::vector<double> z(6, 0.0);
-    if (start == 1) {
-      Eigen::Map<Eigen::Matrix<double, 6, 1>>(z.data()) =
-          allocator.nullspace().transpose() * (F_start - problem.F0);
-    } else if (start > 1) {
-      for (double& v : z) v = n(rng);
-    }
-    double value = 0.0;
-    try {
-      opt.optimize(z, value);
-    } catch (const std::exception&) {
-      // Failed starts simply do not count.
-    }
-    std::vector<double> c(rows);
-    ReferenceConstraints(rows, c.data(), 6, z.data(), nullptr, &problem);
-    if (*std::max_element(c.begin(), c.end()) > 1e-7) continue;
-    const auto F = problem.Forces(z.data());
-    double total = 0.0;
-    for (int i = 0; i < kNumGenerators; ++i) total += F.segment<3>(3 * i).norm();
-    best = std::min(best, total);
-  }
-  return best;
-}
-
-PlatformModel TestPlatform(const test::TestUamOptions& o = {}) {
-  return PlatformModel::FromModel(test::MakeTestUamModel(o));
-}
-
-const std::array<double, 4> kTilts = {0.0, M_PI / 4, 80.0 * M_PI / 180.0, M_PI};
-const char* const kTiltNames[] = {"upright", "45°", "80°", "inverted"};
 
 // ------------------------------------------------------------------------------------------------
 
@@ -385,40 +204,6 @@ TEST(Allocation, DownwashAwareClearsTheFlowsAt80DegreesPitchWherePseudoInverseDo
   EXPECT_LE(r_dw.total_thrust, 1.01 * u.head<3>().norm());
 }
 
-// Total thrust against the best of 24 SLSQP starts on the exact nonconvex program.
-TEST(Allocation, DownwashAwareThrustIsNearTheMinimum) {
-  const PlatformModel platform = TestPlatform();
-  const ControlAllocator allocator(platform);
-  AllocationWorkspace ws = allocator.MakeWorkspace();
-  AllocationResult r;
-  std::mt19937 rng(7);
-  double worst_excess = 0.0, worst_excess_true = 0.0, mean_excess = 0.0;
-  int count = 0;
-  for (int k = 0; k < 400; ++k) {
-    const Eigen::Matrix3d R = Attitude(rng, kTilts[k % 4]);
-    const Vector6d u = FeasibleWrench(rng, allocator, R);
-    allocator.Reset(&ws);
-    allocator.Allocate(u, 0.01, &ws, &r);
-    ASSERT_EQ(r.status, AllocationStatus::kExact);
-    Eigen::Matrix<double, 12, 1> F;
-    for (int i = 0; i < kNumGenerators; ++i) {
-      F.segment<3>(3 * i) = r.commands[i].thrust * ThrustDirection(r.commands[i].alpha, r.commands[i].beta);
-    }
-    const double reference = ReferenceMinimumThrust(allocator, u, F, true, rng);
-    const double reference_true = ReferenceMinimumThrust(allocator, u, F, false, rng);
-    ASSERT_TRUE(std::isfinite(reference)) << "case " << k;
-    const double excess = (r.total_thrust - reference) / reference;
-    worst_excess = std::max(worst_excess, excess);
-    worst_excess_true = std::max(worst_excess_true, (r.total_thrust - reference_true) / reference_true);
-    mean_excess += excess;
-    ++count;
-    // Documented margin (control/README.md): ≤ 2 % above the minimum with the same cones.
-    EXPECT_LE(r.total_thrust, 1.02 * reference) << "case " << k << " (" << kTiltNames[k % 4] << ")";
-  }
-  std::cout << "total thrust above the multi-start minimum: worst " << 100 * worst_excess
-            << " %, mean " << 100 * mean_excess / count << " % (same cones); worst "
-            << 100 * worst_excess_true << " % against cones without the margin\n";
-}
 
 TEST(Allocation, WrenchBeyondTheLimitsSaturatesKeepingTheForce) {
   const PlatformModel platform = TestPlatform();

@@ -14,7 +14,7 @@
 
 #include "test_platform.h"
 #include "test_util.h"
-#include "uamp/planner/kinematics.h"
+#include "uamp/model/kinematics.h"
 
 namespace uamp::control {
 namespace {

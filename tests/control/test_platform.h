@@ -7,8 +7,8 @@
 #include <cmath>
 #include <string>
 
-#include "uamp/planner/math.h"
-#include "uamp/planner/model.h"
+#include "uamp/model/math.h"
+#include "uamp/model/model.h"
 
 namespace uamp::test {
 

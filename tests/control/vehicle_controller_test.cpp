@@ -16,7 +16,7 @@
 #include "test_util.h"
 #include "uamp/control/dynamics.h"
 #include "uamp/control/reference.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/math.h"
 
 namespace uamp::control {
 namespace {

@@ -8,7 +8,7 @@
 
 set(UAMP_FUZZ_TASK_LIBS uamp::proto)
 set(UAMP_FUZZ_RPC_LINE_LIBS uamp::server uamp::proto uamp::dep::json)
-set(UAMP_FUZZ_URDF_LIBS uamp::planner Eigen3::Eigen)
+set(UAMP_FUZZ_URDF_LIBS uamp::model_io Eigen3::Eigen)
 set(UAMP_FUZZ_PLAN_JSON_LIBS uamp::proto)
 
 # Seeds beyond tests/fuzz/seeds/<name>/: the bundled files.

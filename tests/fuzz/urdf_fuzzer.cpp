@@ -9,8 +9,8 @@
 #include <string>
 
 #include "fuzz_util.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model_io/urdf.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using uamp::fuzz::Require;

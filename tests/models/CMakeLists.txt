@@ -35,5 +35,5 @@ target_compile_definitions(models_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_S
 
 # The same models through the project's own importer, checked against the urdfdom reading.
 uamp_add_test(models_import_test SOURCES import_test.cpp
-              LIBS uamp::planner uamp::dep::urdfdom Eigen3::Eigen LABELS models)
+              LIBS uamp::model_io uamp::dep::urdfdom Eigen3::Eigen LABELS models)
 target_compile_definitions(models_import_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

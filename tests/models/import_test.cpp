@@ -11,8 +11,8 @@
 
 #include "models/urdfdom_reference.h"
 #include "test_util.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model_io/urdf.h"
 
 namespace uamp::test {
 namespace {

@@ -2,7 +2,7 @@
 // on the seed, statistics agree with sorting, a step replanned alone from its captured start
 // state reproduces the task planner's result, and a run is reproducible for a fixed seed.
 
-#include "uamp/planner/benchmark.h"
+#include "uamp/bench/benchmark.h"
 
 #include <gtest/gtest.h>
 

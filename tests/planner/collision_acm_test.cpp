@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "collision_scenes.h"
-#include "uamp/planner/collision.h"
+#include "uamp/collision/collision.h"
 
 namespace uamp::planner {
 namespace {

@@ -13,9 +13,9 @@
 
 #include "collision_scenes.h"
 #include "test_util.h"
-#include "uamp/planner/collision.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/collision/collision.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace {
 thread_local long allocations = 0;

@@ -10,7 +10,7 @@
 
 #include "collision_scenes.h"
 #include "test_util.h"
-#include "uamp/planner/collision.h"
+#include "uamp/collision/collision.h"
 
 namespace uamp::planner {
 namespace {

@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "test_util.h"
-#include "uamp/planner/collision.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/collision/collision.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::planner {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "collision_analytic.h"
 #include "collision_scenes.h"
-#include "uamp/planner/collision.h"
+#include "uamp/collision/collision.h"
 
 namespace uamp::planner {
 namespace {

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/collision.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/model.h"
+#include "uamp/collision/collision.h"
+#include "uamp/model/math.h"
+#include "uamp/model/model.h"
 
 namespace uamp::test {
 

@@ -2,7 +2,7 @@
 // forms, yes/no collision with a safety margin, meshes and their hulls, error messages and
 // non-finite input.
 
-#include "uamp/planner/collision.h"
+#include "uamp/collision/collision.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include "collision_analytic.h"
 #include "collision_scenes.h"
 #include "test_util.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/math.h"
 
 namespace uamp::planner {
 namespace {

@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "collision_scenes.h"
-#include "uamp/planner/collision.h"
+#include "uamp/collision/collision.h"
 
 namespace uamp::planner {
 namespace {

@@ -1,6 +1,6 @@
 // Whole-chain IK converges to reachable targets, respects limits and fixed variables.
 
-#include "uamp/planner/ik.h"
+#include "uamp/model/ik.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Property tests of forward kinematics, point Jacobians and the pose residual on random trees.
 
-#include "uamp/planner/kinematics.h"
+#include "uamp/model/kinematics.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 #include "random_models.h"
 #include "test_util.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/math.h"
 
 namespace uamp::planner {
 namespace {

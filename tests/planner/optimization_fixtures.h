@@ -14,14 +14,14 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/ik.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/model.h"
+#include "uamp/model/ik.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model/math.h"
+#include "uamp/model/model.h"
 #include "uamp/planner/optimization.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
-#include "uamp/planner/world.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
+#include "uamp/model/world.h"
 
 namespace uamp::planner::test {
 

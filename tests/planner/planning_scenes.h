@@ -9,13 +9,13 @@
 #include <vector>
 
 #include "test_util.h"
-#include "uamp/planner/benchmark.h"
-#include "uamp/planner/checker.h"
-#include "uamp/planner/collision.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
-#include "uamp/planner/world.h"
+#include "uamp/bench/benchmark.h"
+#include "uamp/collision/checker.h"
+#include "uamp/collision/collision.h"
+#include "uamp/model/math.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
+#include "uamp/model/world.h"
 
 namespace uamp::planner::test {
 

@@ -5,8 +5,8 @@
 #include <random>
 #include <string>
 
-#include "uamp/planner/math.h"
-#include "uamp/planner/model.h"
+#include "uamp/model/math.h"
+#include "uamp/model/model.h"
 
 namespace uamp::planner::test {
 

@@ -5,9 +5,9 @@
 
 #include <memory>
 
-#include "uamp/planner/math.h"
-#include "uamp/planner/model.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/math.h"
+#include "uamp/model/model.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::planner::test {
 

@@ -2,7 +2,7 @@
 // at 1 kHz and at the analytic extrema), waypoints passed exactly, continuity, derivatives,
 // duration against the bang-bang minimum, bad input, and allocation-free evaluation.
 
-#include "uamp/planner/trajectory.h"
+#include "uamp/model/trajectory.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -15,8 +15,8 @@
 
 #include "allocation_counter.h"
 #include "test_util.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::planner {
 namespace {

@@ -2,7 +2,7 @@
 // inertial rotation, mimic and the uamp extensions, mesh loading and convex pieces, the mesh cache,
 // and a seeded fuzz test (bad input throws UrdfError, never crashes).
 
-#include "uamp/planner/urdf.h"
+#include "uamp/model_io/urdf.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -20,8 +20,8 @@
 #include <thread>
 
 #include "test_util.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/mesh.h"
+#include "uamp/model/math.h"
+#include "uamp/model_io/mesh.h"
 
 namespace uamp::planner {
 namespace {

@@ -8,9 +8,9 @@
 #include "random_models.h"
 #include "test_robots.h"
 #include "test_util.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/urdf.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model_io/urdf.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::planner {
 namespace {

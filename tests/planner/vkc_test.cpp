@@ -1,6 +1,6 @@
 // Properties of VKC construction: kinematic inversion round trip, attach, limits mirrored.
 
-#include "uamp/planner/vkc.h"
+#include "uamp/model/vkc.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include "random_models.h"
 #include "test_robots.h"
 #include "test_util.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model/math.h"
 
 namespace uamp::planner {
 namespace {

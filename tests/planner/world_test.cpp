@@ -1,6 +1,6 @@
 // Attach, detach and re-parent leave every world pose unchanged; held stacks follow the chain.
 
-#include "uamp/planner/world.h"
+#include "uamp/model/world.h"
 
 #include <gtest/gtest.h>
 

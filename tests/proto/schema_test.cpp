@@ -12,7 +12,7 @@
 #include "json_schema.h"
 #include "task_rules.h"
 #include "test_util.h"
-#include "uamp/planner/task.h"
+#include "uamp/model/task.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/task.h"
 

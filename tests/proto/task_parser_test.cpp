@@ -10,7 +10,7 @@
 
 #include "task_rules.h"
 #include "test_util.h"
-#include "uamp/planner/math.h"
+#include "uamp/model/math.h"
 #include "uamp/proto/task.h"
 
 namespace uamp::proto {

@@ -12,9 +12,9 @@
 #include "report_fixture.h"
 #include "sim_fixture.h"
 #include "test_util.h"
-#include "uamp/planner/kinematics.h"
-#include "uamp/planner/math.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/kinematics.h"
+#include "uamp/model/math.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::report {
 namespace {

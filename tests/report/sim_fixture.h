@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "uamp/planner/task.h"
+#include "uamp/model/task.h"
 #include "uamp/report/report.h"
 
 namespace uamp::test {

@@ -9,7 +9,7 @@
 #include <random>
 
 #include "sim_test_util.h"
-#include "uamp/planner/kinematics.h"
+#include "uamp/model/kinematics.h"
 
 namespace uamp::sim {
 namespace {

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "test_util.h"
-#include "uamp/planner/task.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model/task.h"
+#include "uamp/model_io/urdf.h"
 
 namespace uamp::test {
 

@@ -8,8 +8,8 @@
 #include <cmath>
 
 #include "sim_test_util.h"
-#include "uamp/planner/trajectory.h"
-#include "uamp/planner/vkc.h"
+#include "uamp/model/trajectory.h"
+#include "uamp/model/vkc.h"
 
 namespace uamp::sim {
 namespace {

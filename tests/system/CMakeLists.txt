@@ -10,3 +10,7 @@ uamp_add_test(system_planner_seeds_test SOURCES planner_seeds_test.cpp LIBS uamp
 target_compile_definitions(system_planner_seeds_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
 add_dependencies(system_planner_seeds_test uamp)
+# The bundled tasks, planned and flown in closed loop (slow: tens of seconds).
+uamp_add_test(system_sim_tasks_test SOURCES sim_tasks_test.cpp LIBS uamp::sim uamp::planner uamp::proto
+              LABELS "system;slow")
+target_compile_definitions(system_sim_tasks_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/model.h"
+#include "uamp/model/model.h"
 
 namespace uamp::control {
 

@@ -13,7 +13,7 @@
 
 #include "uamp/control/vehicle_controller.h"
 #include "uamp/control/platform.h"
-#include "uamp/planner/trajectory.h"
+#include "uamp/model/trajectory.h"
 
 namespace uamp::control {
 

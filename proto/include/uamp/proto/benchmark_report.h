@@ -30,7 +30,7 @@
 #include <utility>
 #include <vector>
 
-#include "uamp/planner/benchmark.h"
+#include "uamp/bench/benchmark.h"
 
 namespace uamp::proto {
 

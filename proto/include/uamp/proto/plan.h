@@ -25,7 +25,7 @@
 
 #include <string>
 
-#include "uamp/planner/plan.h"
+#include "uamp/model/plan.h"
 
 namespace uamp::proto {
 

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/model.h"
-#include "uamp/planner/task.h"
-#include "uamp/planner/urdf.h"
+#include "uamp/model/model.h"
+#include "uamp/model/task.h"
+#include "uamp/model_io/urdf.h"
 #include "uamp/proto/problem.h"
 
 namespace uamp::proto {

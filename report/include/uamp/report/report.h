@@ -19,8 +19,8 @@
 #include <string>
 #include <vector>
 
-#include "uamp/planner/plan.h"
-#include "uamp/planner/task.h"
+#include "uamp/model/plan.h"
+#include "uamp/model/task.h"
 
 namespace uamp::report {
 

@@ -39,7 +39,7 @@
 #include <vector>
 
 #include "uamp/control/platform.h"
-#include "uamp/planner/task.h"
+#include "uamp/model/task.h"
 
 namespace uamp::sim {
 

@@ -39,8 +39,8 @@
 #include "uamp/control/arm.h"
 #include "uamp/control/gimbal.h"
 #include "uamp/control/vehicle_controller.h"
-#include "uamp/planner/plan.h"
-#include "uamp/planner/task.h"
+#include "uamp/model/plan.h"
+#include "uamp/model/task.h"
 #include "uamp/sim/physics.h"
 
 namespace uamp::sim {

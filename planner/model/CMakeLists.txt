@@ -1,0 +1,13 @@
+# uamp::model: the robot and object models, kinematics, the virtual kinematic chain, the world
+# state, trajectories, IK, and the task and plan types. Eigen only.
+uamp_add_module(model
+  SOURCES
+    src/math.cpp
+    src/model.cpp
+    src/kinematics.cpp
+    src/vkc.cpp
+    src/world.cpp
+    src/ik.cpp
+    src/trajectory.cpp
+    src/plan.cpp
+  PUBLIC_DEPS Eigen3::Eigen)

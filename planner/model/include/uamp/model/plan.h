@@ -1,0 +1,113 @@
+#pragma once
+
+/// @file
+/// The result of planning a task: per step, its status, the timed trajectory of every chain
+/// variable and the measured quality. Planning outcomes (a step that cannot be planned) are values
+/// here, never exceptions.
+///
+/// Trajectory variables of a step: the six virtual base joints (base_x … base_yaw: position of the
+/// body frame and intrinsic x-y-z Euler angles, vkc.h), the robot's arm and gripper joints, and the
+/// joints of the held object that the step moves, named "<object>/<joint>" and given in the
+/// object's own convention (the door angle, not its inverted value).
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uamp/model/trajectory.h"
+
+namespace uamp::planner {
+
+enum class PlanStatus {
+  kSuccess,
+  kInvalidStart,  ///< The step's start configuration is in collision or outside limits.
+  kInfeasible,    ///< No valid configuration reaches the step's goal.
+  kNoPath,        ///< Goals exist but the sampler found no collision-free path.
+  kCollision,     ///< Every trajectory found violated a constraint on re-validation.
+  kTimeout,       ///< The task's time limit ran out.
+  kCancelled,
+  kSkipped,       ///< Not planned: an earlier step failed.
+  kInvalidTask,   ///< The task cannot be set up (e.g. a model failed to load).
+};
+
+/// "success", "invalid_start", "infeasible", "no_path", "collision", "timeout", "cancelled",
+/// "skipped", "invalid_task".
+const char* PlanStatusName(PlanStatus status);
+
+/// Something that happens at a time within a step's trajectory.
+struct StepEvent {
+  enum class Kind { kGripperClose, kAttach, kGripperOpen, kDetach };
+  Kind kind = Kind::kAttach;
+  double time_s = 0.0;   ///< From the step's start.
+  std::string object;    ///< kAttach, kDetach.
+  std::string link;      ///< kAttach: the grasped link; kDetach: the new parent "object/link" or "".
+};
+/// "gripper_close", "attach", "gripper_open", "detach".
+const char* StepEventName(StepEvent::Kind kind);
+
+inline constexpr double kObstacleClearanceCap = 2.0;  ///< [m]
+
+struct StepMetrics {
+  double sampling_time_s = 0.0;      ///< IK goals + OMPL, all segments and retries.
+  double optimization_time_s = 0.0;  ///< NLopt, all segments and retries.
+  double total_time_s = 0.0;         ///< Wall time of the step's planning.
+  double duration_s = 0.0;           ///< Length of the timed trajectory.
+  double path_length = 0.0;          ///< Σ‖Δx‖₂ over waypoints, chain variables [mixed m, rad].
+  double base_path_length_m = 0.0;   ///< Σ (|Δx| + |Δy|) of the base.
+  double arm_path_length_rad = 0.0;  ///< Σ‖Δq_arm‖₁ (arm joints, gripper excluded).
+  double smoothness = 0.0;           ///< Σ‖Δ²x‖² over waypoints.
+  double min_clearance_m = 0.0;      ///< Smallest signed distance along the densely checked path.
+  double mean_clearance_m = 0.0;     ///< Mean of the above over the waypoints of every segment.
+  /// The same over robot–scene pairs only (held objects count as the robot; self pairs, which
+  /// dominate the above when the arm is folded, excluded), capped at kObstacleClearanceCap.
+  double min_obstacle_clearance_m = 0.0;
+  double mean_obstacle_clearance_m = 0.0;
+  /// Length and smoothness (as above) of the path before the optimisation stage: the sampling
+  /// stage's simplified path and the straight segments. Equal to the above without optimisation.
+  double seed_path_length = 0.0;
+  double seed_smoothness = 0.0;
+  int sampled_segments = 0;          ///< Segments planned by the sampler (not straight lines).
+  std::int64_t valid_motions = 0;    ///< OMPL motion-validator checks that passed, all attempts.
+  std::int64_t invalid_motions = 0;  ///< And that failed.
+  double max_chain_error = 0.0;      ///< Largest closed-chain residual at a waypoint [m or rad].
+  double goal_error = 0.0;           ///< Largest goal error at the end [m or rad].
+  int waypoints = 0;
+  int retries = 0;                   ///< Attempts beyond the first.
+  std::string optimizer;             ///< The algorithm used, or "none".
+  std::string optimizer_outcome;     ///< "optimized", "seed kept: …", or "".
+};
+
+struct StepPlan {
+  std::string action;  ///< "goto", "pick", "place", "move_joint", "release".
+  PlanStatus status = PlanStatus::kSkipped;
+  std::string message;
+  std::vector<std::string> variable_names;
+  std::optional<Trajectory> trajectory;  ///< Set when status is success.
+  std::vector<StepEvent> events;
+  StepMetrics metrics;
+  /// What is held during the step (object name, grasped link), empty if nothing.
+  std::string held_object;
+  std::string held_link;
+  /// The goal, for the simulator's success check: an object joint value, or an object pose.
+  std::string target_joint;  ///< "<object>/<joint>" (move_joint).
+  double target_joint_value = 0.0;
+  double target_tolerance = 0.0;
+  std::optional<Eigen::Isometry3d> target_object_pose;  ///< X_WO (place).
+  std::string target_container;  ///< "object/link" the placed object must end inside, or "".
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kSuccess;
+  std::string message;
+  int failed_step = -1;  ///< Index of the first step that did not succeed, or -1.
+  std::vector<StepPlan> steps;
+  std::vector<std::string> warnings;
+  double planning_time_s = 0.0;
+  double sampling_time_s = 0.0;
+  double optimization_time_s = 0.0;
+  double duration_s = 0.0;  ///< Sum of the steps' trajectory durations.
+};
+
+}  // namespace uamp::planner

@@ -1,0 +1,280 @@
+#pragma once
+
+/// @file
+/// A manipulation task as the planner executes it: the robot, its start state, the scene, the sequence of
+/// steps and the planner and simulation options. These are the domain types of the task document
+/// (`uamp.task/1`, proto/README.md); proto/ parses and validates the JSON into them, so a Task that reaches
+/// the planner has every default applied, every path resolved to an existing file and every name checked.
+///
+/// Frames: W is the world (z up); B the robot's base (body) frame; E the end-effector frame; O an object's
+/// root link frame; L a link of an object. Units: SI and radians.
+///
+/// Every default lives in this header, as the default member initialisers below and the k* constants.
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "uamp/model/mesh_asset.h"
+#include "uamp/model/model.h"
+
+namespace uamp::planner {
+
+// ---------------------------------------------------------------------------------------------------------
+// Names the planner accepts. The task document, the server's `server.info` and the CLI read these lists.
+
+/// OMPL geometric planners the sampling stage can use; the first is the default.
+inline constexpr std::array<std::string_view, 9> kSamplerNames = {
+    "RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "LazyPRM", "KPIECE1", "BKPIECE1", "EST"};
+inline constexpr std::string_view kDefaultSampler = kSamplerNames[0];
+
+/// Trajectory optimisers (NLopt algorithms); the first is the default. "none" turns the optimisation stage
+/// off: the sampled path, time-parameterised, is the result.
+inline constexpr std::array<std::string_view, 4> kOptimizerNames = {"AUGLAG", "SLSQP", "CCSAQ",
+                                                                     "none"};
+inline constexpr std::string_view kDefaultOptimizer = kOptimizerNames[0];
+
+/// Planning modes: "vkc" plans base, arm and object as one virtual kinematic chain (the seed paper's method);
+/// "decoupled" is the baseline that moves the base first, then the arm.
+inline constexpr std::array<std::string_view, 2> kPlanningModeNames = {"vkc", "decoupled"};
+
+/// Robots built into uamp, by name, and the bundled URDF each one loads.
+struct BuiltinRobot {
+  std::string_view name;
+  std::string_view urdf_uri;
+};
+inline constexpr std::array<BuiltinRobot, 1> kBuiltinRobots = {
+    BuiltinRobot{"uam", "package://uamp/models/uam.urdf"}};
+
+inline bool IsSamplerName(std::string_view name) {
+  for (const std::string_view s : kSamplerNames) {
+    if (s == name) return true;
+  }
+  return false;
+}
+inline bool IsOptimizerName(std::string_view name) {
+  for (const std::string_view s : kOptimizerNames) {
+    if (s == name) return true;
+  }
+  return false;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Defaults of the task document (uamp.task/1).
+
+inline constexpr double kDefaultPositionTolerance = 0.01;     ///< [m] pose goals.
+inline constexpr double kDefaultOrientationTolerance = 0.02;  ///< [rad] pose goals.
+inline constexpr double kDefaultJointTolerance = 0.02;        ///< [rad or m] joint goals.
+inline constexpr double kDefaultRetreat = 0.05;               ///< [m] back-off after a release.
+
+/// Bounds that keep one request from asking for unbounded work.
+inline constexpr int kMaxWaypoints = 1000;               ///< Per step.
+inline constexpr double kMinPhysicsStep = 1e-5;          ///< [s]
+inline constexpr double kMaxPhysicsStep = 0.01;          ///< [s]
+inline constexpr double kMaxDurationMargin = 600.0;      ///< [s]
+inline constexpr double kMaxSamplingTime = 3600.0;       ///< [s] per step.
+inline constexpr double kMaxTimeLimit = 86400.0;         ///< [s] for the whole task.
+/// Bounds that keep numbers where the planner's and the simulator's arithmetic stays meaningful
+/// (a 1e300 s budget overflows a clock; a 1e300 m box is no obstacle anyone means).
+inline constexpr double kMaxSafetyDistance = 1.0;        ///< [m]
+inline constexpr double kMaxCostWeight = 1e6;            ///< velocity and acceleration weights.
+inline constexpr double kMaxDelay = 1.0;                 ///< [s] simulated sensing delay.
+inline constexpr double kMaxWind = 100.0;                ///< [N] each world-frame component.
+inline constexpr double kMaxObjectSize = 100.0;          ///< [m] box extents, radii, lengths.
+inline constexpr double kMaxMeshScale = 1000.0;          ///< each component.
+
+/// Tolerance of a pose goal: the goal is reached when the position error is at most `position` and the
+/// rotation angle between the reached and the target orientation is at most `orientation`.
+struct PoseTolerance {
+  double position = kDefaultPositionTolerance;        ///< [m], > 0.
+  double orientation = kDefaultOrientationTolerance;  ///< [rad], > 0.
+};
+
+// ---------------------------------------------------------------------------------------------------------
+// Robot, start state and scene.
+
+/// The robot model. `urdf_path` is always set (a built-in robot resolves to its bundled URDF). The
+/// end-effector link, the gripper joint and the arm joints are those the model declares with its
+/// `<uamp end_effector=... gripper_joint=... arm_joints=.../>` element, unless the document overrides the
+/// first two. Together with `model` they make a ChainRobot (vkc.h).
+struct RobotSpec {
+  std::string builtin_name;  ///< "uam" for a built-in robot; empty for a user URDF.
+  std::string urdf_path;     ///< Absolute path of the robot's URDF.
+  std::string end_effector;  ///< End-effector link (a link of `model`); never empty in a valid Task.
+  std::string gripper_joint;  ///< Gripper joint (non-fixed, non-mimic); empty if the robot has none.
+  std::vector<std::string> arm_joints;  ///< The model's declared arm joints, base to tip.
+  /// The imported model (finalized).
+  std::shared_ptr<const Model> model;
+};
+
+/// The robot's state before the first step.
+struct StartState {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< Floating base pose (default: identity).
+  /// Joint values [rad or m] by joint name; every joint not named takes the model's home value
+  /// (Model::HomePositions). Only non-fixed, non-mimic joints; values within the joint's limits.
+  std::map<std::string, double> joints;
+};
+
+enum class ObjectKind { kUrdf, kBox, kCylinder, kSphere, kMesh };
+
+/// Returns "urdf", "box", "cylinder", "sphere" or "mesh".
+inline const char* ObjectKindName(ObjectKind kind) {
+  switch (kind) {
+    case ObjectKind::kUrdf:
+      return "urdf";
+    case ObjectKind::kBox:
+      return "box";
+    case ObjectKind::kCylinder:
+      return "cylinder";
+    case ObjectKind::kSphere:
+      return "sphere";
+    case ObjectKind::kMesh:
+      return "mesh";
+  }
+  return "unknown";
+}
+
+/// One object of the scene. A primitive or mesh object is a single rigid link whose name is the object's
+/// name and whose frame is the object frame O (a cylinder's axis is O's z axis, a primitive is centred on
+/// O's origin). A URDF object's frame O is its root link's frame.
+struct SceneObject {
+  std::string name;  ///< Unique in the scene, non-empty, no '/'.
+  ObjectKind kind = ObjectKind::kBox;
+  std::string urdf_path;  ///< kUrdf: absolute path of the URDF.
+  Eigen::Vector3d box_size = Eigen::Vector3d::Zero();  ///< kBox: full extents [m], each > 0.
+  double radius = 0.0;  ///< kCylinder, kSphere [m], > 0.
+  double length = 0.0;  ///< kCylinder [m], > 0, along O's z.
+  std::string mesh_path;                                 ///< kMesh: absolute path of the mesh file.
+  Eigen::Vector3d mesh_scale = Eigen::Vector3d::Ones();  ///< kMesh: per-axis scale, each > 0.
+  /// kMesh: the loaded mesh (scale applied, convex pieces computed; mesh.h); null for other kinds.
+  std::shared_ptr<const MeshAsset> mesh;
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  ///< Root pose in the world.
+  /// kUrdf: initial joint values by name; joints not named start at the model's home value.
+  std::map<std::string, double> joints;
+  /// Can the robot pick it? URDF objects default to true (unless "fixed": true), primitives and meshes to
+  /// false (unless "movable": true).
+  bool movable = false;
+  /// kUrdf: the imported model (finalized); null for primitives and meshes.
+  std::shared_ptr<const Model> model;
+};
+
+// ---------------------------------------------------------------------------------------------------------
+// Steps. Each starts from the state the previous one ended in (robot, object poses and joints, what is held).
+
+/// Free motion to a base pose, an end-effector pose, or both at once (the arm must reach X_WE from the base
+/// at X_WB). At least one is set.
+struct GotoStep {
+  std::optional<Eigen::Isometry3d> X_WB;  ///< Base goal.
+  std::optional<Eigen::Isometry3d> X_WE;  ///< End-effector goal.
+  PoseTolerance tolerance;
+};
+
+/// Approach, reach the grasp pose, close the gripper, attach `link` of `object` to the end effector. Nothing
+/// may be held before it.
+struct PickStep {
+  std::string object;
+  /// The link grasped; the document's default (the object's root link; for a primitive, the object's
+  /// name) is already applied.
+  std::string link;
+  /// X_LE: the end-effector pose relative to `link`. Unset: the declared grasp frame, i.e. the frame of the
+  /// link `<link>_grasp` if the object has one fixed to `link`, else `link`'s own frame.
+  std::optional<Eigen::Isometry3d> X_LE;
+};
+
+/// Move the held free object so that its root reaches X_WO, then (by default) release it there.
+struct PlaceStep {
+  std::string object;  ///< Must be the held object.
+  Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
+  PoseTolerance tolerance;
+  /// The new parent after release ("object/link"); unset: the world. Only with release == true.
+  std::optional<std::string> into_object;
+  std::optional<std::string> into_link;  ///< Set iff into_object is; the default is its root link.
+  bool release = true;    ///< false: the object stays held after the step.
+  bool straight = false;  ///< true: the last segment moves the object along a straight line.
+};
+
+/// Operate an articulated object through the inverted chain: the object's base stays fixed while `joint`
+/// reaches `to`; the grasp is kept. The object must be held through a link that `joint` moves.
+struct MoveJointStep {
+  std::string object;
+  std::string joint;  ///< A non-fixed, non-mimic joint between the object's root and the grasped link.
+  double to = 0.0;    ///< [rad or m], within the joint's limits.
+  double tolerance = kDefaultJointTolerance;  ///< [rad or m], > 0.
+};
+
+/// Open the gripper, detach, back off by `retreat` along the approach direction (E's −z). Something must be
+/// held.
+struct ReleaseStep {
+  double retreat = kDefaultRetreat;  ///< [m], >= 0.
+};
+
+using Step = std::variant<GotoStep, PickStep, PlaceStep, MoveJointStep, ReleaseStep>;
+
+/// Returns the document's action name of a step: "goto", "pick", "place", "move_joint" or "release".
+inline const char* StepActionName(const Step& step) {
+  static constexpr const char* kNames[] = {"goto", "pick", "place", "move_joint", "release"};
+  return kNames[step.index()];
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Options.
+
+struct PlannerOptions {
+  std::uint32_t seed = 0;  ///< Same seed + same input = same result.
+  std::string sampler = std::string(kDefaultSampler);      ///< One of kSamplerNames.
+  /// Budget of one sampling attempt (OMPL seed path) in seconds of the reference machine, > 0:
+  /// counted in work (SamplingWork, sampling.h), so that the plan does not depend on the
+  /// machine's speed or load; the wall clock only caps it (SamplingWallCap: a timeout).
+  double sampling_time_s = 2.0;
+  std::string optimizer = std::string(kDefaultOptimizer);  ///< One of kOptimizerNames.
+  int waypoints = 30;                                      ///< Per step, in [2, kMaxWaypoints].
+  double time_limit_s = 120.0;  ///< Wall-clock cap [s] of the whole task (> 0): a timeout.
+  double safety_distance = 0.005;                          ///< [m] clearance kept from obstacles, >= 0.
+  double velocity_weight = 5.0;      ///< Weight of Σ‖x_{t+1} − x_t‖², >= 0.
+  double acceleration_weight = 5.0;  ///< Weight of Σ‖x_{t+1} − 2x_t + x_{t−1}‖², >= 0.
+  std::string mode = "vkc";          ///< One of kPlanningModeNames.
+};
+
+struct SimulationOptions {
+  std::uint32_t seed = 0;          ///< Seed of the sensor noise.
+  double duration_margin_s = 2.0;  ///< [s] simulated after the plan's end, in [0, kMaxDurationMargin].
+  bool noise = true;               ///< false turns sensor noise off.
+  double delay_s = 0.02;           ///< [s] sensing-to-actuation delay, >= 0.
+  Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();  ///< [N] constant world-frame force on the vehicle.
+  double physics_step_s = 0.001;  ///< [s] ODE step, in [kMinPhysicsStep, kMaxPhysicsStep].
+};
+
+// ---------------------------------------------------------------------------------------------------------
+
+/// A validated task document.
+struct Task {
+  std::string name = "task";
+  RobotSpec robot;
+  StartState start;
+  std::vector<SceneObject> scene;
+  std::vector<Step> steps;
+  PlannerOptions planner;
+  SimulationOptions simulation;
+  /// Findings of loading the document that do not stop planning (a missing visual mesh), as
+  /// sentences; the plan result repeats them in its warnings.
+  std::vector<std::string> warnings;
+  /// The document's "extensions" object as JSON text ("{}" when absent); opaque to the planner.
+  std::string extensions_json = "{}";
+
+  /// The object named `name`, or null.
+  const SceneObject* FindObject(std::string_view object_name) const {
+    for (const SceneObject& object : scene) {
+      if (object.name == object_name) return &object;
+    }
+    return nullptr;
+  }
+};
+
+}  // namespace uamp::planner
