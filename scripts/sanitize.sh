@@ -19,7 +19,7 @@ cd "$(dirname "$0")/.."
 # -O2 and line tables only (a report's stack trace still has files and lines; gcc spells line
 # tables -g1). Not -O1: with Eigen's expression templates left un-inlined and every access checked
 # by UBSan, -O1 ran the planner ~200x slower than the normal build, so that the tests' sampling
-# budgets (then wall-clock) ran out; the budgets are counted in work now (planner/sampling.h), so
+# budgets (then wall-clock) ran out; the budgets are counted in work now (uamp/planner/sampling.h), so
 # a slow build plans the same, only later and up to the wall-clock caps (20 x sampling_time_s,
 # 60 s per optimisation), which a 200x slowdown would still reach. -O2 keeps the sanitizers'
 # checks and inlines them.

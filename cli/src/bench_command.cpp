@@ -1,5 +1,5 @@
 // `uamp bench [--suite paper|clutter|full] [--runs N] [--seed S] [--out DIR]`: planner-quality
-// benchmarks (planner/benchmark.h) written as OMPL logs, summaries and plots
+// benchmarks (uamp/bench/benchmark.h) written as OMPL logs, summaries and plots
 // (proto/benchmark_report.h). Every run is a child process, so that a crash of one configuration
 // is a crashed run and OMPL's process-global RNG starts from the run's seed.
 

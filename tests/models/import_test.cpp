@@ -1,4 +1,4 @@
-// The bundled models through the project's own importer (planner/urdf.h): every file imports in
+// The bundled models through the project's own importer (uamp/model_io/urdf.h): every file imports in
 // strict mode without warnings, and the imported Model agrees with the urdfdom reference reading
 // (urdfdom_reference.h) on masses, geometry, the uamp extensions and forward kinematics.
 

@@ -51,7 +51,7 @@ inline StaticBody Pillar(const std::string& name, double x, double y) {
 
 inline StaticBody Floor() { return Box("floor", {8, 8, 0.02}, {0, 0, -0.01}); }
 
-// A scene object (box or cylinder) of planner/benchmark.h's scenes as a static body.
+// A scene object (box or cylinder) of uamp/bench/benchmark.h's scenes as a static body.
 inline StaticBody ToStaticBody(const SceneObject& object) {
   Geometry g;
   if (object.kind == ObjectKind::kCylinder) {
@@ -71,7 +71,7 @@ inline std::vector<StaticBody> ToStaticBodies(const std::vector<SceneObject>& ob
   return bodies;
 }
 
-// The benchmark's clutter scenes (planner/benchmark.h), shared with `uamp bench`.
+// The benchmark's clutter scenes (uamp/bench/benchmark.h), shared with `uamp bench`.
 // A wall at x = 0 with a 0.9 × 0.9 m window centred at y = 1.0, z = 1.05. The straight line from
 // (−1.5, −0.5, 1) to (1.5, −0.5, 1) runs into the wall.
 inline std::vector<StaticBody> WindowScene() {

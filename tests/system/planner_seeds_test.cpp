@@ -1,6 +1,6 @@
 // Any plan of a bundled task must fly, not only the default seed's: `uamp plan-and-simulate` of
 // each task with ten other planner seeds, each in a fresh process (so the plan is exactly the one a
-// user gets with that seed, see planner/sampling.h on OMPL's process-global generator), succeeds in
+// user gets with that seed, see uamp/planner/sampling.h on OMPL's process-global generator), succeeds in
 // closed loop for at least nine of them — the bar issue 7 sets for the simulation's noise seeds.
 //
 // Why: the cabinet task's plans came back from placing the toy with ~1.5 cm between a rotor and the

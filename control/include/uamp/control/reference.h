@@ -1,9 +1,9 @@
 #pragma once
 
 /// @file
-/// References for the controllers from the planner's timed trajectory (planner/trajectory.h):
+/// References for the controllers from the planner's timed trajectory (uamp/model/trajectory.h):
 /// the VKC's virtual base joints [x y z roll pitch yaw] (R_WB = Rx(roll) Ry(pitch) Rz(yaw),
-/// planner/vkc.h) become the base pose, velocity and acceleration (VehicleReference), the arm joints
+/// uamp/model/vkc.h) become the base pose, velocity and acceleration (VehicleReference), the arm joints
 /// become q_r, q̇_r, q̈_r.
 
 #include <Eigen/Core>

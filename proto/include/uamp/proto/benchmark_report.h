@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file
-/// The documents of a benchmark suite (`uamp bench`, planner/benchmark.h):
+/// The documents of a benchmark suite (`uamp bench`, uamp/bench/benchmark.h):
 ///  - one OMPL benchmark log per problem, in the format `ompl::tools::Benchmark` 1.5 writes
 ///    (shared/notes/benchmarks.md), which `ompl_benchmark_statistics LOG... -d out.db` turns into
 ///    a Planner Arena database: one "planner" per configuration, OMPL's standard run properties
@@ -24,7 +24,7 @@
 ///   2 m), min any pair clearance REAL [m] (self pairs included), max chain error REAL, goal error REAL,
 ///   sampling time REAL [s], optimization time REAL [s], base path length REAL [m], arm path
 ///   length REAL [rad], trajectory duration REAL [s], retries INTEGER, optimized BOOLEAN (the
-///   NLopt answer was kept), plan status STRING (planner/plan.h PlanStatusName, or "crash").
+///   NLopt answer was kept), plan status STRING (uamp/model/plan.h PlanStatusName, or "crash").
 
 #include <string>
 #include <utility>

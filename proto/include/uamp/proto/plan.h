@@ -19,7 +19,7 @@
 /// Wall-clock figures live only in the "timing" objects, so two plans of the same task and seed
 /// are identical once those are removed (PlanToJson can leave them out).
 ///
-/// The trajectory of a step is a piecewise cubic Hermite curve (planner/trajectory.h): for
+/// The trajectory of a step is a piecewise cubic Hermite curve (uamp/model/trajectory.h): for
 /// t in [t_k, t_k+1], h = t_k+1 − t_k, s = (t − t_k)/h,
 ///   q(t) = (2s³−3s²+1) q_k + (s³−2s²+s) h v_k + (−2s³+3s²) q_k+1 + (s³−s²) h v_k+1.
 
