@@ -16,6 +16,9 @@
 /// in a second thread until time runs out) gives the same result for the same seed with the
 /// simplifier; with NLopt only when the optimisation stage converges before its wall-clock limit
 /// (OptimizationOptions::time_limit_s). Reported times are wall-clock.
+///
+/// The library `uamp::bench_suite` (bench/suite/) sits above the planner and links it; its types
+/// stay in the planner's namespace, beside the Task and PlanResult they are made of.
 
 #include <Eigen/Geometry>
 #include <array>
