@@ -1,7 +1,7 @@
 # The layering of the libraries (planner/README.md): no include from a lower library to a higher
 # one (check_includes.py, which also tests itself on a tree with known violations), and the shared
 # libraries the module tests need (check_linked.py: control's and sim's tests need no OMPL and no
-# NLopt; a test of the model library alone needs no FCL, OMPL, NLopt, urdfdom or Assimp).
+# NLopt, sim's no FCL either; a test of the model library alone needs no FCL, OMPL, NLopt, urdfdom or Assimp).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layers.includes
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.py
@@ -9,6 +9,7 @@ add_test(NAME layers.includes
 add_test(NAME layers.includes_self_test
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.py --self-test)
 set(_no_planning "libompl,libnlopt")
+set(_sim_forbidden "libompl,libnlopt,libfcl")
 set(_model_only "libompl,libnlopt,libfcl,liburdfdom,libassimp,libqhull,libode,libtinyxml2")
 set(_linked_checks
   "$<TARGET_FILE:control_allocation_test>=${_no_planning}"
@@ -16,8 +17,8 @@ set(_linked_checks
   "$<TARGET_FILE:control_vehicle_controller_test>=${_no_planning}"
   "$<TARGET_FILE:control_gimbal_test>=${_no_planning}"
   "$<TARGET_FILE:control_no_allocation_test>=${_no_planning}"
-  "$<TARGET_FILE:sim_physics_test>=${_no_planning}"
-  "$<TARGET_FILE:sim_simulate_test>=${_no_planning}"
+  "$<TARGET_FILE:sim_physics_test>=${_sim_forbidden}"
+  "$<TARGET_FILE:sim_simulate_test>=${_sim_forbidden}"
   "$<TARGET_FILE:planner_kinematics_test>=${_model_only}"
   "$<TARGET_FILE:planner_vkc_test>=${_model_only}"
   "$<TARGET_FILE:planner_ik_test>=${_model_only}")
