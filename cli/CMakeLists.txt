@@ -12,6 +12,7 @@ add_executable(uamp
   src/simulate_command.cpp
   src/plan_and_simulate_command.cpp
   src/progress.cpp
+  src/output_file.cpp
   src/serve_command.cpp)
 target_include_directories(uamp PRIVATE src)
 target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::warnings)

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "command.h"
+#include "output_file.h"
 #include "task_input.h"
 #include "uamp/bench/benchmark.h"
 #include "uamp/planner/sampling.h"
@@ -695,16 +696,14 @@ class BenchCommand : public Command {
 
   void WriteProblemLog(const BenchmarkResults& results, int p) const {
     const fs::path path = fs::path(out_) / "logs" / proto::BenchmarkLogFileName(results.problems[p]);
-    if (!Write(path, proto::OmplBenchmarkLog(results, p))) {
-      std::cerr << "uamp bench: cannot write " << path.string() << "\n";
-    }
+    Write(path, proto::OmplBenchmarkLog(results, p));
   }
 
+  // Writes a result file whole or not at all (output_file.h); false, said on stderr, when it cannot.
   static bool Write(const fs::path& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    if (!out) std::cerr << "uamp bench: cannot write " << path.string() << "\n";
-    return static_cast<bool>(out);
+    const std::optional<std::string> error = WriteFileAtomically(path.string(), text);
+    if (error) std::cerr << "uamp bench: cannot write " << *error << "\n";
+    return !error;
   }
 
   static void Progress(int done, int total, double elapsed, const BenchmarkResults& results,

@@ -1,11 +1,12 @@
 // `uamp plan TASK.json [-o PLAN.json]`: plan every step and write the plan document.
 
 #include <cstdio>
-#include <fstream>
+#include <optional>
 #include <iostream>
 #include <string>
 
 #include "command.h"
+#include "output_file.h"
 #include "plan_summary.h"
 #include "progress.h"
 #include "task_input.h"
@@ -50,8 +51,9 @@ class PlanCommand : public Command {
     }();
     proto::PlanJsonOptions options;
     options.include_timing = !no_timing_;
-    if (!WriteFile(output_path_, proto::PlanToJson(plan, task->name, options))) {
-      std::cerr << "uamp plan: cannot write " << output_path_ << "\n";
+    if (const std::optional<std::string> error =
+            WriteFileAtomically(output_path_, proto::PlanToJson(plan, task->name, options))) {
+      std::cerr << "uamp plan: cannot write " << *error << "\n";
       return kExitBadInput;
     }
     PrintPlanSummary(plan, task->name, std::cout);
@@ -60,12 +62,6 @@ class PlanCommand : public Command {
   }
 
  private:
-  static bool WriteFile(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    return static_cast<bool>(out);
-  }
-
   std::string task_path_;
   std::string output_path_ = "plan.json";
   bool no_timing_ = false;

@@ -4,7 +4,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include "output_file.h"
 
 namespace uamp::cli {
 
@@ -36,10 +39,10 @@ void PrintSimulationSummary(const sim::SimulationResult& result, std::ostream& o
   out << result.message << "\n";
 }
 
-bool WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  return static_cast<bool>(out);
+bool WriteTextFile(const std::string& path, const std::string& text, const char* command) {
+  const std::optional<std::string> error = WriteFileAtomically(path, text);
+  if (error && command != nullptr) std::cerr << command << ": cannot write " << *error << "\n";
+  return !error;
 }
 
 sim::SimulationContext TerminalProgressContext() {

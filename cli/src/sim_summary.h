@@ -14,8 +14,10 @@ namespace uamp::cli {
 /// force), then the totals and the message.
 void PrintSimulationSummary(const sim::SimulationResult& result, std::ostream& out);
 
-/// Writes `text` to `path`; false when the file cannot be written.
-bool WriteTextFile(const std::string& path, const std::string& text);
+/// Writes `text` to `path`, never half (WriteFileAtomically, output_file.h); false when the file
+/// cannot be written, after printing "<command>: cannot write <path>: <reason>" on stderr when
+/// `command` is given.
+bool WriteTextFile(const std::string& path, const std::string& text, const char* command = nullptr);
 
 /// Progress on stderr when it is a terminal ("\r[sim 12.0/40.5 s]"), nothing otherwise.
 sim::SimulationContext TerminalProgressContext();

@@ -59,8 +59,8 @@ class SimulateCommand : public Command {
     }
     proto::SimulationJsonOptions options;
     options.include_timing = !no_timing_;
-    if (!WriteTextFile(output_path_, proto::SimulationToJson(result, task->name, options))) {
-      std::cerr << "uamp simulate: cannot write " << output_path_ << "\n";
+    if (!WriteTextFile(output_path_, proto::SimulationToJson(result, task->name, options),
+                       "uamp simulate")) {
       return kExitBadInput;
     }
     PrintSimulationSummary(result, std::cout);

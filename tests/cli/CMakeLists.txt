@@ -22,3 +22,9 @@ if(UAMP_OMPL_BENCHMARK_STATISTICS AND Python3_Interpreter_FOUND)
                    $<TARGET_FILE:uamp> ${UAMP_OMPL_BENCHMARK_STATISTICS} ${uamp_bench_check_args})
   set_tests_properties(cli_bench_test PROPERTIES LABELS cli TIMEOUT 1200)
 endif()
+
+# Output files on a small tmpfs filled to the brim (needs root to mount it; skipped otherwise).
+uamp_add_test(cli_full_disk_test SOURCES full_disk_test.cpp LIBS Eigen3::Eigen LABELS cli)
+target_compile_definitions(cli_full_disk_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
+add_dependencies(cli_full_disk_test uamp)
