@@ -17,6 +17,7 @@ packages=(
   ompl-demos python3 python3-matplotlib
   clang libclang-rt-14-dev
   chromium
+  haproxy
 )
 
 missing=()

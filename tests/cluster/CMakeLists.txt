@@ -1,0 +1,6 @@
+# scripts/cluster.sh with the real HAProxy in front of three `uamp serve` processes (loopback only).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME cluster_haproxy_test
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cluster_test.py
+                 $<TARGET_FILE:uamp> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cluster_haproxy_test PROPERTIES LABELS "cluster;server" TIMEOUT 300)
