@@ -12,6 +12,7 @@ endif()
 
 option(UAMP_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(UAMP_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+option(UAMP_BUILD_PYTHON "Build the Python package (pybind11, Debian's python3) into <build>/python" ON)
 option(UAMP_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(UAMP_USE_CCACHE "Compile through ccache when it is installed" ON)
 if(UAMP_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -36,8 +37,8 @@ set(UAMP_DATA_DIR "${PROJECT_SOURCE_DIR}" CACHE PATH "Root that package://uamp/ 
 # Dependency direction (planner/README.md; tests/layers checks it): the planner's libraries
 # (model <- model_io <- collision <- planner); control needs only the model; sim needs control and
 # the model (model_io for the scene); the benchmark suite (bench/suite) uses the planner; proto
-# above them; report (the HTML page) beside proto; server and cli on top.
-foreach(module planner control sim bench/suite proto report server cli)
+# above them; report (the HTML page) beside proto; server, cli and the Python module on top.
+foreach(module planner control sim bench/suite proto report server cli python)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -14,7 +14,7 @@ packages=(
   nlohmann-json3-dev libasio-dev libcli11-dev libspdlog-dev
   libassimp-dev libqhull-dev liborocos-kdl-dev libtinyxml2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  ompl-demos python3 python3-matplotlib python3-numpy python3-pytest
+  ompl-demos python3 python3-matplotlib python3-numpy python3-pytest python3-dev pybind11-dev
   clang libclang-rt-14-dev
   chromium
   haproxy

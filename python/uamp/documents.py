@@ -91,8 +91,9 @@ class StepPlan:
 class Plan:
     """A plan document (`uamp.plan/1`)."""
 
-    def __init__(self, document):
+    def __init__(self, document, text=None):
         self._d = _document(document, PLAN_FORMAT, "plan")
+        self._text = text
         self.steps = [StepPlan(step) for step in self._d.get("steps", [])]
 
     @classmethod
@@ -101,10 +102,15 @@ class Plan:
 
     @classmethod
     def from_json(cls, text):
-        return cls(json.loads(text))
+        """The document of `text`; to_json() gives back these bytes."""
+        return cls(json.loads(text), text)
 
     def to_dict(self):
         return copy.deepcopy(self._d)
+
+    def to_json(self):
+        """The JSON text it was read from, else the document written with json.dumps."""
+        return self._text if self._text is not None else json.dumps(self._d, indent=1)
 
     status = property(lambda self: self._d.get("status"))
     message = property(lambda self: self._d.get("message", ""))
@@ -124,8 +130,9 @@ class Plan:
 class Simulation:
     """A simulation document (`uamp.sim/1`), its time series as numpy columns."""
 
-    def __init__(self, document):
+    def __init__(self, document, text=None):
         self._d = _document(document, SIMULATION_FORMAT, "simulation")
+        self._text = text
         series = self._d.get("timeseries") or {}
         self.columns = list(series.get("columns", []))
         data = np.asarray(series.get("data", []), dtype=float)
@@ -139,10 +146,15 @@ class Simulation:
 
     @classmethod
     def from_json(cls, text):
-        return cls(json.loads(text))
+        """The document of `text`; to_json() gives back these bytes."""
+        return cls(json.loads(text), text)
 
     def to_dict(self):
         return copy.deepcopy(self._d)
+
+    def to_json(self):
+        """The JSON text it was read from, else the document written with json.dumps."""
+        return self._text if self._text is not None else json.dumps(self._d, indent=1)
 
     status = property(lambda self: self._d.get("status"))
     message = property(lambda self: self._d.get("message", ""))
