@@ -49,6 +49,11 @@ class Task:
 
     name = property(lambda self: self._native.name)
 
+    @classmethod
+    def from_dict(cls, document):
+        """load_task(document)."""
+        return load_task(document)
+
     def canonical(self):
         return json.loads(self._native.canonical_json())
 
