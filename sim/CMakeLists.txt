@@ -5,5 +5,6 @@ uamp_add_module(sim
     src/ode_runtime.cpp
     src/physics.cpp
     src/simulate.cpp
+    src/downwash.cpp
   PUBLIC_DEPS uamp::control uamp::model_io uamp::model Eigen3::Eigen
   PRIVATE_DEPS uamp::dep::ode)

@@ -2,3 +2,4 @@ uamp_add_test(sim_physics_test SOURCES physics_test.cpp LIBS uamp::sim LABELS si
 target_compile_definitions(sim_physics_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(sim_simulate_test SOURCES simulate_test.cpp LIBS uamp::sim LABELS sim)
 target_compile_definitions(sim_simulate_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(sim_downwash_test SOURCES downwash_test.cpp LIBS uamp::sim LABELS sim)
