@@ -8,12 +8,13 @@ target_compile_definitions(planner_collision_benchmark PRIVATE
 uamp_add_benchmark(planner_kinematics_benchmark SOURCES kinematics_benchmark.cpp LIBS uamp::planner)
 target_compile_definitions(planner_kinematics_benchmark PRIVATE UAMP_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_benchmark(planner_optimization_benchmark SOURCES optimization_benchmark.cpp
-                   LIBS uamp::planner)
+                   LIBS uamp::bench_suite uamp::planner)
 target_include_directories(planner_optimization_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner)
 target_include_directories(planner_optimization_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(planner_optimization_benchmark PRIVATE
                            UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-uamp_add_benchmark(planner_sampling_benchmark SOURCES sampling_benchmark.cpp LIBS uamp::planner)
+uamp_add_benchmark(planner_sampling_benchmark SOURCES sampling_benchmark.cpp
+                   LIBS uamp::bench_suite uamp::planner)
 target_include_directories(planner_sampling_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner
                            ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(planner_sampling_benchmark PRIVATE

@@ -12,14 +12,14 @@ uamp_add_test(planner_trajectory_test
   SOURCES trajectory_test.cpp ${PROJECT_SOURCE_DIR}/tests/allocation_counter.cpp
   LIBS uamp::model_io LABELS planner)
 target_compile_definitions(planner_trajectory_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-uamp_add_test(planner_optimization_test SOURCES optimization_test.cpp LIBS uamp::planner LABELS planner)
+uamp_add_test(planner_optimization_test SOURCES optimization_test.cpp LIBS uamp::bench_suite uamp::planner LABELS planner)
 target_compile_definitions(planner_optimization_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_urdf_test SOURCES urdf_test.cpp LIBS uamp::model_io LABELS planner)
 target_compile_definitions(planner_urdf_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXPECTED_DATA_DIR="${UAMP_DATA_DIR}")
 uamp_add_test(planner_vkc_assets_test SOURCES vkc_assets_test.cpp LIBS uamp::model_io LABELS planner)
 target_compile_definitions(planner_vkc_assets_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-uamp_add_test(planner_sampling_test SOURCES sampling_test.cpp LIBS uamp::planner LABELS planner)
+uamp_add_test(planner_sampling_test SOURCES sampling_test.cpp LIBS uamp::bench_suite uamp::planner LABELS planner)
 target_compile_definitions(planner_sampling_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_collision_test
   SOURCES collision_test.cpp collision_acm_test.cpp collision_reference_test.cpp
