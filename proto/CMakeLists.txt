@@ -3,6 +3,7 @@
 uamp_add_module(proto
   SOURCES
     src/problem.cpp
+    src/json_value.cpp
     src/json_checks.cpp
     src/paths.cpp
     src/model_loader.cpp

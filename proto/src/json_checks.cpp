@@ -2,48 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
-#include <set>
 
 #include "uamp/model/math.h"
 
 namespace uamp::proto::detail {
 
 namespace {
-
-// Tracks where the parser is, to give repeated keys a JSON Pointer.
-struct ParseFrame {
-  bool is_object = false;
-  std::set<std::string> keys;
-  std::string key;       // Object: the current key.
-  long long index = -1;  // Array: the current element.
-};
-
-// Deeper documents are refused while parsing: nested values are freed and written recursively, so an
-// adversarial depth (the server reads documents from the network) could exhaust the stack.
-constexpr std::size_t kMaxJsonDepth = 128;
-
-struct TooDeep {
-  std::string pointer;
-};
-
-std::string FramePointer(const std::vector<ParseFrame>& frames, std::size_t count) {
-  std::string pointer;
-  for (std::size_t i = 0; i < count; ++i) {
-    pointer = frames[i].is_object ? PointerAppend(pointer, frames[i].key)
-                                  : PointerAppend(pointer, static_cast<std::size_t>(frames[i].index));
-  }
-  return pointer;
-}
-
-// nlohmann's messages start with "[json.exception.parse_error.101] parse error at line 3, column 5: ..."
-std::string CleanParseMessage(const std::string& what) {
-  std::string message = what;
-  if (message.starts_with("[json.exception.")) {
-    const std::size_t end = message.find("] ");
-    if (end != std::string::npos) message = message.substr(end + 2);
-  }
-  return message;
-}
 
 const char* TypeName(const Json& value) {
   switch (value.type()) {
@@ -67,57 +31,6 @@ const char* TypeName(const Json& value) {
 }
 
 }  // namespace
-
-std::optional<Json> ParseJson(const std::string& text, std::vector<Problem>* problems) {
-  std::vector<ParseFrame> frames;
-  std::vector<Problem> repeated;
-  auto enter_element = [&frames]() {
-    if (!frames.empty() && !frames.back().is_object) ++frames.back().index;
-  };
-  const Json::parser_callback_t callback = [&](int /*depth*/, Json::parse_event_t event,
-                                               Json& parsed) {
-    using Event = Json::parse_event_t;
-    switch (event) {
-      case Event::object_start:
-      case Event::array_start:
-        enter_element();
-        frames.push_back(ParseFrame{.is_object = event == Event::object_start});
-        if (frames.size() > kMaxJsonDepth) throw TooDeep{FramePointer(frames, frames.size() - 1)};
-        break;
-      case Event::object_end:
-      case Event::array_end:
-        if (!frames.empty()) frames.pop_back();
-        break;
-      case Event::key: {
-        ParseFrame& frame = frames.back();
-        frame.key = parsed.get<std::string>();
-        if (!frame.keys.insert(frame.key).second) {
-          repeated.push_back({FramePointer(frames, frames.size()),
-                              "key " + Quote(frame.key) +
-                                  " appears more than once in this object (JSON keeps only the last; "
-                                  "remove the others)"});
-        }
-        break;
-      }
-      case Event::value:
-        enter_element();
-        break;
-    }
-    return true;
-  };
-  try {
-    Json document = Json::parse(text, callback, /*allow_exceptions=*/true, /*ignore_comments=*/false);
-    problems->insert(problems->end(), repeated.begin(), repeated.end());
-    return document;
-  } catch (const nlohmann::json::exception& error) {
-    problems->push_back({"", "the document is not valid JSON: " + CleanParseMessage(error.what())});
-    return std::nullopt;
-  } catch (const TooDeep& too_deep) {
-    problems->push_back({too_deep.pointer, "arrays and objects nest deeper than " + std::to_string(kMaxJsonDepth) +
-                                               " levels here; a task document needs far fewer"});
-    return std::nullopt;
-  }
-}
 
 std::string Quote(std::string_view text) { return "\"" + std::string(text) + "\""; }
 

@@ -5,24 +5,16 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "json_value.h"
 #include "uamp/proto/problem.h"
 
 namespace uamp::proto::detail {
-
-// Keys keep their document order, so problems and extensions come out in the order the user wrote them.
-using Json = nlohmann::ordered_json;
-
-/// Parses JSON text. On a syntax error returns nullopt with one problem at "" that gives the line and
-/// column; on nesting deeper than 128 levels, nullopt with one problem at the deepest pointer reached; a key
-/// repeated within one object is reported at its pointer (the document is still returned).
-std::optional<Json> ParseJson(const std::string& text, std::vector<Problem>* problems);
 
 /// A short rendering of a value for messages: "abc" (quoted, shortened), 3, true, null, an object, an array.
 std::string Describe(const Json& value);

@@ -3,8 +3,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
+
+#include "json_value.h"
 
 namespace uamp::proto {
 
@@ -12,7 +13,7 @@ using planner::PlanResult;
 using planner::PlanStatus;
 using planner::StepEvent;
 using planner::StepPlan;
-using Json = nlohmann::ordered_json;
+using detail::Json;
 
 namespace {
 
@@ -168,13 +169,9 @@ std::string PlanToJson(const PlanResult& plan, const std::string& task_name,
   return j.dump(options.indent) + "\n";
 }
 
-PlanResult PlanFromJson(const std::string& text) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::exception& e) {
-    Fail("", std::string("not valid JSON: ") + e.what());
-  }
+namespace {
+
+PlanResult ReadPlan(const Json& j) {
   if (!j.is_object()) Fail("", "a plan document is a JSON object");
   if (ReadString(Member(j, "format", ""), "/format") != kPlanFormat) {
     Fail("/format", std::string("expected \"") + kPlanFormat + "\"");
@@ -284,6 +281,18 @@ PlanResult PlanFromJson(const std::string& text) {
     plan.steps.push_back(std::move(step));
   }
   return plan;
+}
+
+}  // namespace
+
+PlanResult PlanFromJson(const JsonValue& document) { return ReadPlan(*document.impl().Ordered()); }
+
+PlanResult PlanFromJson(std::string_view text) {
+  // No depth limit and no repeated-key check: the plan reader has never had them.
+  detail::Parsed<Json> parsed =
+      detail::ParseJson<Json>(text, {.max_depth = 0, .collect_repeated_keys = false});
+  if (!parsed.value) Fail("", "not valid JSON: " + parsed.syntax_error);
+  return ReadPlan(*parsed.value);
 }
 
 }  // namespace uamp::proto

@@ -30,6 +30,10 @@ using planner::SceneObject;
 using planner::Step;
 using planner::Task;
 
+std::string TaskTooDeepMessage() {
+  return detail::TooDeepMessage(kMaxTaskDepth) + "; a task document needs far fewer";
+}
+
 constexpr std::string_view kTopKeys[] = {"format", "name",    "robot",      "start",     "scene",
                                          "steps",  "planner", "simulation", "extensions"};
 constexpr std::string_view kRobotKeys[] = {"urdf", "end_effector", "gripper_joint", "base"};
@@ -1069,17 +1073,36 @@ TaskContext ModelRootContext(const std::string& model_root) {
   return context;
 }
 
-TaskParseResult ParseTask(const std::string& json_text, const TaskContext& context) {
+TaskParseResult ParseTask(const JsonValue& document, const TaskContext& context) {
   TaskParseResult result;
-  const std::optional<Json> document = detail::ParseJson(json_text, &result.problems);
-  if (!document) return result;
+  for (const detail::RepeatedKey& k : document.impl().repeated()) {
+    result.problems.push_back({k.pointer, detail::RepeatedKeyMessage(k.key)});
+  }
+  const std::shared_ptr<const Json> value = document.impl().Ordered();
+  if (const std::optional<std::string> deep = detail::TooDeepPointer(*value, kMaxTaskDepth)) {
+    result.problems.push_back({*deep, TaskTooDeepMessage()});
+    return result;
+  }
   TaskParser parser(context, &result.problems, &result.warnings);
-  std::optional<Task> task = parser.Parse(*document);
+  std::optional<Task> task = parser.Parse(*value);
   if (result.problems.empty() && task) {
     for (const Problem& warning : result.warnings) task->warnings.push_back(FormatProblem(warning));
     result.task = std::move(task);
   }
   return result;
+}
+
+TaskParseResult ParseTask(std::string_view json_text, const TaskContext& context) {
+  detail::Parsed<Json> parsed = detail::ParseJson<Json>(
+      json_text, {.max_depth = kMaxTaskDepth, .collect_repeated_keys = true});
+  if (parsed.too_deep) return {std::nullopt, {{parsed.too_deep_pointer, TaskTooDeepMessage()}}};
+  if (!parsed.value) {
+    return {std::nullopt,
+            {{"", "the document is not valid JSON: " + detail::CleanParseMessage(parsed.syntax_error)}}};
+  }
+  return ParseTask(JsonValue(std::make_shared<const JsonValue::Impl>(
+                       std::make_shared<const Json>(std::move(*parsed.value)), std::move(parsed.repeated))),
+                   context);
 }
 
 TaskParseResult ParseTaskFile(const std::string& path, const ModelLoader& load_model) {

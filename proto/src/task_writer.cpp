@@ -1,5 +1,7 @@
 // planner::Task → canonical uamp.task/1 JSON.
 
+#include <stdexcept>
+
 #include "json_checks.h"
 #include "uamp/proto/task.h"
 
@@ -118,7 +120,15 @@ std::string TaskToJson(const planner::Task& task) {
                             {"delay_s", s.delay_s},
                             {"wind", Vector(s.wind_W)},
                             {"physics_step_s", s.physics_step_s}};
-  json["extensions"] = Json::parse(task.extensions_json.empty() ? "{}" : task.extensions_json);
+  // The extensions as ParseTask kept them: JSON text.
+  detail::Parsed<Json> extensions = detail::ParseJson<Json>(
+      task.extensions_json.empty() ? "{}" : task.extensions_json,
+      {.max_depth = 0, .collect_repeated_keys = false});
+  if (!extensions.value) {
+    throw std::invalid_argument("the task's extensions are not JSON: " +
+                                detail::CleanParseMessage(extensions.syntax_error));
+  }
+  json["extensions"] = std::move(*extensions.value);
   return json.dump(2);
 }
 

@@ -24,8 +24,10 @@
 ///   q(t) = (2s³−3s²+1) q_k + (s³−2s²+s) h v_k + (−2s³+3s²) q_k+1 + (s³−s²) h v_k+1.
 
 #include <string>
+#include <string_view>
 
 #include "uamp/model/plan.h"
+#include "uamp/proto/json.h"
 
 namespace uamp::proto {
 
@@ -40,8 +42,14 @@ struct PlanJsonOptions {
 std::string PlanToJson(const planner::PlanResult& plan, const std::string& task_name,
                        const PlanJsonOptions& options = {});
 
-/// Reads a plan document back (for `uamp simulate` and the server's `simulate`). Throws
-/// std::invalid_argument with a JSON Pointer and a sentence for anything malformed.
-planner::PlanResult PlanFromJson(const std::string& text);
+/// Reads a parsed plan document back (the server's `simulate`). Throws std::invalid_argument with
+/// "POINTER: sentence" for anything malformed. Repeated keys are not a problem here (the last one
+/// counts).
+planner::PlanResult PlanFromJson(const JsonValue& document);
+
+/// Parses (ParseJsonText's parser, with no depth limit) and reads a plan document given as JSON text
+/// (`uamp simulate PLAN.json`). Throws std::invalid_argument as above; text that is not JSON gives
+/// ": not valid JSON: " and the parser's message.
+planner::PlanResult PlanFromJson(std::string_view text);
 
 }  // namespace uamp::proto

@@ -15,17 +15,22 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "uamp/model/model.h"
 #include "uamp/model/task.h"
 #include "uamp/model_io/urdf.h"
+#include "uamp/proto/json.h"
 #include "uamp/proto/problem.h"
 
 namespace uamp::proto {
 
 /// The task format this version of uamp reads.
 inline constexpr const char* kTaskFormat = "uamp.task/1";
+
+/// The deepest nesting of arrays and objects a task document may have (the document is level 1).
+inline constexpr int kMaxTaskDepth = 128;
 
 /// Imports the URDF at an absolute, existing path. Throws std::exception (planner::UrdfError) with a
 /// message naming the problem when the file cannot be imported; never returns null. Must be safe to call
@@ -78,9 +83,15 @@ struct TaskParseResult {
   bool ok() const { return task.has_value(); }
 };
 
-/// Parses and validates a task document given as JSON text. Never throws for bad input: malformed JSON is
-/// one problem at pointer "" whose message gives the line and column.
-TaskParseResult ParseTask(const std::string& json_text, const TaskContext& context);
+/// Validates a parsed task document. Its repeated keys (json.h) come first among the problems; a
+/// document nesting deeper than kMaxTaskDepth is one more problem, at the first array or object
+/// that is too deep, and is not read further. Never throws for bad input.
+TaskParseResult ParseTask(const JsonValue& document, const TaskContext& context);
+
+/// Parses (ParseJsonText with kMaxTaskDepth) and validates a task document given as JSON text. Never
+/// throws for bad input: malformed JSON is one problem at pointer "" whose message gives the line and
+/// column; nesting too deep, one problem at the first array or object that is too deep.
+TaskParseResult ParseTask(std::string_view json_text, const TaskContext& context);
 
 /// Reads and parses a task file with TaskFileContext(path) (its `load_model` replaced by `load_model` when
 /// that is non-empty). An unreadable file is one problem at pointer "".
