@@ -5,6 +5,7 @@ uamp_add_module(proto
     src/problem.cpp
     src/json_value.cpp
     src/json_checks.cpp
+    src/rpc.cpp
     src/paths.cpp
     src/model_loader.cpp
     src/task_parser.cpp

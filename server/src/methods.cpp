@@ -1,6 +1,6 @@
 #include "methods.h"
 
-#include <cmath>
+#include <algorithm>
 
 #include "uamp/planner/ompl_seeds.h"
 #include "uamp/model/task.h"
@@ -14,32 +14,6 @@ namespace uamp::server {
 namespace {
 
 using json = nlohmann::json;
-
-json ProblemsJson(const std::vector<proto::Problem>& problems, const std::string& prefix) {
-  json list = json::array();
-  for (const proto::Problem& p : problems) {
-    list.push_back({{"pointer", prefix + p.pointer}, {"message", p.message}});
-  }
-  return list;
-}
-
-Reply InvalidParams(const std::string& pointer, const std::string& message) {
-  return Reply::Error(error::kInvalidParams, "invalid params: " + proto::FormatProblem({pointer, message}),
-                      {{"problems", json::array({{{"pointer", pointer}, {"message", message}}})}});
-}
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string s;
-  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
-  return s;
-}
-
-// Keys each pool method accepts in its params object; the first is required.
-std::vector<std::string> ParamKeys(const std::string& method) {
-  if (method == "task.validate") return {"task"};
-  if (method == "simulate") return {"task", "plan", "timeout_s"};
-  return {"task", "timeout_s"};  // plan, plan_and_simulate
-}
 
 }  // namespace
 
@@ -57,62 +31,34 @@ Methods::Methods(const ServerOptions& options)
   context_.load_model = proto::CachingModelLoader(context_.data_dir);
 }
 
-Reply Methods::CheckParams(const std::string& method, const json* params, double* timeout_s) const {
-  *timeout_s = options_.timeout_s;
-  const std::vector<std::string> keys = ParamKeys(method);
-  if (params == nullptr || !params->is_object()) {
-    return InvalidParams("", method + " takes its params by name: an object with the keys " +
-                                 Join(keys));
-  }
-  for (const auto& [key, value] : params->items()) {
-    if (std::find(keys.begin(), keys.end(), key) == keys.end()) {
-      return InvalidParams(proto::PointerAppend("", key), "unknown key \"" + key + "\" (valid keys: " +
-                                                              Join(keys) + ")");
-    }
-  }
-  for (const std::string& key : keys) {
-    if (key != "timeout_s" && !params->contains(key)) {
-      return InvalidParams("/" + key, "missing required key \"" + key + "\"");
-    }
-  }
-  if (params->contains("timeout_s")) {
-    const json& t = params->at("timeout_s");
-    if (!t.is_number() || !(t.get<double>() > 0.0) || !std::isfinite(t.get<double>())) {
-      return InvalidParams("/timeout_s", "timeout_s must be a number of seconds > 0");
-    }
-    *timeout_s = std::min(t.get<double>(), options_.timeout_s);
-  }
-  return {};
+double Methods::Timeout(const std::optional<double>& timeout_s) const {
+  return timeout_s ? std::min(*timeout_s, options_.timeout_s) : options_.timeout_s;
 }
 
-Reply Methods::Run(const std::string& method, const json& params,
-                   const std::vector<proto::Problem>& task_problems,
+Reply Methods::Run(const std::string& method, const proto::TaskMethodParams& params,
                    const std::atomic<bool>& cancel) const {
   try {
-    if (method == "task.validate") return Validate(params, task_problems);
-    if (method == "plan") return Plan(params, task_problems, cancel);
-    if (method == "simulate") return Simulate(params, task_problems, cancel);
-    if (method == "plan_and_simulate") return PlanAndSimulate(params, task_problems, cancel);
+    if (method == "task.validate") return Validate(params);
+    if (method == "plan") return Plan(params, cancel);
+    if (method == "simulate") return Simulate(params, cancel);
+    if (method == "plan_and_simulate") return PlanAndSimulate(params, cancel);
     return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
   } catch (const std::exception& e) {
     return Reply::Error(error::kInternalError, std::string("internal error: ") + e.what());
   }
 }
 
-Reply Methods::Validate(const json& params, const std::vector<proto::Problem>& task_problems) const {
-  proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
-  parsed.problems.insert(parsed.problems.begin(), task_problems.begin(), task_problems.end());
+Reply Methods::Validate(const proto::TaskMethodParams& params) const {
+  const proto::TaskParseResult parsed = proto::ParseTask(params.task, context_);
   json result = {{"valid", parsed.problems.empty()},
                  {"problems", ProblemsJson(parsed.problems, "")},
                  {"warnings", ProblemsJson(parsed.warnings, "")}};
   return Reply::Result(result);
 }
 
-std::optional<planner::Task> Methods::ParseTaskParam(const json& params,
-                                                     const std::vector<proto::Problem>& task_problems,
+std::optional<planner::Task> Methods::ParseTaskParam(const proto::TaskMethodParams& params,
                                                      Reply* problems) const {
-  proto::TaskParseResult parsed = proto::ParseTask(params.at("task").dump(), context_);
-  parsed.problems.insert(parsed.problems.begin(), task_problems.begin(), task_problems.end());
+  proto::TaskParseResult parsed = proto::ParseTask(params.task, context_);
   if (parsed.problems.empty()) return std::move(parsed.task);
   const std::size_t n = parsed.problems.size();
   *problems = Reply::Error(error::kInvalidParams,
@@ -160,10 +106,9 @@ std::optional<std::string> SimulationText(const planner::Task& task, const plann
 
 }  // namespace
 
-Reply Methods::Plan(const json& params, const std::vector<proto::Problem>& task_problems,
-                    const std::atomic<bool>& cancel) const {
+Reply Methods::Plan(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const {
   Reply problems;
-  const std::optional<planner::Task> task = ParseTaskParam(params, task_problems, &problems);
+  const std::optional<planner::Task> task = ParseTaskParam(params, &problems);
   if (!task) return problems;
   planner::PlanResult plan;
   std::optional<std::string> text = PlanText(*task, cancel, &plan);
@@ -171,31 +116,31 @@ Reply Methods::Plan(const json& params, const std::vector<proto::Problem>& task_
   return Reply::Raw(std::move(*text));
 }
 
-Reply Methods::Simulate(const json& params, const std::vector<proto::Problem>& task_problems,
+Reply Methods::Simulate(const proto::TaskMethodParams& params,
                         const std::atomic<bool>& cancel) const {
   Reply problems;
-  const std::optional<planner::Task> task = ParseTaskParam(params, task_problems, &problems);
+  const std::optional<planner::Task> task = ParseTaskParam(params, &problems);
   if (!task) return problems;
   planner::PlanResult plan;
   try {
-    plan = proto::PlanFromJson(params.at("plan").dump());
+    plan = proto::PlanFromJson(params.plan.value_or(proto::JsonValue()));
   } catch (const std::invalid_argument& e) {
     // PlanFromJson says "pointer: message".
     const std::string what = e.what();
     const std::size_t colon = what.find(": ");
     const std::string pointer = colon == std::string::npos ? "" : what.substr(0, colon);
     const std::string message = colon == std::string::npos ? what : what.substr(colon + 2);
-    return InvalidParams("/plan" + pointer, "not a plan document: " + message);
+    return ErrorReply(proto::InvalidParams("/plan" + pointer, "not a plan document: " + message));
   }
   std::optional<std::string> text = SimulationText(*task, plan, cancel);
   if (!text) return Reply::Error(error::kCancelled, "cancelled");
   return Reply::Raw(std::move(*text));
 }
 
-Reply Methods::PlanAndSimulate(const json& params, const std::vector<proto::Problem>& task_problems,
+Reply Methods::PlanAndSimulate(const proto::TaskMethodParams& params,
                                const std::atomic<bool>& cancel) const {
   Reply problems;
-  const std::optional<planner::Task> task = ParseTaskParam(params, task_problems, &problems);
+  const std::optional<planner::Task> task = ParseTaskParam(params, &problems);
   if (!task) return problems;
   planner::PlanResult plan;
   std::optional<std::string> plan_text = PlanText(*task, cancel, &plan);

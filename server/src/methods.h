@@ -1,7 +1,7 @@
 #pragma once
 
-// The methods of the protocol: parameter checks (cheap, on the I/O thread) and the work (on a
-// worker thread).
+// The methods of the protocol: the work of the pool methods (on a worker thread; proto has read
+// their params) and server.info.
 
 #include <atomic>
 #include <optional>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "reply.h"
+#include "uamp/proto/rpc.h"
 #include "uamp/proto/task.h"
 #include "uamp/server/server.h"
 
@@ -24,32 +25,25 @@ class Methods {
  public:
   explicit Methods(const ServerOptions& options);
 
-  /// Checks the params of a pool method (the task itself is checked by the work); returns the
-  /// -32602 reply, or a Reply with code 0 when they are fine. `timeout_s` receives the request's
-  /// timeout (the server's limit when none is given, capped by it).
-  Reply CheckParams(const std::string& method, const nlohmann::json* params,
-                    double* timeout_s) const;
+  /// The timeout of a request [s]: its `timeout_s` capped by the server's limit, or the limit when
+  /// it gives none.
+  double Timeout(const std::optional<double>& timeout_s) const;
 
-  /// Runs a pool method (after CheckParams accepted its params). `task_problems`: problems of the
-  /// task document the parser cannot see once the JSON is parsed (repeated keys), pointers relative
-  /// to the task. Never throws.
-  Reply Run(const std::string& method, const nlohmann::json& params,
-            const std::vector<proto::Problem>& task_problems, const std::atomic<bool>& cancel) const;
+  /// Runs a pool method on params proto accepted (the task and the plan are read here). Never
+  /// throws.
+  Reply Run(const std::string& method, const proto::TaskMethodParams& params,
+            const std::atomic<bool>& cancel) const;
 
   /// The result of server.info.
   nlohmann::json Info(int running, int queued) const;
 
  private:
-  Reply Validate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems) const;
-  Reply Plan(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
-             const std::atomic<bool>& cancel) const;
-  Reply Simulate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
-                 const std::atomic<bool>& cancel) const;
-  Reply PlanAndSimulate(const nlohmann::json& params, const std::vector<proto::Problem>& task_problems,
-                        const std::atomic<bool>& cancel) const;
+  Reply Validate(const proto::TaskMethodParams& params) const;
+  Reply Plan(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
+  Reply Simulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
+  Reply PlanAndSimulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   // The parsed task, or the -32602 reply listing its problems (pointers under /task).
-  std::optional<planner::Task> ParseTaskParam(const nlohmann::json& params,
-                                              const std::vector<proto::Problem>& task_problems,
+  std::optional<planner::Task> ParseTaskParam(const proto::TaskMethodParams& params,
                                               Reply* problems) const;
 
   ServerOptions options_;

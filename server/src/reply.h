@@ -5,6 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
+#include <vector>
+
+#include "uamp/proto/problem.h"
+#include "uamp/proto/rpc.h"
 
 namespace uamp::server {
 
@@ -31,9 +35,29 @@ struct Reply {
   }
 };
 
-/// The response line (without the newline) to the request with `id` (null when it is unknown).
-inline std::string ResponseLine(const nlohmann::json& id, const Reply& reply) {
-  std::string line = R"({"jsonrpc":"2.0","id":)" + id.dump();
+/// Problems as error.data.problems (or a result's list): [{pointer, message}], each pointer after
+/// `prefix`.
+inline nlohmann::json ProblemsJson(const std::vector<proto::Problem>& problems,
+                                   const std::string& prefix) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const proto::Problem& p : problems) {
+    list.push_back({{"pointer", prefix + p.pointer}, {"message", p.message}});
+  }
+  return list;
+}
+
+/// The answer of an error found while reading a request (data: its problems, when it has any).
+inline Reply ErrorReply(const proto::RpcError& error) {
+  return Reply::Error(error.code, error.message,
+                      error.problems.empty()
+                          ? nlohmann::json(nullptr)
+                          : nlohmann::json{{"problems", ProblemsJson(error.problems, "")}});
+}
+
+/// The response line (without the newline) to the request with `id` (JSON text; "null" when it is
+/// unknown).
+inline std::string ResponseLine(const std::string& id, const Reply& reply) {
+  std::string line = R"({"jsonrpc":"2.0","id":)" + id;
   if (reply.is_error) {
     nlohmann::json error = {{"code", reply.code}, {"message", reply.message}};
     if (!reply.data.is_null()) error["data"] = reply.data;

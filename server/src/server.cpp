@@ -28,7 +28,6 @@
 namespace uamp::server {
 namespace {
 
-using json = nlohmann::json;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
@@ -77,9 +76,8 @@ struct Batch {
 
 // A request being answered. Owned by the I/O thread (the worker only carries a weak pointer).
 struct Request {
-  json id;  // null when unknown
+  std::string id = "null";  // JSON text; the key of the connection's in-flight map
   bool notification = false;
-  std::string id_key;  // id.dump(), the key of the connection's in-flight map
   std::string method = "?";
   Clock::time_point received;
   std::shared_ptr<Job> job;
@@ -315,14 +313,13 @@ class Connection : public std::enable_shared_from_this<Connection> {
     r->id = e.id;
     r->method = e.method;
     r->notification = e.notification;
-    r->id_key = r->id.dump();
     if (e.kind == Envelope::Kind::kReply) return Finish(r, std::move(e.reply));
-    if (e.kind == Envelope::Kind::kCancel) return Cancel(r, e.has_params ? &e.params : nullptr);
+    if (e.kind == Envelope::Kind::kCancel) return Cancel(r, e.cancel_id);
     if (server_.stopping()) {
       return Finish(r, Reply::Error(error::kCancelled, "cancelled: the server is shutting down"));
     }
-    if (inflight_.count(r->id_key)) {
-      return Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: a request with id " + r->id_key +
+    if (inflight_.count(r->id)) {
+      return Finish(r, Reply::Error(error::kInvalidRequest, "invalid request: a request with id " + r->id +
                                                                 " is already in flight on this connection"));
     }
     const double timeout_s = e.timeout_s;
@@ -331,9 +328,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::weak_ptr<Request> weak_request = r;
     std::weak_ptr<Connection> weak_connection = shared_from_this();
     Server::Impl* server = &server_;
-    job->run = [server, weak_request, weak_connection, method = r->method, params = std::move(e.params),
-                task_problems = std::move(e.task_problems)](const std::atomic<bool>& cancel) {
-      Reply reply = server->methods().Run(method, params, task_problems, cancel);
+    job->run = [server, weak_request, weak_connection, method = r->method,
+                params = std::move(e.params)](const std::atomic<bool>& cancel) {
+      Reply reply = server->methods().Run(method, params, cancel);
       asio::post(server->io(), [weak_request, weak_connection, reply = std::move(reply)]() mutable {
         auto connection = weak_connection.lock();
         auto request = weak_request.lock();
@@ -348,7 +345,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
                                         std::to_string(server_.pool().workers()) + " workers; retry later",
                                     {{"queue", server_.options().queue}, {"workers", server_.options().workers}}));
     }
-    inflight_[r->id_key] = r;
+    inflight_[r->id] = r;
     r->timer = std::make_unique<asio::steady_timer>(server_.io());
     r->timer->expires_at(r->received + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(timeout_s)));
@@ -360,13 +357,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     });
   }
 
-  void Cancel(const std::shared_ptr<Request>& r, const json* params) {
-    if (!params || !params->is_object() || !params->contains("id") || params->size() != 1) {
-      return Finish(r, Reply::Error(error::kInvalidParams, "invalid params: cancel takes {\"id\": <id of a request in flight>}",
-                                    {{"problems", json::array({{{"pointer", params && params->is_object() ? "/id" : ""},
-                                                                {"message", "expected {\"id\": <id of a request in flight>}"}}})}}));
-    }
-    const auto it = inflight_.find((*params)["id"].dump());
+  // `cancel` of the request with `id` (JSON text; proto checked the params).
+  void Cancel(const std::shared_ptr<Request>& r, const std::string& id) {
+    const auto it = inflight_.find(id);
     bool cancelled = false;
     if (it != inflight_.end() && !it->second->done && it->second->forced_error == 0) {
       cancelled = true;
@@ -399,7 +392,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
       reply = Reply::Error(error::kTimeout, "timeout: the request ran out of its time");
     }
     if (r->job) {
-      const auto it = inflight_.find(r->id_key);
+      const auto it = inflight_.find(r->id);
       if (it != inflight_.end() && it->second == r) inflight_.erase(it);
       r->job.reset();
     }
@@ -407,7 +400,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     char timing[32];
     std::snprintf(timing, sizeof(timing), "%.3fs", seconds);
     server_.Log(UtcNow() + " " + peer_ + " " + r->method + " id=" +
-                (r->notification ? std::string("-") : r->id.dump()) + " " + timing + " " +
+                (r->notification ? std::string("-") : r->id) + " " + timing + " " +
                 (reply.is_error ? "error " + std::to_string(reply.code) + " " + reply.message : "ok"));
     std::string line = r->notification ? std::string() : ResponseLine(r->id, reply);
     if (r->batch) {

@@ -1,8 +1,8 @@
 // Fuzzes the server's request handling without a socket: the input is what a client sends, split
-// into lines as the connection splits it; each line goes through ParseRequestLine (JSON parsing,
-// repeated keys, the JSON-RPC envelope, params checks, ping and server.info), and the work a pool
-// method would do is run as far as validating its task (and reading the plan of `simulate`),
-// never planning. Properties: nothing throws; every answer is one line of valid JSON-RPC 2.0 with
+// into lines as the connection splits it; each line goes through ParseRequestLine (proto's
+// reading: JSON parsing, repeated keys, the JSON-RPC envelope, params checks; then ping and
+// server.info), and the work a pool method would do is run as far as validating its task (and
+// reading the plan of `simulate`), never planning. Properties: nothing throws; every answer is one line of valid JSON-RPC 2.0 with
 // the request's id; no answer is an internal error (-32603: something threw where it should not).
 
 #include <atomic>
@@ -33,14 +33,16 @@ const uamp::server::Methods& ServerMethods() {
   return methods;
 }
 
-void CheckAnswer(const json& id, const Reply& reply) {
+void CheckAnswer(const std::string& id_text, const Reply& reply) {
   Require(!reply.is_error || reply.code != uamp::server::error::kInternalError,
           "internal error: " + reply.message);
-  const std::string line = uamp::server::ResponseLine(id, reply);
+  const std::string line = uamp::server::ResponseLine(id_text, reply);
   Require(line.find('\n') == std::string::npos, "an answer is one line");
   json answer;
+  json id;
   try {
     answer = json::parse(line);
+    id = json::parse(id_text);
   } catch (const json::exception& e) {
     Require(false, std::string("an answer is not JSON: ") + e.what() + ": " + line);
   }
@@ -63,13 +65,14 @@ void HandleLine(std::string line) {
       case Envelope::Kind::kCancel:
         break;  // the connection's state
       case Envelope::Kind::kWork: {
-        Require(e.has_params && e.params.is_object() && e.params.contains("task"), "work has a task");
         Require(e.timeout_s > 0.0, "work has a timeout");
-        const json params = {{"task", e.params.at("task")}};
-        CheckAnswer(e.id, methods.Run("task.validate", params, e.task_problems, cancel));
-        if (e.method == "simulate") {
+        Require(e.params.plan.has_value() == (e.method == "simulate"), "simulate, and only it, has a plan");
+        uamp::proto::TaskMethodParams validate;
+        validate.task = e.params.task;
+        CheckAnswer(e.id, methods.Run("task.validate", validate, cancel));
+        if (e.params.plan) {
           try {
-            uamp::proto::PlanFromJson(e.params.at("plan").dump());
+            uamp::proto::PlanFromJson(*e.params.plan);
           } catch (const std::invalid_argument&) {
           }
         }

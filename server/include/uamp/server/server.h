@@ -20,23 +20,15 @@
 #include <memory>
 #include <string>
 
+#include "uamp/proto/rpc.h"
+
 namespace uamp::server {
 
 /// Version of the wire protocol (shared/spec/protocol.md, "version 1").
 inline constexpr int kProtocolVersion = 1;
 
-/// JSON-RPC error codes of the contract.
-namespace error {
-inline constexpr int kParseError = -32700;      ///< Not JSON, or not UTF-8.
-inline constexpr int kInvalidRequest = -32600;  ///< JSON, but not a JSON-RPC 2.0 request.
-inline constexpr int kMethodNotFound = -32601;
-inline constexpr int kInvalidParams = -32602;   ///< error.data.problems: [{pointer, message}].
-inline constexpr int kInternalError = -32603;
-inline constexpr int kCancelled = -32800;       ///< Stopped by `cancel` or by the shutdown.
-inline constexpr int kTimeout = -32001;         ///< The request's timeout_s ran out.
-inline constexpr int kBusy = -32002;            ///< The work queue is full.
-inline constexpr int kTooLarge = -32003;        ///< A line longer than max_line_bytes.
-}  // namespace error
+/// JSON-RPC error codes of the contract (proto/rpc.h).
+namespace error = proto::rpc_error;
 
 /// Largest ServerOptions::timeout_s and shutdown_grace_s [s]: a week.
 inline constexpr double kMaxTimeoutS = 7 * 86400.0;

@@ -1,0 +1,96 @@
+#pragma once
+
+/// @file
+/// The requests of the service: JSON-RPC 2.0, one JSON value per line (protocol.md, "Wire
+/// protocol"). ReadRpcLine parses a line once (json.h) and checks each request's envelope and the
+/// params of the contract's methods, so the server works on typed requests and parses no JSON
+/// itself; writing the responses is the server's.
+///
+/// A request is answered with one of these errors, in this order of checks:
+///  - kParseError: the line is not JSON (not UTF-8, a syntax error; the message gives the line and
+///    column), id null;
+///  - kInvalidRequest: nesting deeper than kMaxJsonDepth anywhere in the line (counted on the text,
+///    before parsing), an empty batch, a request that is not an object, an "id" that is not a
+///    string, number or null, a member other than jsonrpc/method/params/id, "jsonrpc" not "2.0",
+///    "method" missing or not a string, "params" neither an object nor an array, a key repeated
+///    anywhere in the request except inside params.task (a task's repeated key is a problem of the
+///    task document: it stays with TaskMethodParams::task for ParseTask to report);
+///  - kInvalidParams (error.data.problems, pointers relative to params): `ping` or `server.info`
+///    with params other than empty ones; `cancel` without exactly {"id": ...}; `task.validate`,
+///    `plan`, `simulate`, `plan_and_simulate` whose params are not an object, have a key the method
+///    does not take (task.validate: task; simulate: task, plan, timeout_s; plan and
+///    plan_and_simulate: task, timeout_s), lack `task` (or simulate's `plan`), or have a
+///    `timeout_s` that is not a number > 0.
+/// Where a check looks at the members of an object in turn (unknown members, unknown params), it
+/// takes them in key order, and the task and plan documents of a request are read in key order.
+/// A method outside the contract passes with its name only (the server answers it -32601).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "uamp/proto/json.h"
+#include "uamp/proto/problem.h"
+
+namespace uamp::proto {
+
+/// JSON-RPC error codes of the contract (protocol.md).
+namespace rpc_error {
+inline constexpr int kParseError = -32700;      ///< Not JSON, or not UTF-8.
+inline constexpr int kInvalidRequest = -32600;  ///< JSON, but not a JSON-RPC 2.0 request.
+inline constexpr int kMethodNotFound = -32601;
+inline constexpr int kInvalidParams = -32602;   ///< error.data.problems: [{pointer, message}].
+inline constexpr int kInternalError = -32603;
+inline constexpr int kCancelled = -32800;       ///< Stopped by `cancel` or by the shutdown.
+inline constexpr int kTimeout = -32001;         ///< The request's timeout_s ran out.
+inline constexpr int kBusy = -32002;            ///< The work queue is full.
+inline constexpr int kTooLarge = -32003;        ///< A line longer than the server's limit.
+}  // namespace rpc_error
+
+/// An error answer.
+struct RpcError {
+  int code = 0;         ///< A rpc_error code.
+  std::string message;  ///< error.message.
+  /// error.data.problems, pointers relative to params; empty: the error has no data.
+  std::vector<Problem> problems;
+};
+
+/// The params of `task.validate`, `plan`, `simulate` and `plan_and_simulate`.
+struct TaskMethodParams {
+  JsonValue task;                   ///< params.task, not checked yet: ParseTask reads it.
+  std::optional<JsonValue> plan;    ///< simulate: params.plan, not checked yet: PlanFromJson reads it.
+  std::optional<double> timeout_s;  ///< When given: finite and > 0 [s].
+};
+
+/// One request of a line, after the checks of its envelope and of its method's params.
+struct RpcRequest {
+  /// When set, the request is answered with this error and nothing else is done.
+  std::optional<RpcError> error;
+  /// The id as JSON text (a string, a number or null): "null" when the request has none, or none
+  /// could be read.
+  std::string id = "null";
+  /// The request has no "id" (and its envelope is valid): it gets no answer.
+  bool notification = false;
+  /// The method; empty when the line is not JSON or the envelope is invalid.
+  std::string method;
+  /// The params of the task methods (when there is no error).
+  TaskMethodParams task_params;
+  /// `cancel` (when there is no error): the id of the request to cancel, as JSON text.
+  std::string cancel_id;
+};
+
+/// What one line asks for.
+struct RpcLine {
+  bool blank = false;                ///< Nothing but spaces, tabs and CRs: no answer.
+  bool batch = false;                ///< An array: answered by one array once every member is done.
+  std::vector<RpcRequest> requests;  ///< Not a batch: exactly one (unless blank).
+};
+
+/// The kInvalidParams error of one problem: message "invalid params: POINTER: message".
+RpcError InvalidParams(const std::string& pointer, const std::string& message);
+
+/// Reads one line (without its '\n'; a trailing '\r' is ignored). Never throws for any bytes.
+/// `line` is consumed: emptied once parsed, so that a large line's memory is freed early.
+RpcLine ReadRpcLine(std::string& line);
+
+}  // namespace uamp::proto
