@@ -27,5 +27,5 @@ uamp_add_module(report
     src/report.cpp
     src/replay.cpp
     ${_report_assets_cpp}
-  PUBLIC_DEPS uamp::model
+  PUBLIC_DEPS uamp::sim uamp::model
   PRIVATE_DEPS uamp::model_io uamp::dep::json)

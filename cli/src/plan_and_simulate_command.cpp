@@ -66,8 +66,7 @@ class PlanAndSimulateCommand : public Command {
     }
     PrintPlanSummary(plan, task->name, std::cout);
     const sim::SimulationResult result = sim::Simulate(*task, plan, TerminalProgressContext());
-    const std::string sim_json = proto::SimulationToJson(result, task->name);
-    if (!WriteTextFile(sim_path, sim_json)) {
+    if (!WriteTextFile(sim_path, proto::SimulationToJson(result, task->name))) {
       std::cerr << "uamp plan-and-simulate: cannot write " << sim_path << "\n";
       return kExitBadInput;
     }
@@ -82,7 +81,7 @@ class PlanAndSimulateCommand : public Command {
     // The self-contained replay and plots page.
     const std::string report_path = (dir / "report.html").string();
     try {
-      if (!WriteTextFile(report_path, report::RenderReport(*task, plan, sim_json))) {
+      if (!WriteTextFile(report_path, report::RenderReport(*task, plan, &result))) {
         std::cerr << "uamp plan-and-simulate: cannot write " << report_path << "\n";
         return kExitBadInput;
       }

@@ -206,82 +206,82 @@ Json StepsJson(const planner::PlanResult& plan) {
   return steps;
 }
 
+// Non-finite numbers have no JSON form: null, as in the simulation document.
+Json Finite(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+Json TrackingJson(const sim::TrackingErrors& t) {
+  return Json{{"position_rmse_m", Finite(t.position_rmse_m)},
+              {"position_max_m", Finite(t.position_max_m)},
+              {"attitude_rmse_rad", Finite(t.attitude_rmse_rad)},
+              {"attitude_max_rad", Finite(t.attitude_max_rad)},
+              {"arm_rmse_rad", Finite(t.arm_rmse_rad)},
+              {"arm_max_rad", Finite(t.arm_max_rad)},
+              {"samples", t.samples}};
+}
+
+// The simulator's per-step results, in the layout of the simulation document's steps (proto/README.md,
+// "Simulation result"): the page shows them as the document has them.
+Json SimStepJson(const sim::StepSimulation& s) {
+  Json check = nullptr;
+  if (!s.checked.empty()) {
+    check = Json{{"quantity", s.checked},    {"measured", Finite(s.measured)},
+                 {"target", Finite(s.target)}, {"error", Finite(s.error)},
+                 {"tolerance", Finite(s.tolerance)}};
+  }
+  return Json{{"index", s.index},
+              {"action", s.action},
+              {"success", s.success},
+              {"message", s.message},
+              {"start_s", Finite(s.start_time_s)},
+              {"end_s", Finite(s.end_time_s)},
+              {"tracking", TrackingJson(s.tracking)},
+              {"max_contact_force_n", Finite(s.max_contact_force_n)},
+              {"max_grasp_force_n", Finite(s.max_grasp_force_n)},
+              {"check", std::move(check)}};
+}
+
 // The simulation part of the page, or null with the reason in *notice.
-Json SimJson(const std::string& sim_json, int max_values, std::string* notice) {
-  const auto blank = std::all_of(sim_json.begin(), sim_json.end(), [](char c) {
-    return c == ' ' || c == '\n' || c == '\r' || c == '\t';
-  });
-  if (blank) {
+Json SimJson(const sim::SimulationResult* simulation, int max_values, std::string* notice) {
+  if (simulation == nullptr) {
     *notice = "No simulation result: the page shows the planned motion only.";
     return nullptr;
   }
-  Json sim;
-  try {
-    sim = Json::parse(sim_json);
-  } catch (const std::exception& e) {
-    *notice = std::string("The simulation result could not be read (") + e.what() +
-              "): the page shows the planned motion only.";
-    return nullptr;
-  }
-  const auto string_or = [](const Json& j, const char* key, const std::string& fallback) {
-    return j.is_object() && j.contains(key) && j[key].is_string() ? j[key].get<std::string>()
-                                                                  : fallback;
-  };
-  Json out{{"status", string_or(sim, "status", "")}, {"message", string_or(sim, "message", "")}};
-  out["steps"] = sim.is_object() && sim.contains("steps") && sim["steps"].is_array()
-                     ? sim["steps"]
-                     : Json::array();
-  const Json* series = sim.is_object() && sim.contains("timeseries") ? &sim["timeseries"] : nullptr;
-  if (!series || !series->is_object() || !series->contains("columns") ||
-      !(*series)["columns"].is_array() || !series->contains("data") ||
-      !(*series)["data"].is_array() || (*series)["data"].empty()) {
+  Json out{{"status", sim::SimulationStatusName(simulation->status)},
+           {"message", simulation->message}};
+  Json steps = Json::array();
+  for (const sim::StepSimulation& step : simulation->steps) steps.push_back(SimStepJson(step));
+  out["steps"] = std::move(steps);
+  const sim::TimeSeries& series = simulation->timeseries;
+  if (series.num_rows() == 0) {
     *notice = "The simulation result has no time series: the page shows the planned motion only.";
     out["timeseries"] = nullptr;
     return out;
   }
-  const Json& columns = (*series)["columns"];
-  for (const Json& c : columns) {
-    if (!c.is_string()) {
-      *notice =
-          "The simulation's time-series columns are not all names: the page shows the planned "
-          "motion only.";
-      out["timeseries"] = nullptr;
-      return out;
-    }
-  }
-  if (columns.empty() || columns[0] != "t") {
+  if (series.columns[0] != "t") {
     *notice =
         "The simulation's time series does not start with the time column \"t\": the page shows "
         "the planned motion only.";
     out["timeseries"] = nullptr;
     return out;
   }
-  const std::size_t width = columns.size();
-  const Json& rows = (*series)["data"];
+  const std::size_t width = series.columns.size();
+  const std::size_t rows = static_cast<std::size_t>(series.num_rows());
   const std::size_t stride =
-      std::max<std::size_t>(1, (rows.size() * width + static_cast<std::size_t>(max_values) - 1) /
+      std::max<std::size_t>(1, (rows * width + static_cast<std::size_t>(max_values) - 1) /
                                    static_cast<std::size_t>(max_values));
   Json data = Json::array();
-  for (std::size_t r = 0; r < rows.size(); r += stride) {
-    const Json& row = rows[r];
-    if (!row.is_array() || row.size() != width) {
-      *notice = "Row " + std::to_string(r) + " of the simulation's time series has " +
-                std::to_string(row.is_array() ? row.size() : 0) + " values for " +
-                std::to_string(width) + " columns: the page shows the planned motion only.";
-      out["timeseries"] = nullptr;
-      return out;
-    }
+  for (std::size_t r = 0; r < rows; r += stride) {
     Json values = Json::array();
-    for (const Json& v : row)
-      values.push_back(v.is_number() ? Json(R5(v.get<double>())) : Json(nullptr));
+    for (std::size_t c = 0; c < width; ++c) {
+      const double v = series.at(static_cast<int>(r), static_cast<int>(c));
+      values.push_back(std::isfinite(v) ? Json(R5(v)) : Json(nullptr));
+    }
     data.push_back(std::move(values));
   }
-  double rate = series->contains("rate_hz") && (*series)["rate_hz"].is_number()
-                    ? (*series)["rate_hz"].get<double>()
-                    : 0.0;
+  const double rate = std::isfinite(series.rate_hz) ? series.rate_hz : 0.0;
   out["timeseries"] = Json{{"rate_hz", rate / static_cast<double>(stride)},
                            {"decimation", stride},
-                           {"columns", columns},
+                           {"columns", series.columns},
                            {"data", std::move(data)}};
   return out;
 }
@@ -355,7 +355,7 @@ std::string HtmlEscape(const std::string& text) {
 }  // namespace
 
 std::string RenderReport(const planner::Task& task, const planner::PlanResult& plan,
-                         const std::string& sim_json, const ReportOptions& options) {
+                         const sim::SimulationResult* simulation, const ReportOptions& options) {
   if (options.max_timeseries_values < 1000) {
     throw std::invalid_argument("max_timeseries_values must be at least 1000, not " +
                                 std::to_string(options.max_timeseries_values));
@@ -377,7 +377,7 @@ std::string RenderReport(const planner::Task& task, const planner::PlanResult& p
                            {"model", i + 1}});
   }
   std::string notice;
-  Json sim = SimJson(sim_json, options.max_timeseries_values, &notice);
+  Json sim = SimJson(simulation, options.max_timeseries_values, &notice);
 
   Json data{{"format", "uamp.report/1"},
             {"task", task.name},

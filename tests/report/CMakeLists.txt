@@ -14,4 +14,4 @@ target_compile_definitions(report_browser_test PRIVATE UAMP_TEST_SOURCE_DIR="${P
 
 # A small tool that writes a report from task, plan and simulation files (tests and the benchmark use it).
 add_executable(uamp_render_report render_report.cpp)
-target_link_libraries(uamp_render_report PRIVATE uamp::report uamp::proto uamp::planner uamp::warnings)
+target_link_libraries(uamp_render_report PRIVATE uamp::report uamp::proto uamp::sim uamp::planner uamp::warnings)

@@ -1,13 +1,15 @@
-// uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html: the report page of a task's
-// plan and (optionally) its simulation, as `uamp plan-and-simulate` writes it.
+// uamp_render_report TASK.json PLAN.json [--simulate] -o REPORT.html: the report page of a task's
+// plan and (with --simulate) of its closed-loop simulation, as `uamp plan-and-simulate` writes it.
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 
 #include "uamp/proto/plan.h"
 #include "uamp/proto/task.h"
 #include "uamp/report/report.h"
+#include "uamp/sim/simulate.h"
 
 namespace {
 std::string ReadFile(const std::string& path) {
@@ -20,24 +22,25 @@ std::string ReadFile(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string task_path, plan_path, sim_path, out_path;
+  std::string task_path, plan_path, out_path;
+  bool simulate = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-o" && i + 1 < argc) {
       out_path = argv[++i];
+    } else if (a == "--simulate") {
+      simulate = true;
     } else if (task_path.empty()) {
       task_path = a;
     } else if (plan_path.empty()) {
       plan_path = a;
-    } else if (sim_path.empty()) {
-      sim_path = a;
     } else {
-      std::cerr << "usage: uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html\n";
+      std::cerr << "usage: uamp_render_report TASK.json PLAN.json [--simulate] -o REPORT.html\n";
       return 2;
     }
   }
   if (task_path.empty() || plan_path.empty() || out_path.empty()) {
-    std::cerr << "usage: uamp_render_report TASK.json PLAN.json [SIM.json] -o REPORT.html\n";
+    std::cerr << "usage: uamp_render_report TASK.json PLAN.json [--simulate] -o REPORT.html\n";
     return 2;
   }
   try {
@@ -48,8 +51,10 @@ int main(int argc, char** argv) {
       return 2;
     }
     const uamp::planner::PlanResult plan = uamp::proto::PlanFromJson(ReadFile(plan_path));
-    const std::string sim = sim_path.empty() ? "" : ReadFile(sim_path);
-    const std::string page = uamp::report::RenderReport(*parsed.task, plan, sim);
+    std::optional<uamp::sim::SimulationResult> simulation;
+    if (simulate) simulation = uamp::sim::Simulate(*parsed.task, plan);
+    const std::string page = uamp::report::RenderReport(
+        *parsed.task, plan, simulation ? &*simulation : nullptr);
     std::ofstream(out_path, std::ios::binary) << page;
     std::cout << out_path << ": " << page.size() << " bytes\n";
   } catch (const std::exception& e) {

@@ -88,7 +88,7 @@ class BrowserTest : public ::testing::Test {
 
 TEST_F(BrowserTest, PlannedOnlyPageWorksOffline) {
   const auto& p = test::PlannedCabinet();
-  const nlohmann::json r = CheckInBrowser(RenderReport(p.task, p.plan, ""), "planned");
+  const nlohmann::json r = CheckInBrowser(RenderReport(p.task, p.plan, nullptr), "planned");
   // Planned position, attitude, arm joints, object joints.
   ExpectWorkingPage(r, 4);
   EXPECT_FALSE(r["layout"]["simulation"].get<bool>());
@@ -98,8 +98,8 @@ TEST_F(BrowserTest, PlannedOnlyPageWorksOffline) {
 
 TEST_F(BrowserTest, SimulatedPageWorksOffline) {
   const auto& p = test::PlannedCabinet();
-  const nlohmann::json r = CheckInBrowser(
-      RenderReport(p.task, p.plan, test::SyntheticSimDocument(p.task, p.plan)), "simulated");
+  const sim::SimulationResult simulation = test::SyntheticSimulation(p.task, p.plan);
+  const nlohmann::json r = CheckInBrowser(RenderReport(p.task, p.plan, &simulation), "simulated");
   // Position, attitude, tracking error, T, α, β, arm joints, object joints.
   ExpectWorkingPage(r, 8);
   EXPECT_TRUE(r["layout"]["simulation"].get<bool>());

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -15,6 +16,7 @@
 #include "uamp/model/kinematics.h"
 #include "uamp/model/math.h"
 #include "uamp/model/vkc.h"
+#include "uamp/proto/sim_json.h"
 
 namespace uamp::report {
 namespace {
@@ -212,14 +214,14 @@ TEST(ReplayErrors, FailedStepsTakeNoTime) {
   for (int s = 0; s < 3; ++s) expected += partial.steps[s].trajectory->duration();
   EXPECT_NEAR(frames.back().time_s, expected, 1e-9);
   EXPECT_EQ(frames.back().step, 2);
-  EXPECT_NO_THROW(RenderReport(p.task, partial, ""));
+  EXPECT_NO_THROW(RenderReport(p.task, partial, nullptr));
 }
 
 // ------------------------------------------------------------------ the page
 
 TEST(Page, EmbedsModelsReplayAndLibraries) {
   const auto& p = PlannedCabinet();
-  const std::string page = RenderReport(p.task, p.plan, "");
+  const std::string page = RenderReport(p.task, p.plan, nullptr);
   const nlohmann::json d = test::EmbeddedData(page);
   EXPECT_EQ(d["format"], "uamp.report/1");
   EXPECT_EQ(d["task"], "cabinet");
@@ -255,7 +257,7 @@ TEST(Page, EmbedsModelsReplayAndLibraries) {
 TEST(Page, NamesCannotBreakOutOfTheirElements) {
   planner::Task task = PlannedCabinet().task;
   task.name = "</script><script>alert(1)</script> & <b>";
-  const std::string page = RenderReport(task, PlannedCabinet().plan, "");
+  const std::string page = RenderReport(task, PlannedCabinet().plan, nullptr);
   EXPECT_EQ(page.find("<script>alert"), std::string::npos);
   EXPECT_NE(page.find("<title>uamp report: &lt;/script&gt;"), std::string::npos);
   EXPECT_EQ(test::EmbeddedData(page)["task"], task.name);
@@ -263,55 +265,74 @@ TEST(Page, NamesCannotBreakOutOfTheirElements) {
 
 TEST(Page, SimulationNotices) {
   const auto& p = PlannedCabinet();
-  const auto notice = [&](const std::string& sim) {
-    return test::EmbeddedData(RenderReport(p.task, p.plan, sim))["sim_notice"].get<std::string>();
+  const auto notice = [&](const sim::SimulationResult* simulation) {
+    return test::EmbeddedData(RenderReport(p.task, p.plan, simulation))["sim_notice"].get<std::string>();
   };
-  EXPECT_NE(notice(" \n").find("No simulation result"), std::string::npos);
-  EXPECT_NE(notice("{\"format\": ").find("could not be read"), std::string::npos);
-  EXPECT_NE(notice("{\"format\": \"uamp.sim/1\", \"status\": \"success\"}").find("no time series"),
-            std::string::npos);
-  EXPECT_NE(
-      notice(R"({"timeseries": {"rate_hz": 100, "columns": ["t", "x"], "data": [[0, 1], [0.01]]}})")
-          .find("Row 1 of the simulation's time series has 1 values for 2 columns"),
-      std::string::npos);
-  EXPECT_NE(
-      notice(R"({"timeseries": {"columns": ["t", 3], "data": [[0, 1]]}})").find("not all names"),
-      std::string::npos);
-  EXPECT_NE(notice(R"({"timeseries": {"columns": ["x", "t"], "data": [[0, 1]]}})")
-                .find("does not start with the time column"),
-            std::string::npos);
-  EXPECT_EQ(
-      notice(
-          R"({"status": "success", "timeseries": {"rate_hz": 100, "columns": ["t", "x"], "data": [[0, 1]]}})"),
-      "");
+  EXPECT_NE(notice(nullptr).find("No simulation result"), std::string::npos);
+  sim::SimulationResult simulation;
+  EXPECT_NE(notice(&simulation).find("no time series"), std::string::npos);
+  simulation.timeseries.columns = {"x", "t"};
+  simulation.timeseries.data = {0, 1};
+  EXPECT_NE(notice(&simulation).find("does not start with the time column"), std::string::npos);
+  simulation.timeseries.columns = {"t", "x"};
+  EXPECT_EQ(notice(&simulation), "");
+}
+
+// The page shows the simulator's per-step results as the simulation document has them, and its
+// time series rounded to 10 µm / 10 µrad, non-finite values as null.
+TEST(Page, SimulationAsTheDocumentHasIt) {
+  const auto& p = PlannedCabinet();
+  sim::SimulationResult simulation = test::SyntheticSimulation(p.task, p.plan, 10.0);
+  simulation.status = sim::SimulationStatus::kStepFailed;
+  simulation.message = "step 2 failed";
+  simulation.steps[1].checked = "cabinet/door_hinge";
+  simulation.steps[1].measured = 1.2345678;
+  simulation.steps[1].target = 1.3;
+  simulation.steps[1].error = 0.0654322;
+  simulation.steps[1].tolerance = std::nan("");
+  simulation.steps[2].max_contact_force_n = std::numeric_limits<double>::infinity();
+  simulation.timeseries.data[3] = std::nan("");
+  const nlohmann::json d = test::EmbeddedData(RenderReport(p.task, p.plan, &simulation));
+  const nlohmann::json document = nlohmann::json::parse(proto::SimulationToJson(simulation, p.task.name));
+  EXPECT_EQ(d["sim"]["status"], "step_failed");
+  EXPECT_EQ(d["sim"]["message"], "step 2 failed");
+  EXPECT_EQ(d["sim"]["steps"], document["steps"]);
+  const auto& ts = d["sim"]["timeseries"];
+  EXPECT_EQ(ts["columns"], document["timeseries"]["columns"]);
+  EXPECT_EQ(ts["decimation"], 1);
+  ASSERT_EQ(ts["data"].size(), document["timeseries"]["data"].size());
+  EXPECT_TRUE(ts["data"][0][3].is_null());
+  const double v = simulation.timeseries.at(5, 8);
+  EXPECT_EQ(ts["data"][5][8].get<double>(), std::round(v * 1e5) / 1e5) << v;
 }
 
 TEST(Page, LongSimulationsAreDecimatedToTheBudget) {
   const auto& p = PlannedCabinet();
-  const std::string sim = test::SyntheticSimDocument(p.task, p.plan, 100.0);
-  const nlohmann::json full = nlohmann::json::parse(sim);
-  const std::size_t rows = full["timeseries"]["data"].size();
-  const std::size_t width = full["timeseries"]["columns"].size();
+  const sim::SimulationResult simulation = test::SyntheticSimulation(p.task, p.plan, 100.0);
+  const std::size_t rows = static_cast<std::size_t>(simulation.timeseries.num_rows());
+  const std::size_t width = simulation.timeseries.columns.size();
   ReportOptions options;
   options.max_timeseries_values = 50000;
-  const nlohmann::json d = test::EmbeddedData(RenderReport(p.task, p.plan, sim, options));
+  const nlohmann::json d = test::EmbeddedData(RenderReport(p.task, p.plan, &simulation, options));
   const auto& ts = d["sim"]["timeseries"];
   const std::size_t stride = ts["decimation"].get<std::size_t>();
   EXPECT_EQ(stride, (rows * width + 49999) / 50000);
   EXPECT_LE(ts["data"].size() * width, 50000u);
   EXPECT_EQ(ts["data"].size(), (rows + stride - 1) / stride);
   EXPECT_NEAR(ts["rate_hz"].get<double>(), 100.0 / static_cast<double>(stride), 1e-12);
-  EXPECT_EQ(ts["data"][1][0].get<double>(), full["timeseries"]["data"][stride][0].get<double>());
+  EXPECT_EQ(ts["data"][1][0].get<double>(),
+            std::round(simulation.timeseries.at(static_cast<int>(stride), 0) * 1e5) / 1e5);
   EXPECT_EQ(d["sim"]["steps"].size(), p.plan.steps.size());
 }
 
 // Target: the page of the bundled cabinet task with a full 100 Hz simulation stays under 5 MB.
 TEST(Page, SizeWithASimulationUnderFiveMegabytes) {
   const auto& p = PlannedCabinet();
-  const std::string sim = test::SyntheticSimDocument(p.task, p.plan, 100.0);
-  const std::string page = RenderReport(p.task, p.plan, sim);
-  std::cout << "report page: " << page.size() << " bytes with a simulation of " << sim.size()
-            << " bytes; " << RenderReport(p.task, p.plan, "").size() << " bytes without\n";
+  const sim::SimulationResult simulation = test::SyntheticSimulation(p.task, p.plan, 100.0);
+  const std::string page = RenderReport(p.task, p.plan, &simulation);
+  std::cout << "report page: " << page.size() << " bytes with a simulation of "
+            << proto::SimulationToJson(simulation).size() << " bytes; "
+            << RenderReport(p.task, p.plan, nullptr).size() << " bytes without\n";
   EXPECT_LE(page.size(), 5u * 1024u * 1024u);
 }
 
@@ -319,10 +340,10 @@ TEST(Page, RejectsBadOptions) {
   const auto& p = PlannedCabinet();
   ReportOptions options;
   options.max_timeseries_values = 10;
-  EXPECT_THROW(RenderReport(p.task, p.plan, "", options), std::invalid_argument);
+  EXPECT_THROW(RenderReport(p.task, p.plan, nullptr, options), std::invalid_argument);
   options = {};
   options.replay_rate_hz = 1000;
-  EXPECT_THROW(RenderReport(p.task, p.plan, "", options), std::invalid_argument);
+  EXPECT_THROW(RenderReport(p.task, p.plan, nullptr, options), std::invalid_argument);
 }
 
 }  // namespace

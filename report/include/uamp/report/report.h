@@ -21,6 +21,7 @@
 
 #include "uamp/model/plan.h"
 #include "uamp/model/task.h"
+#include "uamp/sim/simulate.h"
 
 namespace uamp::report {
 
@@ -54,12 +55,12 @@ struct PlannedFrame {
 std::vector<PlannedFrame> ReplayPlan(const planner::Task& task, const planner::PlanResult& plan,
                                      double rate_hz);
 
-/// The report page (HTML text). `sim_json` is the simulation result document (`uamp.sim/1`,
-/// protocol.md) or empty when there is none; a missing, empty or unreadable simulation still gives
-/// a page, with the planned replay and a notice saying why the simulation is not shown. Throws
-/// std::invalid_argument when the plan does not fit the task (as ReplayPlan) or an option is out
-/// of range.
+/// The report page (HTML text). `simulation` is the closed-loop simulation of `plan`
+/// (sim::Simulate), or null when there is none; no simulation, or one without a time series (or
+/// whose first column is not the time "t"), still gives a page, with the planned replay and a
+/// notice saying why the simulation is not shown. Throws std::invalid_argument when the plan does
+/// not fit the task (as ReplayPlan) or an option is out of range.
 std::string RenderReport(const planner::Task& task, const planner::PlanResult& plan,
-                         const std::string& sim_json, const ReportOptions& options = {});
+                         const sim::SimulationResult* simulation, const ReportOptions& options = {});
 
 }  // namespace uamp::report
