@@ -45,8 +45,6 @@
 
 namespace uamp::sim {
 
-inline constexpr const char* kSimulationFormat = "uamp.sim/1";
-
 /// The simulator's settings beyond the task's `simulation` options (seed, noise on/off, delay, wind,
 /// physics step and duration margin come from the task).
 struct SimulatorOptions {
