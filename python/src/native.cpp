@@ -52,7 +52,8 @@ py::tuple ParseTaskText(const std::string& text, const std::string& base_dir) {
     context.base_dir = base_dir;
     parsed = proto::ParseTask(text, context);
   }
-  if (!parsed.ok()) return py::make_tuple(py::none(), ToPairs(parsed.problems), ToPairs(parsed.warnings));
+  if (!parsed.ok())
+    return py::make_tuple(py::none(), ToPairs(parsed.problems), ToPairs(parsed.warnings));
   auto native = std::make_shared<NativeTask>();
   native->task = std::move(*parsed.task);
   native->warnings = ToPairs(parsed.warnings);

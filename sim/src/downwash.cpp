@@ -70,7 +70,8 @@ double DownwashModel::DiscIntersectionArea(double a, double b, double d) {
   // Two circular segments (the lens).
   const double alpha = std::acos(std::clamp((d * d + a * a - b * b) / (2.0 * d * a), -1.0, 1.0));
   const double beta = std::acos(std::clamp((d * d + b * b - a * a) / (2.0 * d * b), -1.0, 1.0));
-  return a * a * (alpha - std::sin(2.0 * alpha) / 2.0) + b * b * (beta - std::sin(2.0 * beta) / 2.0);
+  return a * a * (alpha - std::sin(2.0 * alpha) / 2.0) +
+         b * b * (beta - std::sin(2.0 * beta) / 2.0);
 }
 
 double DownwashModel::Overlap(const WakeSource& source, const Eigen::Vector3d& p_W,
@@ -78,8 +79,9 @@ double DownwashModel::Overlap(const WakeSource& source, const Eigen::Vector3d& p
   if (!(radius > 0.0)) return 0.0;
   const WakePoint point = Locate(source, p_W);
   if (point.s <= 0.0) return 0.0;
-  return std::clamp(DiscIntersectionArea(point.wake_radius, radius, point.r) / (M_PI * radius * radius),
-                    0.0, 1.0);
+  return std::clamp(
+      DiscIntersectionArea(point.wake_radius, radius, point.r) / (M_PI * radius * radius), 0.0,
+      1.0);
 }
 
 double DownwashModel::ThrustFactor(std::span<const WakeSource> sources, std::size_t j) const {

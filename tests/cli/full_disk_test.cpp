@@ -78,7 +78,8 @@ class SmallDisk {
     std::setvbuf(filler, nullptr, _IONBF, 0);
     const std::vector<char> block(4096, 'x');
     std::size_t total = 0;
-    while (std::fwrite(block.data(), 1, block.size(), filler) == block.size()) total += block.size();
+    while (std::fwrite(block.data(), 1, block.size(), filler) == block.size())
+      total += block.size();
     for (int i = 0; i < 4096 && std::fputc('x', filler) != EOF; ++i) ++total;  // the last bytes
     std::fclose(filler);
     return total;
@@ -86,7 +87,8 @@ class SmallDisk {
 
   std::vector<std::string> Files() const {
     std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(path_)) names.push_back(entry.path().filename());
+    for (const auto& entry : fs::directory_iterator(path_))
+      names.push_back(entry.path().filename());
     return names;
   }
 
@@ -114,7 +116,8 @@ class FullDisk : public ::testing::Test {
 
   // What must hold after a write that found the disk full: the failure names the file and the
   // reason, the earlier file is unchanged and no temporary file is left.
-  void ExpectRefusedAndIntact(const CommandRun& run, const std::string& file, const std::string& before) {
+  void ExpectRefusedAndIntact(const CommandRun& run, const std::string& file,
+                              const std::string& before) {
     EXPECT_EQ(run.exit_code, 2) << run.err;
     EXPECT_NE(run.err.find("cannot write " + (disk_->path() / file).string() +
                            ": No space left on device"),
@@ -152,7 +155,8 @@ TEST_F(FullDisk, ASimulationThatDoesNotFitLeavesThePreviousResultIntact) {
   const std::string before = test::ReadFile(sim);
   ASSERT_GT(before.size(), 1000u);
   EXPECT_GT(disk_->Fill(), 0u);
-  const CommandRun second = Uamp("simulate hop1.json plan1.json -o " + sim, work_);  // with timing: differs
+  const CommandRun second =
+      Uamp("simulate hop1.json plan1.json -o " + sim, work_);  // with timing: differs
   ExpectRefusedAndIntact(second, "sim.json", before);
 }
 

@@ -60,7 +60,7 @@ inline bool Admissible(const ControlAllocator& allocator, int i, const Eigen::Ve
 // A wrench that is feasible by construction: every generator's force is admissible (limits and
 // downwash cones with the solver's margin). Forces are spread around the hover direction of R_WB.
 inline Vector6d FeasibleWrench(std::mt19937& rng, const ControlAllocator& allocator,
-                        const Eigen::Matrix3d& R_WB) {
+                               const Eigen::Matrix3d& R_WB) {
   const PlatformModel& platform = allocator.platform();
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const Eigen::Vector3d up_B = R_WB.transpose() * Eigen::Vector3d::UnitZ();
@@ -90,6 +90,5 @@ inline PlatformModel TestPlatform(const test::TestUamOptions& o = {}) {
 
 inline const std::array<double, 4> kTilts = {0.0, M_PI / 4, 80.0 * M_PI / 180.0, M_PI};
 inline const char* const kTiltNames[] = {"upright", "45°", "80°", "inverted"};
-
 
 }  // namespace uamp::control

@@ -137,14 +137,16 @@ TEST(Allocation, DownwashAwareThrustIsNearTheMinimum) {
     ASSERT_EQ(r.status, AllocationStatus::kExact);
     Eigen::Matrix<double, 12, 1> F;
     for (int i = 0; i < kNumGenerators; ++i) {
-      F.segment<3>(3 * i) = r.commands[i].thrust * ThrustDirection(r.commands[i].alpha, r.commands[i].beta);
+      F.segment<3>(3 * i) =
+          r.commands[i].thrust * ThrustDirection(r.commands[i].alpha, r.commands[i].beta);
     }
     const double reference = ReferenceMinimumThrust(allocator, u, F, true, rng);
     const double reference_true = ReferenceMinimumThrust(allocator, u, F, false, rng);
     ASSERT_TRUE(std::isfinite(reference)) << "case " << k;
     const double excess = (r.total_thrust - reference) / reference;
     worst_excess = std::max(worst_excess, excess);
-    worst_excess_true = std::max(worst_excess_true, (r.total_thrust - reference_true) / reference_true);
+    worst_excess_true =
+        std::max(worst_excess_true, (r.total_thrust - reference_true) / reference_true);
     mean_excess += excess;
     ++count;
     // Documented margin (control/README.md): ≤ 2 % above the minimum with the same cones.

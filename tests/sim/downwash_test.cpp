@@ -28,7 +28,8 @@ TEST(Downwash, ContractedWakeMovesAtTwiceTheInducedVelocityAndConservesMomentumF
   const WakeSource source = Hovering(5.0);
   const double v_h = kModel.HoverInducedVelocity(5.0);
   const DownwashParameters& p = kModel.parameters();
-  EXPECT_NEAR(v_h, std::sqrt(5.0 / (2 * p.air_density * M_PI * p.disc_radius * p.disc_radius)), 1e-12);
+  EXPECT_NEAR(v_h, std::sqrt(5.0 / (2 * p.air_density * M_PI * p.disc_radius * p.disc_radius)),
+              1e-12);
   const double s_small = 1e-9;
   const Eigen::Vector3d at_disc = kModel.WakeVelocity(source, Eigen::Vector3d(0, 0, -s_small));
   EXPECT_NEAR(at_disc.z(), -2.0 * v_h, 1e-6 * v_h) << "ideal far wake of momentum theory";
@@ -108,8 +109,8 @@ TEST(Downwash, FullyImmersedGeneratorFollowsMomentumTheoryInClimb) {
   EXPECT_NEAR(kModel.ThrustFactor(pair, 1), expected, 1e-12);
   // Tilted by 60°: only the axial component of the inflow counts (cos 60° = 0.5).
   pair[1].thrust_axis_W = Eigen::Vector3d(std::sin(M_PI / 3), 0, std::cos(M_PI / 3));
-  EXPECT_NEAR(kModel.ThrustFactor(pair, 1), 1.0 - 0.5 * V / (2.0 * kModel.HoverInducedVelocity(4.0)),
-              1e-12);
+  EXPECT_NEAR(kModel.ThrustFactor(pair, 1),
+              1.0 - 0.5 * V / (2.0 * kModel.HoverInducedVelocity(4.0)), 1e-12);
   // Flow from below (the receiver upside down) does not cost thrust in this model.
   pair[1].thrust_axis_W = -Eigen::Vector3d::UnitZ();
   EXPECT_EQ(kModel.ThrustFactor(pair, 1), 1.0);
@@ -123,8 +124,11 @@ TEST(Downwash, FullyImmersedGeneratorFollowsMomentumTheoryInClimb) {
 TEST(Downwash, LensAreaMatchesMonteCarlo) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (const auto& [a, b, d] : {std::array<double, 3>{0.1, 0.08, 0.05}, {0.1, 0.08, 0.15},
-                                {0.3, 0.08, 0.25}, {0.05, 0.2, 0.1}, {0.1, 0.1, 0.0}}) {
+  for (const auto& [a, b, d] : {std::array<double, 3>{0.1, 0.08, 0.05},
+                                {0.1, 0.08, 0.15},
+                                {0.3, 0.08, 0.25},
+                                {0.05, 0.2, 0.1},
+                                {0.1, 0.1, 0.0}}) {
     int inside = 0;
     const int n = 400000;
     for (int k = 0; k < n; ++k) {

@@ -42,16 +42,16 @@ struct DownwashParameters {
   /// R [m]: the radius of a disc of the generator's total rotor area (four 3-inch props:
   /// 4 π 0.038² m² ≈ π 0.076² m²; the controller's downwash radius is 0.08 m).
   double disc_radius = 0.08;
-  double contraction = M_SQRT1_2;  ///< κ: contracted wake radius / R (1/√2: half the area).
+  double contraction = M_SQRT1_2;   ///< κ: contracted wake radius / R (1/√2: half the area).
   double spread_half_angle = 0.14;  ///< θ [rad] (8°): the wake's growth beyond the contraction.
   double body_drag_coefficient = 1.0;  ///< C_d of a body in the wake (bluff body).
 };
 
 /// A generator as a source of a wake.
 struct WakeSource {
-  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();          ///< Rotor disc centre [m].
+  Eigen::Vector3d p_W = Eigen::Vector3d::Zero();             ///< Rotor disc centre [m].
   Eigen::Vector3d thrust_axis_W = Eigen::Vector3d::UnitZ();  ///< d: unit, along the thrust.
-  double thrust = 0.0;                                     ///< T [N], ≥ 0.
+  double thrust = 0.0;                                       ///< T [N], ≥ 0.
 };
 
 class DownwashModel {
