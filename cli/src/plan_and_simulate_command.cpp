@@ -5,7 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <iostream>
 #include <string>
 
@@ -60,29 +60,24 @@ class PlanAndSimulateCommand : public Command {
     const std::string plan_path = (dir / "plan.json").string();
     const std::string sim_path = (dir / "sim.json").string();
     const std::string csv_path = (dir / "timeseries.csv").string();
-    if (!WriteTextFile(plan_path, proto::PlanToJson(plan, task->name))) {
-      std::cerr << "uamp plan-and-simulate: cannot write " << plan_path << "\n";
+    constexpr const char* kCommand = "uamp plan-and-simulate";
+    if (!WriteTextFile(plan_path, proto::PlanToJson(plan, task->name), kCommand)) {
       return kExitBadInput;
     }
     PrintPlanSummary(plan, task->name, std::cout);
     const sim::SimulationResult result = sim::Simulate(*task, plan, TerminalProgressContext());
-    if (!WriteTextFile(sim_path, proto::SimulationToJson(result, task->name))) {
-      std::cerr << "uamp plan-and-simulate: cannot write " << sim_path << "\n";
+    if (!WriteTextFile(sim_path, proto::SimulationToJson(result, task->name), kCommand)) {
       return kExitBadInput;
     }
     {
-      std::ofstream csv(csv_path, std::ios::binary);
+      std::ostringstream csv;
       proto::WriteTimeSeriesCsv(result.timeseries, csv);
-      if (!csv) {
-        std::cerr << "uamp plan-and-simulate: cannot write " << csv_path << "\n";
-        return kExitBadInput;
-      }
+      if (!WriteTextFile(csv_path, csv.str(), kCommand)) return kExitBadInput;
     }
     // The self-contained replay and plots page.
     const std::string report_path = (dir / "report.html").string();
     try {
-      if (!WriteTextFile(report_path, report::RenderReport(*task, plan, &result))) {
-        std::cerr << "uamp plan-and-simulate: cannot write " << report_path << "\n";
+      if (!WriteTextFile(report_path, report::RenderReport(*task, plan, &result), kCommand)) {
         return kExitBadInput;
       }
     } catch (const std::exception& e) {

@@ -160,5 +160,27 @@ TEST_F(FullDisk, ASimulationThatDoesNotFitLeavesThePreviousResultIntact) {
   ExpectRefusedAndIntact(second, "sim.json", before);
 }
 
+TEST_F(FullDisk, PlanAndSimulateLeavesEveryEarlierOutputIntact) {
+  const fs::path out = disk_->path() / "run";
+  const CommandRun first = Uamp("plan-and-simulate hop1.json --out " + out.string(), work_);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  std::vector<std::pair<std::string, std::string>> before;
+  for (const char* name : {"plan.json", "sim.json", "timeseries.csv", "report.html"}) {
+    before.emplace_back(name, test::ReadFile((out / name).string()));
+    ASSERT_FALSE(before.back().second.empty()) << name;
+  }
+  EXPECT_GT(disk_->Fill(), 0u);
+  const CommandRun second = Uamp("plan-and-simulate hop2.json --out " + out.string(), work_);
+  EXPECT_EQ(second.exit_code, 2) << second.err;
+  EXPECT_NE(second.err.find(": No space left on device"), std::string::npos) << second.err;
+  for (const auto& [name, text] : before) {
+    EXPECT_EQ(test::ReadFile((out / name).string()), text) << name << " was changed";
+  }
+  for (const auto& entry : fs::directory_iterator(out)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos)
+        << "left behind: " << entry.path();
+  }
+}
+
 }  // namespace
 }  // namespace uamp::cli
