@@ -1,5 +1,5 @@
 # uamp::model: the robot and object models, kinematics, the virtual kinematic chain, the world
-# state, trajectories, IK, and the task and plan types. Eigen only.
+# state, trajectories, IK, the task and plan types and the map of plan variables. Eigen only.
 uamp_add_module(model
   SOURCES
     src/math.cpp
@@ -10,4 +10,5 @@ uamp_add_module(model
     src/ik.cpp
     src/trajectory.cpp
     src/plan.cpp
+    src/plan_variables.cpp
   PUBLIC_DEPS Eigen3::Eigen)

@@ -8,7 +8,8 @@
 /// Trajectory variables of a step: the six virtual base joints (base_x … base_yaw: position of the
 /// body frame and intrinsic x-y-z Euler angles, vkc.h), the robot's arm and gripper joints, and the
 /// joints of the held object that the step moves, named "<object>/<joint>" and given in the
-/// object's own convention (the door angle, not its inverted value).
+/// object's own convention (the door angle, not its inverted value). PlanVariableMap
+/// (plan_variables.h) maps them to the base, robot and object joints.
 
 #include <Eigen/Core>
 #include <cstdint>
