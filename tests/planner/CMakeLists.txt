@@ -17,6 +17,8 @@ target_compile_definitions(planner_optimization_test PRIVATE UAMP_TEST_SOURCE_DI
 uamp_add_test(planner_urdf_test SOURCES urdf_test.cpp LIBS uamp::model_io LABELS planner)
 target_compile_definitions(planner_urdf_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXPECTED_DATA_DIR="${UAMP_DATA_DIR}")
+uamp_add_test(planner_scene_test SOURCES scene_test.cpp LIBS uamp::model_io LABELS planner)
+target_compile_definitions(planner_scene_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_vkc_assets_test SOURCES vkc_assets_test.cpp LIBS uamp::model_io LABELS planner)
 target_compile_definitions(planner_vkc_assets_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(planner_sampling_test SOURCES sampling_test.cpp LIBS uamp::bench_suite LABELS planner)

@@ -15,7 +15,7 @@ namespace uamp::planner {
 /// that is null, loads object.mesh_path with object.mesh_scale (LoadMesh: MeshError or
 /// std::invalid_argument when it cannot). The link has a nominal mass of 0.1 kg with the inertia of
 /// a 10 cm solid sphere-like body (1e-4 kg·m² about each axis), so that a movable object can be
-/// simulated. The planner and the simulator build scene objects with this one function.
+/// simulated. InstantiateScene (scene.h) builds the scene objects of every task with it.
 std::shared_ptr<Model> SingleLinkObjectModel(const SceneObject& object);
 
 }  // namespace uamp::planner
