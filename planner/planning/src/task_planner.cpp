@@ -5,14 +5,14 @@
 #include <cmath>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "uamp/collision/checker.h"
 #include "uamp/collision/collision.h"
 #include "uamp/model/math.h"
 #include "uamp/planner/optimization.h"
 #include "uamp/planner/sampling.h"
-#include "uamp/model_io/scene_object_model.h"
-#include "uamp/model_io/urdf.h"
+#include "uamp/model_io/scene.h"
 #include "uamp/model/world.h"
 
 namespace uamp::planner {
@@ -196,63 +196,10 @@ class TaskPlanner {
   // Set-up: models and the initial world state.
 
   void SetUp() {
-    std::shared_ptr<const Model> robot_model = task_.robot.model;
-    RobotDeclaration declaration{task_.robot.end_effector, task_.robot.gripper_joint,
-                                 task_.robot.arm_joints};
-    if (!robot_model) {
-      UrdfImport imported = LoadUrdfFile(task_.robot.urdf_path);
-      robot_model = imported.model;
-      for (const std::string& w : imported.warnings) result_.warnings.push_back(w);
-      if (declaration.end_effector.empty()) declaration.end_effector = imported.robot.end_effector;
-      if (declaration.gripper_joint.empty()) {
-        declaration.gripper_joint = imported.robot.gripper_joint;
-      }
-      if (declaration.arm_joints.empty()) declaration.arm_joints = imported.robot.arm_joints;
-    }
-    robot_.model = robot_model;
-    robot_.end_effector_link = declaration.end_effector;
-    robot_.gripper_joint = declaration.gripper_joint;
-    robot_.arm_joints = declaration.arm_joints;
-    if (robot_.end_effector_link.empty()) {
-      throw std::invalid_argument("the robot declares no end-effector link");
-    }
-    world_.X_W_base = task_.start.X_WB;
-    world_.robot_q = robot_model->HomePositions();
-    for (const auto& [name, value] : task_.start.joints) {
-      const auto j = robot_model->FindJoint(name);
-      if (!j || robot_model->joint(*j).q_index < 0) {
-        throw std::invalid_argument("the robot has no joint '" + name + "' to start from");
-      }
-      world_.robot_q[robot_model->joint(*j).q_index] = value;
-    }
-    for (const std::string& w : task_.warnings) result_.warnings.push_back(w);
-    for (const SceneObject& object : task_.scene) {
-      ObjectState state;
-      state.name = object.name;
-      if (object.kind == ObjectKind::kUrdf) {
-        if (object.model) {
-          state.model = object.model;
-        } else {
-          UrdfImport imported = LoadUrdfFile(object.urdf_path);
-          for (const std::string& w : imported.warnings) {
-            result_.warnings.push_back(object.name + ": " + w);
-          }
-          state.model = imported.model;
-        }
-      } else {
-        state.model = SingleLinkObjectModel(object);
-      }
-      state.q = state.model->HomePositions();
-      for (const auto& [name, value] : object.joints) {
-        const auto j = state.model->FindJoint(name);
-        if (j && state.model->joint(*j).q_index >= 0) {
-          state.q[state.model->joint(*j).q_index] = value;
-        }
-      }
-      state.X_P_root = object.X_WO;
-      state.movable = object.movable;
-      world_.objects.push_back(std::move(state));
-    }
+    SceneInstance scene = InstantiateScene(task_);
+    robot_ = std::move(scene.robot);
+    world_ = std::move(scene.start);
+    for (const std::string& w : scene.warnings) result_.warnings.push_back(w);
     robot_hand_links_ = HandLinks();
   }
 
