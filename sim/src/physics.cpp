@@ -10,8 +10,7 @@
 #include "ode_runtime.h"
 #include "uamp/model/kinematics.h"
 #include "uamp/model/math.h"
-#include "uamp/model_io/scene_object_model.h"
-#include "uamp/model_io/urdf.h"
+#include "uamp/model_io/scene.h"
 
 namespace uamp::sim {
 namespace {
@@ -665,6 +664,9 @@ struct PhysicsWorld::Impl {
 };
 
 PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& options)
+    : PhysicsWorld(planner::InstantiateScene(task), options) {}
+
+PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOptions& options)
     : impl_(std::make_unique<Impl>()) {
   if (!(options.step_s > 0.0) || !(options.motor_time_constant_up_s > 0.0) ||
       !(options.motor_time_constant_down_s > 0.0) || !(options.friction >= 0.0) ||
@@ -678,10 +680,11 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   s.wind_W = options.wind_W;
   s.lag_up = 1.0 - std::exp(-options.step_s / options.motor_time_constant_up_s);
   s.lag_down = 1.0 - std::exp(-options.step_s / options.motor_time_constant_down_s);
-  std::shared_ptr<const Model> robot_model = task.robot.model;
-  if (!robot_model) robot_model = planner::LoadUrdfFile(task.robot.urdf_path).model;
+  const planner::ChainRobot& chain_robot = scene.robot;
+  const std::shared_ptr<const Model>& robot_model = chain_robot.model;
+  const Eigen::Isometry3d& X_WB_start = scene.start.X_W_base;
   control::PlatformOptions platform_options;
-  if (!task.robot.arm_joints.empty()) platform_options.arm_joints = task.robot.arm_joints;
+  if (!chain_robot.arm_joints.empty()) platform_options.arm_joints = chain_robot.arm_joints;
   s.platform = control::PlatformModel::FromModel(*robot_model, platform_options);
   const Model& robot = *robot_model;
 
@@ -706,10 +709,10 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   std::vector<int> hand;
   {
     int top = -1;
-    if (!task.robot.arm_joints.empty()) {
-      top = robot.joint(*robot.FindJoint(task.robot.arm_joints.back())).child_link;
-    } else if (!task.robot.gripper_joint.empty()) {
-      top = robot.joint(*robot.FindJoint(task.robot.gripper_joint)).parent_link;
+    if (!chain_robot.arm_joints.empty()) {
+      top = robot.joint(*robot.FindJoint(chain_robot.arm_joints.back())).child_link;
+    } else if (!chain_robot.gripper_joint.empty()) {
+      top = robot.joint(*robot.FindJoint(chain_robot.gripper_joint)).parent_link;
     }
     for (int l = 0; l < robot.num_links() && top >= 0; ++l) {
       if (robot.IsAncestorOrSelf(top, l)) hand.push_back(l);
@@ -717,8 +720,8 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   }
   // The gripper joint and its mimics move kinematically (see Impl::Finger).
   int gripper_index = -1;
-  if (!task.robot.gripper_joint.empty()) {
-    if (auto g = robot.FindJoint(task.robot.gripper_joint)) gripper_index = *g;
+  if (!chain_robot.gripper_joint.empty()) {
+    if (auto g = robot.FindJoint(chain_robot.gripper_joint)) gripper_index = *g;
   }
   std::vector<int> kinematic;
   for (int j = 0; j < robot.num_joints() && gripper_index >= 0; ++j) {
@@ -732,13 +735,13 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
   robot_instance.model = robot_model;
   robot_instance.movable = true;
   s.instances.push_back(std::move(robot_instance));
-  s.BuildInstance(&s.instances[0], 0, task.start.X_WB, Eigen::VectorXd::Zero(robot.num_positions()),
+  s.BuildInstance(&s.instances[0], 0, X_WB_start, Eigen::VectorXd::Zero(robot.num_positions()),
                   false, false, rings, hand, kinematic);
   ModelInstance& ri = s.instances[0];
   s.frame_body = ri.groups[ri.group_of_link[robot.root_link()]].body;
   {
     planner::KinematicsData data = planner::MakeKinematicsData(robot);
-    planner::CalcForwardKinematics(robot, task.start.X_WB, Eigen::VectorXd::Zero(robot.num_positions()),
+    planner::CalcForwardKinematics(robot, X_WB_start, Eigen::VectorXd::Zero(robot.num_positions()),
                                    &data);
     for (int i = 0; i < control::kNumGenerators; ++i) {
       const control::Generator& g = s.platform->generator(i);
@@ -799,43 +802,32 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
       if (joint.limits.velocity > 0.0) s.gripper_velocity = joint.limits.velocity;
     }
   }
-  if (auto ee = robot.FindLink(task.robot.end_effector)) s.ee_link = *ee;
+  if (auto ee = robot.FindLink(chain_robot.end_effector_link)) s.ee_link = *ee;
   // The start configuration.
-  Eigen::VectorXd q_robot = robot.HomePositions();
-  for (const auto& [name, value] : task.start.joints) {
-    const auto j = robot.FindJoint(name);
-    if (j && robot.joint(*j).q_index >= 0) q_robot[robot.joint(*j).q_index] = value;
-  }
+  const Eigen::VectorXd& q_robot = scene.start.robot_q;
   if (s.has_gripper) {
     s.gripper_target = q_robot[robot.joint(gripper_index).q_index];
     s.gripper_q = s.gripper_target;
     s.PlaceFingers();
   }
-  s.PlaceInstance(ri, task.start.X_WB, q_robot);
+  s.PlaceInstance(ri, X_WB_start, q_robot);
 
   // --- Scene objects.
-  for (const planner::SceneObject& object : task.scene) {
+  // At the start every object's parent is the world: X_P_root is X_WO.
+  for (const planner::ObjectState& object : scene.start.objects) {
     ModelInstance instance;
     instance.name = object.name;
-    if (object.kind == planner::ObjectKind::kUrdf) {
-      instance.model = object.model ? object.model : planner::LoadUrdfFile(object.urdf_path).model;
-    } else {
-      instance.model = planner::SingleLinkObjectModel(object);
-    }
+    instance.model = object.model;
     instance.movable = object.movable;
     const Model& model = *instance.model;
-    Eigen::VectorXd q = model.HomePositions();
-    for (const auto& [name, value] : object.joints) {
-      const auto j = model.FindJoint(name);
-      if (j && model.joint(*j).q_index >= 0) q[model.joint(*j).q_index] = value;
-    }
+    const Eigen::VectorXd& q = object.q;
     const int index = static_cast<int>(s.instances.size());
     s.instance_by_name[object.name] = index;
     s.instances.push_back(std::move(instance));
     ModelInstance& inst = s.instances.back();
     const bool articulated = model.num_positions() > 0;
     const bool all_static = !object.movable;
-    s.BuildInstance(&inst, index, object.X_WO,
+    s.BuildInstance(&inst, index, object.X_P_root,
                     all_static ? q : Eigen::VectorXd::Zero(model.num_positions()), articulated,
                     all_static, {}, {});
     if (!all_static) {
@@ -850,7 +842,7 @@ PhysicsWorld::PhysicsWorld(const planner::Task& task, const PhysicsOptions& opti
           s.object_joints.push_back({index, j});
         }
       }
-      s.PlaceInstance(inst, object.X_WO, q);
+      s.PlaceInstance(inst, object.X_P_root, q);
     }
   }
   s.seated_in.assign(s.instances.size(), -1);

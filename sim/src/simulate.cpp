@@ -16,8 +16,9 @@
 #include "uamp/control/vehicle_controller.h"
 #include "uamp/model/kinematics.h"
 #include "uamp/model/math.h"
-#include "uamp/model_io/urdf.h"
+#include "uamp/model/plan_variables.h"
 #include "uamp/model/vkc.h"
+#include "uamp/model_io/scene.h"
 
 namespace uamp::sim {
 
@@ -76,6 +77,7 @@ std::string Num(double value) {
 struct StepTrack {
   const planner::StepPlan* plan = nullptr;
   std::shared_ptr<const planner::Trajectory> trajectory;
+  planner::PlanVariableMap variables;  // The trajectory's variables.
   double start = 0.0;
   double end = 0.0;
   std::array<int, 6> base_index{};
@@ -136,13 +138,6 @@ std::shared_ptr<const planner::Trajectory> WithContinuousBaseAngles(
   return std::make_shared<planner::Trajectory>(trajectory->knot_times(), std::move(positions),
                                                trajectory->knot_velocities(),
                                                trajectory->variable_names());
-}
-
-int FindName(const std::vector<std::string>& names, const std::string& name) {
-  for (int i = 0; i < static_cast<int>(names.size()); ++i) {
-    if (names[i] == name) return i;
-  }
-  return -1;
 }
 
 // Accumulates squared errors into TrackingErrors.
@@ -217,7 +212,8 @@ class ClosedLoop {
     PhysicsOptions physics_options = options_.physics;
     physics_options.step_s = so.physics_step_s;
     physics_options.wind_W = so.wind_W;
-    physics_ = std::make_unique<PhysicsWorld>(task_, physics_options);
+    scene_ = planner::InstantiateScene(task_);
+    physics_ = std::make_unique<PhysicsWorld>(scene_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
     vehicle_ = std::make_unique<control::VehicleController>(platform, options_.vehicle);
     vehicle_ws_ = std::make_unique<control::VehicleControllerWorkspace>(vehicle_->MakeWorkspace());
@@ -240,15 +236,14 @@ class ClosedLoop {
       StepTrack track;
       track.plan = &sp;
       track.trajectory = std::make_shared<planner::Trajectory>(*sp.trajectory);
-      const std::vector<std::string>& names =
-          sp.variable_names.empty() ? sp.trajectory->variable_names() : sp.variable_names;
-      if (static_cast<int>(names.size()) != sp.trajectory->num_variables()) {
-        throw InvalidPlan{"step " + std::to_string(k) + " names " + std::to_string(names.size()) +
-                          " joints for " + std::to_string(sp.trajectory->num_variables()) +
-                          " trajectory variables"};
+      track.variables = scene_.MapPlanVariables(sp.trajectory->variable_names());
+      if (track.variables.num_variables() != sp.trajectory->num_variables()) {
+        throw InvalidPlan{"step " + std::to_string(k) + " names " +
+                          std::to_string(track.variables.num_variables()) + " joints for " +
+                          std::to_string(sp.trajectory->num_variables()) + " trajectory variables"};
       }
       for (int b = 0; b < 6; ++b) {
-        track.base_index[b] = FindName(names, planner::kVirtualBaseJointNames[b]);
+        track.base_index[b] = track.variables.base_variables()[b];
         if (track.base_index[b] < 0) {
           throw InvalidPlan{"step " + std::to_string(k) + " has no variable '" +
                             planner::kVirtualBaseJointNames[b] + "'"};
@@ -256,11 +251,11 @@ class ClosedLoop {
       }
       track.trajectory = WithContinuousBaseAngles(track.trajectory, track.base_index);
       for (const std::string& a : arm_names) {
-        const int index = FindName(names, a);
+        const int index = track.variables.Find(a);
         if (index < 0) throw InvalidPlan{"step " + std::to_string(k) + " has no variable '" + a + "'"};
         track.arm_index.push_back(index);
       }
-      track.gripper_index = FindName(names, task_.robot.gripper_joint);
+      track.gripper_index = track.variables.Find(scene_.robot.gripper_joint);
       for (const planner::StepEvent& e : sp.events) {
         if (!std::isfinite(e.time_s)) throw InvalidPlan{"step " + std::to_string(k) + ": a non-finite event time"};
       }
@@ -274,15 +269,12 @@ class ClosedLoop {
     for (std::size_t k = 0; k < tracks_.size(); ++k) SetInsertionPreload(k, &tracks_[k]);
     // The planned end-effector position at each pick's attach event (robot forward kinematics at the
     // planned configuration): the measured grasp frame is compared with it when the pick starts.
-    std::shared_ptr<const planner::Model> robot_model = task_.robot.model;
-    if (!robot_model) robot_model = planner::LoadUrdfFile(task_.robot.urdf_path).model;
-    const std::optional<int> ee_link = robot_model->FindLink(task_.robot.end_effector);
+    const std::shared_ptr<const planner::Model>& robot_model = scene_.robot.model;
+    const std::optional<int> ee_link = robot_model->FindLink(scene_.robot.end_effector_link);
     if (ee_link) {
       planner::KinematicsData fk = planner::MakeKinematicsData(*robot_model);
       for (StepTrack& track : tracks_) {
         const planner::StepPlan& sp = *track.plan;
-        const std::vector<std::string>& names =
-            sp.variable_names.empty() ? sp.trajectory->variable_names() : sp.variable_names;
         for (const planner::StepEvent& e : sp.events) {
           if (e.kind != planner::StepEvent::Kind::kAttach) continue;
           const int n = track.trajectory->num_variables();
@@ -291,10 +283,7 @@ class ClosedLoop {
           Eigen::Matrix<double, 6, 1> base;
           for (int b = 0; b < 6; ++b) base[b] = q[track.base_index[b]];
           Eigen::VectorXd q_robot = robot_model->HomePositions();
-          for (int v = 0; v < n; ++v) {
-            const auto j = robot_model->FindJoint(names[v]);
-            if (j && robot_model->joint(*j).q_index >= 0) q_robot[robot_model->joint(*j).q_index] = q[v];
-          }
+          track.variables.Apply(q, nullptr, &q_robot, nullptr);
           planner::CalcForwardKinematics(*robot_model, planner::PoseFromBaseConfiguration(base), q_robot, &fk);
           track.p_WE_planned_attach = fk.X_WL[*ee_link].translation();
         }
@@ -450,7 +439,7 @@ class ClosedLoop {
     return out;
   }
 
-  Eigen::Matrix3d HandRotation() const { return physics_->RobotLinkPose(task_.robot.end_effector).linear(); }
+  Eigen::Matrix3d HandRotation() const { return physics_->RobotLinkPose(scene_.robot.end_effector_link).linear(); }
 
   // Sets step k's offset blend when it starts (see ReferenceOffset).
   void BeginStep(int k) {
@@ -532,7 +521,7 @@ class ClosedLoop {
           // The integrators hold the free-flight biases now; while the object is held they also take
           // up its load (a drawer's friction, a toy's weight). Kept to be restored at the release.
           free_flight_integrals_ = {vehicle_ws_->position_integral, vehicle_ws_->attitude_integral};
-          const Eigen::Isometry3d X_WE = physics_->RobotLinkPose(task_.robot.end_effector);
+          const Eigen::Isometry3d X_WE = physics_->RobotLinkPose(scene_.robot.end_effector_link);
           const Eigen::Vector3d p_W_grasp = (physics_->ObjectLinkPose(event.object, event.link) * X_LE).translation();
           grasp_offset_E_ = X_WE.linear().transpose() * (X_WE.translation() - p_W_grasp);
         }
@@ -903,6 +892,7 @@ class ClosedLoop {
   std::mt19937 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   SimulationResult result_;
+  planner::SceneInstance scene_;
   std::unique_ptr<PhysicsWorld> physics_;
   std::unique_ptr<control::VehicleController> vehicle_;
   std::unique_ptr<control::VehicleControllerWorkspace> vehicle_ws_;

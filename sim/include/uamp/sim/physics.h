@@ -40,6 +40,7 @@
 
 #include "uamp/control/platform.h"
 #include "uamp/model/task.h"
+#include "uamp/model_io/scene.h"
 
 namespace uamp::sim {
 
@@ -78,11 +79,13 @@ struct GraspOutcome {
 
 class PhysicsWorld {
  public:
-  /// Builds the robot and every scene object of `task` at the task's start state. Models missing from the
-  /// task (RobotSpec::model / SceneObject::model null) are imported from their URDF. Throws
-  /// std::invalid_argument when the robot does not follow the naming contract (control::PlatformModel) or
-  /// an option is out of range.
-  PhysicsWorld(const planner::Task& task, const PhysicsOptions& options = {});
+  /// Builds the robot and every scene object of `scene` at its start state (the robot's declared arm
+  /// joints, or control::PlatformOptions' when it declares none). Throws std::invalid_argument when the
+  /// robot does not follow the naming contract (control::PlatformModel) or an option is out of range.
+  explicit PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOptions& options = {});
+  /// The world of InstantiateScene(task) (model_io/scene.h): models missing from the task are imported
+  /// from their files. Throws as InstantiateScene does, and as above.
+  explicit PhysicsWorld(const planner::Task& task, const PhysicsOptions& options = {});
   ~PhysicsWorld();
   PhysicsWorld(const PhysicsWorld&) = delete;
   PhysicsWorld& operator=(const PhysicsWorld&) = delete;
