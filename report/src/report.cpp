@@ -11,8 +11,8 @@
 #include <string_view>
 #include <vector>
 
-#include "scene.h"
 #include "uamp/model/kinematics.h"
+#include "uamp/model_io/scene.h"
 
 namespace uamp::report {
 namespace assets {
@@ -145,14 +145,14 @@ Json ModelJson(const Model& model, MeshTable* meshes) {
               {"order", model.joint_order()}, {"positions", model.PositionNames()}};
 }
 
-Json PlannedJson(const std::vector<PlannedFrame>& frames, const SceneModels& models,
+Json PlannedJson(const std::vector<PlannedFrame>& frames, const planner::SceneInstance& scene,
                  const planner::Task& task, double rate_hz) {
   Json columns = Json::array({"t", "step"});
   for (const char* name : planner::kVirtualBaseJointNames) columns.push_back(name);
-  for (const std::string& name : models.robot.model->PositionNames()) columns.push_back(name);
-  for (std::size_t i = 0; i < models.objects.size(); ++i) {
+  for (const std::string& name : scene.robot.model->PositionNames()) columns.push_back(name);
+  for (std::size_t i = 0; i < scene.start.objects.size(); ++i) {
     const std::string& object = task.scene[i].name;
-    for (const std::string& name : models.objects[i]->PositionNames())
+    for (const std::string& name : scene.start.objects[i].model->PositionNames())
       columns.push_back(object + "/" + name);
     for (const char* field : {"@x", "@y", "@z", "@qx", "@qy", "@qz", "@qw", "@held"}) {
       columns.push_back(object + "/" + field);
@@ -364,14 +364,14 @@ std::string RenderReport(const planner::Task& task, const planner::PlanResult& p
     throw std::invalid_argument("max_mesh_triangles must not be negative");
   }
   const std::vector<PlannedFrame> frames = ReplayPlan(task, plan, options.replay_rate_hz);
-  const SceneModels models = LoadSceneModels(task);
+  const planner::SceneInstance scene = planner::InstantiateScene(task);
 
   MeshTable meshes(options.max_mesh_triangles);
   Json model_list = Json::array();
-  model_list.push_back(ModelJson(*models.robot.model, &meshes));
+  model_list.push_back(ModelJson(*scene.robot.model, &meshes));
   Json objects = Json::array();
-  for (std::size_t i = 0; i < models.objects.size(); ++i) {
-    model_list.push_back(ModelJson(*models.objects[i], &meshes));
+  for (std::size_t i = 0; i < scene.start.objects.size(); ++i) {
+    model_list.push_back(ModelJson(*scene.start.objects[i].model, &meshes));
     objects.push_back(Json{{"name", task.scene[i].name},
                            {"kind", planner::ObjectKindName(task.scene[i].kind)},
                            {"model", i + 1}});
@@ -391,13 +391,13 @@ std::string RenderReport(const planner::Task& task, const planner::PlanResult& p
             {"steps", StepsJson(plan)},
             {"robot",
              {{"model", 0},
-              {"end_effector", models.robot.end_effector_link},
-              {"gripper_joint", models.robot.gripper_joint},
-              {"arm_joints", models.robot.arm_joints}}},
+              {"end_effector", scene.robot.end_effector_link},
+              {"gripper_joint", scene.robot.gripper_joint},
+              {"arm_joints", scene.robot.arm_joints}}},
             {"objects", std::move(objects)},
             {"models", std::move(model_list)},
             {"meshes", std::move(meshes.json())},
-            {"planned", PlannedJson(frames, models, task, options.replay_rate_hz)},
+            {"planned", PlannedJson(frames, scene, task, options.replay_rate_hz)},
             {"sim", std::move(sim)},
             {"sim_notice", notice}};
 
