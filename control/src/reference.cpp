@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "uamp/model/demand.h"
+#include "uamp/model/plan_variables.h"
 #include "uamp/model/vkc.h"
 
 namespace uamp::control {
@@ -38,20 +39,14 @@ TrajectoryReference::TrajectoryReference(std::shared_ptr<const planner::Trajecto
                                          const PlatformModel& platform)
     : trajectory_(std::move(trajectory)) {
   if (!trajectory_) throw std::invalid_argument("no trajectory");
-  const std::vector<std::string>& names = trajectory_->variable_names();
-  const auto find = [&](const std::string& name) {
-    for (int i = 0; i < static_cast<int>(names.size()); ++i) {
-      if (names[i] == name) return i;
-    }
-    return -1;
-  };
+  const planner::PlanVariableMap variables(trajectory_->variable_names());
   std::string missing;
   for (int k = 0; k < 6; ++k) {
-    base_index_[k] = find(planner::kVirtualBaseJointNames[k]);
+    base_index_[k] = variables.base_variables()[k];
     if (base_index_[k] < 0) missing += std::string(" ") + planner::kVirtualBaseJointNames[k];
   }
   for (const ArmBody& body : platform.arm()) {
-    arm_index_.push_back(find(body.joint_name));
+    arm_index_.push_back(variables.Find(body.joint_name));
     if (arm_index_.back() < 0) missing += " " + body.joint_name;
   }
   if (!missing.empty()) {
