@@ -5,6 +5,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace uamp::proto {
 
@@ -51,7 +53,7 @@ Json Step(const StepPlan& s, int index, bool timing) {
          {"message", s.message}};
   j["held"] = s.held_object.empty() ? Json(nullptr)
                                     : Json{{"object", s.held_object}, {"link", s.held_link}};
-  j["joints"] = s.variable_names;
+  j["joints"] = s.trajectory ? s.trajectory->variable_names() : std::vector<std::string>{};
   if (s.trajectory) {
     Json times = Json::array(), positions = Json::array(), velocities = Json::array();
     for (int k = 0; k < s.trajectory->num_knots(); ++k) {
@@ -212,10 +214,11 @@ PlanResult PlanFromJson(const std::string& text) {
     }
     const Json& joints = Member(s, "joints", p);
     if (!joints.is_array()) Fail(p + "/joints", "expected an array of joint names");
+    std::vector<std::string> names;
     for (std::size_t k = 0; k < joints.size(); ++k) {
-      step.variable_names.push_back(ReadString(joints[k], p + "/joints/" + std::to_string(k)));
+      names.push_back(ReadString(joints[k], p + "/joints/" + std::to_string(k)));
     }
-    const std::size_t n = step.variable_names.size();
+    const std::size_t n = names.size();
     if (s.contains("trajectory") && !s["trajectory"].is_null()) {
       const std::string tp = p + "/trajectory";
       const Json& t = s["trajectory"];
@@ -235,7 +238,7 @@ PlanResult PlanFromJson(const std::string& text) {
         vk.push_back(ReadVector(velocities[k], tp + "/velocities" + kp, n));
       }
       try {
-        step.trajectory.emplace(std::move(tk), std::move(qk), std::move(vk), step.variable_names);
+        step.trajectory.emplace(std::move(tk), std::move(qk), std::move(vk), std::move(names));
       } catch (const std::invalid_argument& e) {
         Fail(tp, e.what());
       }

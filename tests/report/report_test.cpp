@@ -89,7 +89,7 @@ TEST_F(ReplayTest, RobotFollowsTheTrajectories) {
     const planner::Trajectory& traj = *p.plan.steps[f.step].trajectory;
     Eigen::VectorXd x(traj.num_variables()), xd(traj.num_variables()), xdd(traj.num_variables());
     traj.Evaluate(f.time_s - step_start[f.step], x, xd, xdd);
-    const std::vector<std::string>& names = p.plan.steps[f.step].variable_names;
+    const std::vector<std::string>& names = traj.variable_names();
     for (std::size_t k = 0; k < names.size(); ++k) {
       double replayed = 0.0;
       if (k < 6) {
@@ -179,7 +179,7 @@ TEST(ReplayErrors, BadRateAndMismatchedPlan) {
   EXPECT_THROW(ReplayPlan(p.task, p.plan, 0.0), std::invalid_argument);
   EXPECT_THROW(ReplayPlan(p.task, p.plan, std::nan("")), std::invalid_argument);
   planner::PlanResult bad = p.plan;
-  std::vector<std::string> names = bad.steps[0].variable_names;
+  std::vector<std::string> names = bad.steps[0].trajectory->variable_names();
   names[7] = "no_such_joint";
   const planner::Trajectory t = *bad.steps[0].trajectory;  // a copy: emplace destroys the old one
   bad.steps[0].trajectory.emplace(t.knot_times(), t.knot_positions(), t.knot_velocities(), names);

@@ -29,7 +29,6 @@ planner::StepPlan GotoStep(const std::vector<Eigen::VectorXd>& waypoints) {
   planner::StepPlan step;
   step.action = "goto";
   step.status = planner::PlanStatus::kSuccess;
-  step.variable_names = kVariables;
   step.trajectory = planner::TimeParameterize(waypoints, limits);
   return step;
 }
@@ -108,7 +107,6 @@ TEST(Simulate, BaseAnglesWrappedBetweenKnotsAreTheSameAttitude) {
   planner::StepPlan step;
   step.action = "goto";
   step.status = planner::PlanStatus::kSuccess;
-  step.variable_names = kVariables;
   step.trajectory = planner::Trajectory({0.0, 1.0, 2.0}, {a, b, b}, {zero, zero, zero}, kVariables);
   plan.steps.push_back(step);
   plan.duration_s = 2.0;
@@ -151,7 +149,6 @@ TEST(Simulate, AnImpossibleReferenceIsReportedAsDivergenceNotACrash) {
   planner::StepPlan step;
   step.action = "goto";
   step.status = planner::PlanStatus::kSuccess;
-  step.variable_names = kVariables;
   step.trajectory = planner::Trajectory(times, q, v, kVariables);
   plan.steps.push_back(step);
   const SimulationResult result = Simulate(task, plan);
@@ -176,7 +173,8 @@ TEST(Simulate, PlansThatDoNotFitTheTaskAreInvalid) {
     planner::PlanResult renamed = plan;
     std::vector<std::string> names = kVariables;
     names[2] = "base_zz";
-    renamed.steps[0].variable_names = names;
+    const planner::Trajectory& t = *plan.steps[0].trajectory;
+    renamed.steps[0].trajectory.emplace(t.knot_times(), t.knot_positions(), t.knot_velocities(), names);
     const SimulationResult r = Simulate(task, renamed);
     EXPECT_EQ(r.status, SimulationStatus::kInvalidPlan);
     EXPECT_EQ(r.message, "step 0 has no variable 'base_z'");

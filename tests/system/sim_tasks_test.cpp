@@ -172,7 +172,7 @@ TEST(WrongPlan, DoorOpeningWithTheBaseOffTheChainFailsOrPushesHard) {
   const planner::Trajectory& t = *step.trajectory;
   std::vector<Eigen::VectorXd> positions = t.knot_positions();
   const int base_x = 0;
-  ASSERT_EQ(step.variable_names[base_x], "base_x");
+  ASSERT_EQ(t.variable_names()[base_x], "base_x");
   for (Eigen::VectorXd& q : positions) q[base_x] -= 0.05;
   step.trajectory = planner::Trajectory(t.knot_times(), positions, t.knot_velocities(), t.variable_names());
   const SimulationResult r = Simulate(p.task, wrong);

@@ -51,7 +51,7 @@ void ExpectStepsKeepConstraints(const PlanResult& plan, const Task& task, const 
     if (!hull_distances) {
       EXPECT_GE(s.metrics.min_clearance_m, task.planner.safety_distance);
     }
-    EXPECT_EQ(s.trajectory->variable_names(), s.variable_names);
+    EXPECT_EQ(static_cast<int>(s.trajectory->variable_names().size()), s.trajectory->num_variables());
   }
 }
 
@@ -152,7 +152,7 @@ TEST(PartNetDoor, OpensByItsKnob) {
   EXPECT_EQ(open.target_joint, "door/joint_1");
   // Both joints between the knob and the door's base are chain variables, inverted.
   int door_variables = 0;
-  for (const std::string& name : open.variable_names) door_variables += name.rfind("door/", 0) == 0;
+  for (const std::string& name : open.trajectory->variable_names()) door_variables += name.rfind("door/", 0) == 0;
   EXPECT_EQ(door_variables, 1) << "only the hinge moves; the knob joint is locked";
 }
 

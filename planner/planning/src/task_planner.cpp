@@ -663,8 +663,7 @@ class TaskPlanner {
     std::vector<std::string> names = vkc.model().PositionNames();
     Eigen::VectorXd sign = Eigen::VectorXd::Ones(n);
     for (int i = 0; i < n; ++i) sign[i] = vkc.variables()[i].sign;
-    if (step->variable_names.empty()) step->variable_names = names;
-    if (step->variable_names != names) {
+    if (step->trajectory && step->trajectory->variable_names() != names) {
       throw StepFailure{PlanStatus::kInvalidTask,
                         "internal: the segments of one step have different chain variables"};
     }

@@ -84,8 +84,8 @@ struct StepPlan {
   std::string action;  ///< "goto", "pick", "place", "move_joint", "release".
   PlanStatus status = PlanStatus::kSkipped;
   std::string message;
-  std::vector<std::string> variable_names;
-  std::optional<Trajectory> trajectory;  ///< Set when status is success.
+  /// Set when status is success. Its variable_names() name the step's variables (see above).
+  std::optional<Trajectory> trajectory;
   std::vector<StepEvent> events;
   StepMetrics metrics;
   /// What is held during the step (object name, grasped link), empty if nothing.
