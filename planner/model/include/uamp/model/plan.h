@@ -8,7 +8,8 @@
 /// Trajectory variables of a step: the six virtual base joints (base_x … base_yaw: position of the
 /// body frame and intrinsic x-y-z Euler angles, vkc.h), the robot's arm and gripper joints, and the
 /// joints of the held object that the step moves, named "<object>/<joint>" and given in the
-/// object's own convention (the door angle, not its inverted value).
+/// object's own convention (the door angle, not its inverted value). PlanVariableMap
+/// (plan_variables.h) maps them to the base, robot and object joints.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -83,8 +84,8 @@ struct StepPlan {
   std::string action;  ///< "goto", "pick", "place", "move_joint", "release".
   PlanStatus status = PlanStatus::kSkipped;
   std::string message;
-  std::vector<std::string> variable_names;
-  std::optional<Trajectory> trajectory;  ///< Set when status is success.
+  /// Set when status is success. Its variable_names() name the step's variables (see above).
+  std::optional<Trajectory> trajectory;
   std::vector<StepEvent> events;
   StepMetrics metrics;
   /// What is held during the step (object name, grasped link), empty if nothing.
