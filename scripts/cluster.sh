@@ -22,8 +22,8 @@
 #
 # Balancing: `leastconn`, each server's `maxconn` equal to its workers (more connections queue in
 # HAProxy, not in a busy server); a health check every second that sends a JSON-RPC `ping` and
-# expects `"pong":true` (two failures take a server out, one success brings it back); a connection
-# that a server refuses marks that server down at once and is re-dispatched to another one.
+# expects `"pong":true` (two failures take a server out, one success brings it back); a refused
+# connection marks its server down at once and is re-dispatched to another one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -88,13 +88,15 @@ class StepPlan:
         return f"StepPlan({self.index}, {self.action!r}, {self.status!r}, {self.duration:.2f} s)"
 
 
-class Plan:
-    """A plan document (`uamp.plan/1`)."""
+class _Document:
+    """A document kept as it was read; subclasses name its format."""
+
+    FORMAT = ""
+    WHAT = ""
 
     def __init__(self, document, text=None):
-        self._d = _document(document, PLAN_FORMAT, "plan")
+        self._d = _document(document, self.FORMAT, self.WHAT)
         self._text = text
-        self.steps = [StepPlan(step) for step in self._d.get("steps", [])]
 
     @classmethod
     def from_dict(cls, document):
@@ -114,25 +116,39 @@ class Plan:
 
     status = property(lambda self: self._d.get("status"))
     message = property(lambda self: self._d.get("message", ""))
-    failed_step = property(lambda self: self._d.get("failed_step", -1))
-    task = property(lambda self: self._d.get("task"))
-    totals = property(lambda self: dict(self._d.get("totals", {})))
-    warnings = property(lambda self: list(self._d.get("warnings", [])))
 
     @property
     def succeeded(self):
         return self.status == "success"
 
+
+class Plan(_Document):
+    """A plan document (`uamp.plan/1`)."""
+
+    FORMAT = PLAN_FORMAT
+    WHAT = "plan"
+
+    def __init__(self, document, text=None):
+        super().__init__(document, text)
+        self.steps = [StepPlan(step) for step in self._d.get("steps", [])]
+
+    failed_step = property(lambda self: self._d.get("failed_step", -1))
+    task = property(lambda self: self._d.get("task"))
+    totals = property(lambda self: dict(self._d.get("totals", {})))
+    warnings = property(lambda self: list(self._d.get("warnings", [])))
+
     def __repr__(self):
         return f"Plan({self.task!r}, {self.status!r}, {len(self.steps)} steps)"
 
 
-class Simulation:
+class Simulation(_Document):
     """A simulation document (`uamp.sim/1`), its time series as numpy columns."""
 
+    FORMAT = SIMULATION_FORMAT
+    WHAT = "simulation"
+
     def __init__(self, document, text=None):
-        self._d = _document(document, SIMULATION_FORMAT, "simulation")
-        self._text = text
+        super().__init__(document, text)
         series = self._d.get("timeseries") or {}
         self.columns = list(series.get("columns", []))
         data = np.asarray(series.get("data", []), dtype=float)
@@ -140,30 +156,8 @@ class Simulation:
                            for i, name in enumerate(self.columns)}
         self.rate_hz = series.get("rate_hz")
 
-    @classmethod
-    def from_dict(cls, document):
-        return cls(document)
-
-    @classmethod
-    def from_json(cls, text):
-        """The document of `text`; to_json() gives back these bytes."""
-        return cls(json.loads(text), text)
-
-    def to_dict(self):
-        return copy.deepcopy(self._d)
-
-    def to_json(self):
-        """The JSON text it was read from, else the document written with json.dumps."""
-        return self._text if self._text is not None else json.dumps(self._d, indent=1)
-
-    status = property(lambda self: self._d.get("status"))
-    message = property(lambda self: self._d.get("message", ""))
     steps = property(lambda self: copy.deepcopy(self._d.get("steps", [])))
     tracking = property(lambda self: dict(self._d.get("tracking", {})))
-
-    @property
-    def succeeded(self):
-        return self.status == "success"
 
     def __getitem__(self, column):
         """The time series column `column` ("t", "x", "ref_x", "T_1", ...) as a numpy array."""

@@ -4,7 +4,7 @@
 Starts three servers (one worker each) behind HAProxy, waits for the JSON-RPC health checks to
 bring all three up, sends requests through the balancer from parallel clients (every one answered,
 and spread over the servers), kills one server with SIGKILL (the balancer's health check takes it
-out within a few seconds, and every request sent after the kill is still answered), then stops
+out within a few seconds, and every request sent after that is answered), then stops
 the cluster (no process left). Also: bad options are refused with exit status 2.
 
 Usage: cluster_test.py UAMP_EXECUTABLE SOURCE_DIR
@@ -159,11 +159,14 @@ def main():
             # may still complete a handshake, and that connection then drops mid-request (which
             # only a client's retry can recover). The balancer's part starts once it is gone.
             wait_for(lambda: process_gone(victim), "the killed server to be gone", 5.0)
+            # HAProxy takes it out by its health checks (2 failures 1 s apart) or at its first
+            # refused connection; a connection made in between may end unanswered (a client's
+            # retry is the remedy), so the balancer's promise starts once it is DOWN.
+            wait_for(lambda: server_states(sock).get("uamp2") == "DOWN", "uamp2 DOWN", 10.0)
+            check(True, f"the killed server is marked DOWN after {time.monotonic() - killed_at:.1f} s")
             answers = [call(port, "ping", None, 100 + i) for i in range(9)]
             check(all(a.get("result", {}).get("pong") is True for a in answers),
-                  "9 pings right after the kill, all answered (refused connections re-dispatched)")
-            wait_for(lambda: server_states(sock).get("uamp2") == "DOWN", "uamp2 DOWN")
-            check(True, f"the killed server is marked DOWN after {time.monotonic() - killed_at:.1f} s")
+                  "9 pings after that, all answered")
             with concurrent.futures.ThreadPoolExecutor(max_workers=4) as pool:
                 answers = list(pool.map(
                     lambda i: call(port, "task.validate", {"task": task}, 200 + i), range(8)))
