@@ -9,10 +9,10 @@
 /// request's id and come back in completion order.
 ///
 /// Plans run in parallel on the workers and are reproducible: OMPL's random numbers normally come
-/// from one process-global seed generator (uamp/planner/sampling.h), so each plan's worker draws them from
-/// a seed stream of its own instead, started from the task's seed exactly as a fresh `uamp plan`
-/// process starts OMPL's (planner/planning/include/uamp/planner/ompl_seeds.h). The plan of a task over the protocol is then the
-/// plan `uamp plan` writes, whatever else the server runs before or meanwhile.
+/// from one process-global seed generator (uamp/planner/sampling.h), so each plan's worker draws
+/// them from a seed stream of its own instead, started from the task's seed exactly as a fresh
+/// `uamp plan` process starts OMPL's (uamp/planner/ompl_seeds.h). The plan of a task over the
+/// protocol is then the plan `uamp plan` writes, whatever else the server runs before or meanwhile.
 
 #include <cstddef>
 #include <cstdint>
