@@ -100,9 +100,14 @@ RpcRequest Check(SortedJson message, const std::vector<RepeatedKey>& repeated) {
     request.id = id.dump();
   }
   for (const auto& [key, value] : message.items()) {
-    if (key != "jsonrpc" && key != "method" && key != "params" && key != "id") {
-      return invalid("unknown member \"" + key + "\" (members: jsonrpc, method, params, id)");
+    if (key != "jsonrpc" && key != "method" && key != "params" && key != "id" && key != "token") {
+      return invalid("unknown member \"" + key +
+                     "\" (members: jsonrpc, method, params, id, token)");
     }
+  }
+  if (message.contains("token")) {
+    if (!message["token"].is_string()) return invalid("\"token\" must be a string");
+    request.token = message["token"].get<std::string>();
   }
   if (!message.contains("jsonrpc") || message["jsonrpc"] != "2.0") {
     return invalid("\"jsonrpc\" must be \"2.0\"");

@@ -169,3 +169,31 @@ def test_bad_addresses_are_refused_clearly():
         uamp.Client("localhost")
     with pytest.raises(OSError):
         uamp.Client("127.0.0.1:1", connect_timeout=2)
+
+
+def test_a_token_server_needs_the_clients_token(tmp_path):
+    token = "a-python-shared-secret-0123456789"
+    token_file = tmp_path / "token"
+    token_file.write_text(token + "\n")
+    token_file.chmod(0o600)
+    process = subprocess.Popen([EXECUTABLE, "serve", "--port", "0", "--workers", "1",
+                                "--token-file", str(token_file)],
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        address = process.stdout.readline().split()[-1]
+        with uamp.Client(address, timeout=60) as anonymous:
+            assert anonymous.ping()
+            with pytest.raises(uamp.Unauthorized) as raised:
+                anonymous.server_info()
+            assert raised.value.code == uamp.UNAUTHORIZED
+        with uamp.Client(address, timeout=60, token="wrong-" + token) as wrong:
+            with pytest.raises(uamp.Unauthorized, match="wrong"):
+                wrong.plan(HOP)
+        with uamp.Client(address, timeout=60, token=token) as right:
+            assert right.server_info()["token_required"] is True
+            assert right.plan(HOP).status == "success"
+            results = right.batch([("server.info", None), ("ping", None)])
+            assert results[0]["token_required"] is True and results[1] == {"pong": True}
+    finally:
+        process.terminate()
+        process.wait(timeout=30)

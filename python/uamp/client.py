@@ -32,6 +32,7 @@ CANCELLED = -32800
 SERVER_TIMEOUT = -32001
 BUSY = -32002
 REQUEST_TOO_LARGE = -32003
+UNAUTHORIZED = -32004
 
 
 class RpcError(Exception):
@@ -67,6 +68,10 @@ class Busy(RpcError):
     """-32002: the server's queue is full (`data` has its limits)."""
 
 
+class Unauthorized(RpcError):
+    """-32004: the server needs a token (`Client(token=...)`) and this one's was missing or wrong."""
+
+
 class RequestTimeout(TimeoutError):
     """The client stopped waiting (its `timeout`); the request was cancelled on the server."""
 
@@ -76,7 +81,7 @@ class ConnectionLost(ConnectionError):
 
 
 _ERRORS = {INVALID_PARAMS: InvalidParams, CANCELLED: Cancelled, SERVER_TIMEOUT: ServerTimeout,
-           BUSY: Busy}
+           BUSY: Busy, UNAUTHORIZED: Unauthorized}
 
 
 def _error(error):
@@ -151,11 +156,15 @@ class Request:
 
 class Client:
     """A connection to `uamp serve`. `address` is "HOST:PORT" or (host, port); `timeout` [s] is
-    the default wait of every call (None: no limit)."""
+    the default wait of every call (None: no limit); `token` is the server's shared secret
+    (`uamp serve --token-file`), sent with every request (None: the server needs none)."""
 
-    def __init__(self, address="127.0.0.1:7700", timeout=None, connect_timeout=10.0):
+    def __init__(self, address="127.0.0.1:7700", timeout=None, connect_timeout=10.0, token=None):
         self.address = _parse_address(address)
         self.timeout = timeout
+        if token is not None and not isinstance(token, str):
+            raise TypeError("the token must be a string")
+        self._token = token
         self._socket = socket.create_connection(self.address, timeout=connect_timeout)
         self._socket.settimeout(None)
         self._reader = self._socket.makefile("r", encoding="utf-8", newline="\n")
@@ -226,13 +235,24 @@ class Client:
 
     # -- generic calls ---------------------------------------------------------------------
 
+    _NO_ID = object()
+
+    def _message(self, method, params, request_id=_NO_ID):
+        """One JSON-RPC request object (a notification without `request_id`), with the token."""
+        message = {"jsonrpc": "2.0", "method": method}
+        if request_id is not Client._NO_ID:
+            message["id"] = request_id
+        if params is not None:
+            message["params"] = params
+        if self._token is not None:
+            message["token"] = self._token
+        return message
+
     def submit(self, method, params=None):
         """Sends a request and returns its Request at once."""
         request_id = next(self._ids)
         request = Request(self, request_id, method)
-        message = {"jsonrpc": "2.0", "id": request_id, "method": method}
-        if params is not None:
-            message["params"] = params
+        message = self._message(method, params, request_id)
         with self._lock:
             self._pending[request_id] = request
         try:
@@ -249,10 +269,7 @@ class Client:
 
     def notify(self, method, params=None):
         """A notification: sent, never answered."""
-        message = {"jsonrpc": "2.0", "method": method}
-        if params is not None:
-            message["params"] = params
-        self._send(message)
+        self._send(self._message(method, params))
 
     def batch(self, calls, timeout=None):
         """Sends [(method, params), ...] as one batch; returns, in the same order, each result or
@@ -263,10 +280,7 @@ class Client:
         ids = [next(self._ids) for _ in calls]
         messages = []
         for request_id, (method, params) in zip(ids, calls):
-            message = {"jsonrpc": "2.0", "id": request_id, "method": method}
-            if params is not None:
-                message["params"] = params
-            messages.append(message)
+            messages.append(self._message(method, params, request_id))
         request = Request(self, tuple(ids), "batch")
         with self._lock:
             self._pending[frozenset(ids)] = request

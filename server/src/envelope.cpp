@@ -14,6 +14,20 @@ Envelope Decide(proto::RpcRequest request, const Methods& methods, int running, 
   } else if (request.error && request.error->code == error::kParseError) {
     e.method = "(parse error)";
   }
+  // The envelope's errors come first; then the token, before anything about the method is said.
+  if (request.error && request.error->code != error::kInvalidParams) {
+    e.reply = ErrorReply(*request.error);
+    return e;
+  }
+  const std::string& token = methods.options().token;
+  if (!token.empty() && e.method != "ping" && !TokenMatches(request.token, token)) {
+    e.reply = Reply::Error(
+        error::kUnauthorized,
+        request.token ? "unauthorized: the token is wrong"
+                      : "unauthorized: this server needs a token; send it as the request's "
+                        "\"token\" member (README, \"Access control\")");
+    return e;
+  }
   if (request.error) {
     e.reply = ErrorReply(*request.error);
     return e;

@@ -176,7 +176,9 @@ json Methods::Info(int running, int queued) const {
            {{"workers", options_.workers},
             {"queue", options_.queue},
             {"timeout_s", options_.timeout_s},
-            {"max_line_bytes", options_.max_line_bytes}}},
+            {"max_line_bytes", options_.max_line_bytes},
+            {"max_connections", options_.max_connections}}},
+          {"token_required", !options_.token.empty()},
           {"models_root", !options_.models_dir.empty()},
           {"load", {{"running", running}, {"queued", queued}}}};
 }

@@ -34,6 +34,8 @@ class Methods {
   Reply Run(const std::string& method, const proto::TaskMethodParams& params,
             const std::atomic<bool>& cancel) const;
 
+  const ServerOptions& options() const { return options_; }
+
   /// The result of server.info.
   nlohmann::json Info(int running, int queued) const;
 

@@ -64,7 +64,36 @@ std::string CheckOptions(const ServerOptions& o) {
     return "the shutdown grace must be >= 0 s and at most " +
            std::to_string(static_cast<long>(kMaxTimeoutS)) + " s";
   }
+  if (o.max_connections < 1 || o.max_connections > 100000) {
+    return "the connection limit must be within 1 … 100000";
+  }
+  if (!o.token.empty() && o.token.size() < kMinTokenBytes) {
+    return "the token must have at least " + std::to_string(kMinTokenBytes) +
+           " bytes (a short one is guessed by trying)";
+  }
+  asio::error_code ec;
+  const asio::ip::address address = asio::ip::make_address(o.host, ec);
+  if (ec) return "cannot listen on \"" + o.host + "\": not an IP address";
+  if (!address.is_loopback() && o.token.empty() && !o.insecure) {
+    return "refusing to listen on " + o.host +
+           " without a token: anyone who reaches it could make this machine plan and simulate. "
+           "Give a token file (--token-file), or --insecure on a network you trust";
+  }
   return "";
+}
+
+bool TokenMatches(const std::optional<std::string>& given, const std::string& expected) {
+  if (!given) return false;
+  // Constant time in the token's content: every byte of the longer string is looked at.
+  const std::string& a = *given;
+  const std::size_t n = std::max(a.size(), expected.size());
+  unsigned char difference = a.size() == expected.size() ? 0 : 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < expected.size() ? static_cast<unsigned char>(expected[i]) : 0;
+    difference |= static_cast<unsigned char>(x ^ y);
+  }
+  return difference == 0;
 }
 
 class Connection;
@@ -83,6 +112,8 @@ struct Request {
   std::shared_ptr<Job> job;
   std::unique_ptr<asio::steady_timer> timer;
   int forced_error = 0;  // kCancelled or kTimeout once decided
+  std::string forced_message;       // The answer's message with forced_error.
+  Clock::time_point interrupted{};  // When forced_error was decided.
   bool done = false;
   std::shared_ptr<Batch> batch;
   std::size_t slot = 0;
@@ -158,6 +189,7 @@ class Server::Impl {
 
  private:
   void Accept();
+  void Refuse(tcp::socket socket);
   void BeginShutdown();
   void CheckShutdown();
 
@@ -193,7 +225,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::vector<std::shared_ptr<Request>> requests;
     for (auto& [key, r] : inflight_) requests.push_back(r);
     for (const std::shared_ptr<Request>& r : requests) {
-      if (r->forced_error == 0) r->forced_error = error::kCancelled;
+      if (r->forced_error == 0) {
+        MarkInterrupted(*r, error::kCancelled, "cancelled: the server is shutting down");
+      }
       if (!r->job) continue;
       r->job->cancel = true;
       const bool never_runs =
@@ -205,6 +239,43 @@ class Connection : public std::enable_shared_from_this<Connection> {
   }
 
   bool Idle() const { return inflight_.empty() && writes_.empty() && !writing_; }
+
+  // The client closed the connection (EOF: at least its sending side) or it broke: nobody reads
+  // the answers any more, so its queued requests are dropped and its running ones cancelled (their
+  // workers stop at the next check of the cancel flag); the connection closes once they have.
+  void HangUp(const std::string& reason) {
+    if (closed_ || hung_up_) return;
+    hung_up_ = true;
+    eof_ = true;
+    // Answers not yet on their way are dropped (the one being written, if any, finishes).
+    while (writes_.size() > (writing_ ? 1u : 0u)) {
+      pending_write_bytes_ -= writes_.back().size();
+      writes_.pop_back();
+    }
+    std::vector<std::shared_ptr<Request>> requests;
+    for (auto& [key, r] : inflight_) {
+      if (!r->done && r->forced_error == 0) requests.push_back(r);
+    }
+    int queued = 0;
+    for (const std::shared_ptr<Request>& r : requests) {
+      const bool was_queued = r->job && server_.pool().RemoveQueued(r->job.get());
+      queued += was_queued ? 1 : 0;
+      if (was_queued) r->job->cancel = true;
+      MarkInterrupted(*r, error::kCancelled, "cancelled: the client hung up");
+      if (was_queued) {
+        Finish(r, Reply());
+      } else if (r->job) {
+        r->job->cancel = true;
+      }
+    }
+    if (!requests.empty()) {
+      const int running = static_cast<int>(requests.size()) - queued;
+      server_.Log(UtcNow() + " " + peer_ + " hung up (" + reason + "): cancelled " +
+                  std::to_string(queued) + " queued and " + std::to_string(running) +
+                  " running request" + (running == 1 ? "" : "s"));
+    }
+    MaybeClose();
+  }
 
   void Close() {
     if (closed_) return;
@@ -233,12 +304,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
       self->reading_ = false;
       if (self->closed_) return;
       if (ec) {
-        if (ec == asio::error::eof) {
-          self->eof_ = true;
-          self->MaybeClose();
-        } else {
-          self->Close();
-        }
+        self->HangUp(ec == asio::error::eof ? "closed the connection" : ec.message());
         return;
       }
       self->OnData(n);
@@ -349,11 +415,11 @@ class Connection : public std::enable_shared_from_this<Connection> {
     r->timer = std::make_unique<asio::steady_timer>(server_.io());
     r->timer->expires_at(r->received + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(timeout_s)));
-    r->timer->async_wait([weak_request, weak_connection, timeout_s](const asio::error_code& ec) {
+    r->timer->async_wait([weak_request, weak_connection](const asio::error_code& ec) {
       if (ec) return;
       auto connection = weak_connection.lock();
       auto request = weak_request.lock();
-      if (connection && request) connection->Interrupt(request, error::kTimeout, timeout_s);
+      if (connection && request) connection->Interrupt(request, error::kTimeout);
     });
   }
 
@@ -363,7 +429,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     bool cancelled = false;
     if (it != inflight_.end() && !it->second->done && it->second->forced_error == 0) {
       cancelled = true;
-      Interrupt(it->second, error::kCancelled, 0.0);
+      Interrupt(it->second, error::kCancelled);
     }
     Finish(r, Reply::Result({{"cancelled", cancelled}}));
   }
@@ -372,13 +438,19 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Cancels the work of `r` because of `code` (kCancelled or kTimeout). A queued job is answered at
   // once; a running one when its worker returns (the planner checks the flag).
   // `r` by value: it may be the in-flight map's own pointer, which Finish erases.
-  void Interrupt(std::shared_ptr<Request> r, int code, double timeout_s) {
+  void Interrupt(std::shared_ptr<Request> r, int code) {
     if (r->done || r->forced_error != 0) return;
-    r->forced_error = code;
+    MarkInterrupted(*r, code,
+                    code == error::kTimeout ? "timeout: the request ran out of its time" : "cancelled");
     if (!r->job) return;
     r->job->cancel = true;
     if (server_.pool().RemoveQueued(r->job.get())) Finish(r, Reply());
-    (void)timeout_s;
+  }
+
+  static void MarkInterrupted(Request& r, int code, std::string message) {
+    r.forced_error = code;
+    r.forced_message = std::move(message);
+    r.interrupted = Clock::now();
   }
 
   // `r` by value: it may be the in-flight map's own pointer, which this erases.
@@ -386,10 +458,13 @@ class Connection : public std::enable_shared_from_this<Connection> {
     if (r->done) return;
     r->done = true;
     if (r->timer) r->timer->cancel();
-    if (r->forced_error == error::kCancelled) {
-      reply = Reply::Error(error::kCancelled, "cancelled");
-    } else if (r->forced_error == error::kTimeout) {
-      reply = Reply::Error(error::kTimeout, "timeout: the request ran out of its time");
+    std::string stopped_after;  // For the log: how long the work took to stop once interrupted.
+    if (r->forced_error != 0) {
+      reply = Reply::Error(r->forced_error, r->forced_message);
+      char text[64];
+      std::snprintf(text, sizeof(text), " (stopped %.3fs after the cancel)",
+                    std::chrono::duration<double>(Clock::now() - r->interrupted).count());
+      stopped_after = text;
     }
     if (r->job) {
       const auto it = inflight_.find(r->id);
@@ -401,7 +476,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::snprintf(timing, sizeof(timing), "%.3fs", seconds);
     server_.Log(UtcNow() + " " + peer_ + " " + r->method + " id=" +
                 (r->notification ? std::string("-") : r->id) + " " + timing + " " +
-                (reply.is_error ? "error " + std::to_string(reply.code) + " " + reply.message : "ok"));
+                (reply.is_error ? "error " + std::to_string(reply.code) + " " + reply.message : "ok") +
+                stopped_after);
     std::string line = r->notification ? std::string() : ResponseLine(r->id, reply);
     if (r->batch) {
       Batch& b = *r->batch;
@@ -422,7 +498,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
  private:
   void Write(std::string line) {
-    if (closed_) return;
+    if (closed_ || hung_up_) return;
     line += '\n';
     pending_write_bytes_ += line.size();
     writes_.push_back(std::move(line));
@@ -459,6 +535,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   bool reading_ = false;
   bool reading_stopped_ = false;
   bool eof_ = false;
+  bool hung_up_ = false;  // HangUp: the answers have no reader
   bool closed_ = false;
   bool writing_ = false;
   std::deque<std::string> writes_;
@@ -470,12 +547,39 @@ void Server::Impl::Accept() {
   acceptor_.async_accept([this](const asio::error_code& ec, tcp::socket socket) {
     if (stopping_) return;
     if (!ec) {
-      auto connection = std::make_shared<Connection>(*this, std::move(socket));
-      connections_.insert(connection);
-      connection->Start();
+      if (connections_.size() >= static_cast<std::size_t>(options_.max_connections)) {
+        Refuse(std::move(socket));
+      } else {
+        auto connection = std::make_shared<Connection>(*this, std::move(socket));
+        connections_.insert(connection);
+        connection->Start();
+      }
     }
     Accept();
   });
+}
+
+// One connection too many: answered kBusy (id null), then closed.
+void Server::Impl::Refuse(tcp::socket socket) {
+  auto refused = std::make_shared<tcp::socket>(std::move(socket));
+  asio::error_code ec;
+  const tcp::endpoint peer = refused->remote_endpoint(ec);
+  const std::string peer_text =
+      ec ? "?" : peer.address().to_string() + ":" + std::to_string(peer.port());
+  const std::string limit = std::to_string(options_.max_connections);
+  Log(UtcNow() + " " + peer_text + " refused: " + limit + " connections are open (the limit)");
+  auto line = std::make_shared<std::string>(
+      ResponseLine("null", Reply::Error(error::kBusy,
+                                        "server busy: " + limit +
+                                            " connections are open, the server's limit; retry later",
+                                        {{"max_connections", options_.max_connections}})) +
+      "\n");
+  asio::async_write(*refused, asio::buffer(*line),
+                    [refused, line](const asio::error_code&, std::size_t) {
+                      asio::error_code ignored;
+                      refused->shutdown(tcp::socket::shutdown_both, ignored);
+                      refused->close(ignored);
+                    });
 }
 
 void Server::Impl::BeginShutdown() {

@@ -125,7 +125,7 @@ TEST(ReadRpcLine, EnvelopeErrorsKeepTheIdTheyCouldRead) {
   EXPECT_EQ(unknown.error->code, rpc_error::kInvalidRequest);
   // Members are looked at in key order.
   EXPECT_EQ(unknown.error->message,
-            R"(invalid request: unknown member "aa" (members: jsonrpc, method, params, id))");
+            R"(invalid request: unknown member "aa" (members: jsonrpc, method, params, id, token))");
   EXPECT_EQ(unknown.id, R"("x")");
   EXPECT_FALSE(unknown.notification);
   const RpcRequest repeated = ReadOne(R"({"jsonrpc": "2.0", "id": 4, "method": "ping", "method": "plan"})");

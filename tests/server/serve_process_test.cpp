@@ -180,11 +180,17 @@ TEST(ServeProcess, SigintWhenIdleExitsZero) {
 
 TEST(ServeProcess, LimitsFromTheCommandLineReachServerInfo) {
   ServeProcess serve({"--port", "0", "--workers", "3", "--queue", "7", "--timeout-s", "12.5",
-                      "--max-line-bytes", "4096", "--models", test::SourceDir() + "/models"});
+                      "--max-line-bytes", "4096", "--max-connections", "9", "--models",
+                      test::SourceDir() + "/models"});
   const std::uint16_t port = serve.Port();
   RpcClient client(port);
   const json info = client.Call("server.info", nullptr, 1)["result"];
-  EXPECT_EQ(info["limits"], json({{"workers", 3}, {"queue", 7}, {"timeout_s", 12.5}, {"max_line_bytes", 4096}}));
+  EXPECT_EQ(info["limits"], json({{"workers", 3},
+                                  {"queue", 7},
+                                  {"timeout_s", 12.5},
+                                  {"max_line_bytes", 4096},
+                                  {"max_connections", 9}}));
+  EXPECT_EQ(info["token_required"], false);
   EXPECT_EQ(info["models_root"], true);
   // A relative path resolves under --models.
   json task = test::SmallTask();
@@ -220,7 +226,8 @@ TEST(ServeProcess, BadOptionsExitTwo) {
   EXPECT_EQ(code, 2) << output;
   output = Shell(uamp + " --help", &code);
   EXPECT_EQ(code, 0) << output;
-  for (const char* option : {"--host", "--port", "--models", "--workers", "--queue", "--timeout-s", "--max-line-bytes"}) {
+  for (const char* option : {"--host", "--port", "--models", "--workers", "--queue", "--timeout-s",
+                             "--max-line-bytes", "--max-connections", "--token-file", "--insecure"}) {
     EXPECT_NE(output.find(option), std::string::npos) << option;
   }
   // A port already taken.
@@ -231,6 +238,55 @@ TEST(ServeProcess, BadOptionsExitTwo) {
   EXPECT_NE(output.find("cannot listen"), std::string::npos) << output;
   first.Signal(SIGTERM);
   EXPECT_EQ(first.Wait(30.0), 0);
+}
+
+// --token-file: read, checked, and required of every request but ping; a host other than loopback
+// is refused without it (or --insecure).
+TEST(ServeProcess, TokenFileAndNonLoopbackHosts) {
+  const std::string uamp = std::string(UAMP_EXECUTABLE) + " serve --port 0";
+  const fs::path folder = fs::temp_directory_path() / ("uamp_token_" + std::to_string(::getpid()));
+  fs::create_directories(folder);
+  const fs::path token_file = folder / "token";
+  const std::string token = "a-secret-of-at-least-sixteen-bytes";
+  std::ofstream(token_file) << token << "\n";
+  fs::permissions(token_file, fs::perms::owner_read | fs::perms::owner_write);
+  int code = 0;
+  std::string output = Shell(uamp + " --host 0.0.0.0", &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("without a token"), std::string::npos) << output;
+  output = Shell(uamp + " --token-file " + (folder / "missing").string(), &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("cannot read it"), std::string::npos) << output;
+  std::ofstream(folder / "empty") << "\n";
+  output = Shell(uamp + " --token-file " + (folder / "empty").string(), &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("empty"), std::string::npos) << output;
+  std::ofstream(folder / "short") << "abc";
+  output = Shell(uamp + " --token-file " + (folder / "short").string(), &code);
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_NE(output.find("at least 16 bytes"), std::string::npos) << output;
+
+  // Any address with the token; the token from the file without its newline.
+  {
+    ServeProcess serve({"--port", "0", "--host", "0.0.0.0", "--token-file", token_file.string()});
+    RpcClient client(serve.Port());
+    EXPECT_EQ(client.Call("server.info", nullptr, 1)["error"]["code"], -32004);
+    json request = test::Request("server.info", nullptr, 2);
+    request["token"] = token;
+    client.Send(request);
+    EXPECT_EQ(client.Receive()["result"]["token_required"], true);
+    EXPECT_EQ(client.Call("ping", nullptr, 3)["result"]["pong"], true);
+    serve.Signal(SIGTERM);
+    EXPECT_EQ(serve.Wait(30.0), 0);
+  }
+  {
+    ServeProcess serve({"--port", "0", "--host", "0.0.0.0", "--insecure"});
+    RpcClient client(serve.Port());
+    EXPECT_EQ(client.Call("server.info", nullptr, 1)["result"]["token_required"], false);
+    serve.Signal(SIGTERM);
+    EXPECT_EQ(serve.Wait(30.0), 0);
+  }
+  fs::remove_all(folder);
 }
 
 // Strips the wall-clock "timing" members (the only ones that differ between two runs).

@@ -11,7 +11,8 @@
 ///    column), id null;
 ///  - kInvalidRequest: nesting deeper than kMaxJsonDepth anywhere in the line (counted on the text,
 ///    before parsing), an empty batch, a request that is not an object, an "id" that is not a
-///    string, number or null, a member other than jsonrpc/method/params/id, "jsonrpc" not "2.0",
+///    string, number or null, a member other than jsonrpc/method/params/id/token, a "token" that
+///    is not a string, "jsonrpc" not "2.0",
 ///    "method" missing or not a string, "params" neither an object nor an array, a key repeated
 ///    anywhere in the request except inside params.task (a task's repeated key is a problem of the
 ///    task document: it stays with TaskMethodParams::task for ParseTask to report);
@@ -45,6 +46,8 @@ inline constexpr int kCancelled = -32800;       ///< Stopped by `cancel` or by t
 inline constexpr int kTimeout = -32001;         ///< The request's timeout_s ran out.
 inline constexpr int kBusy = -32002;            ///< The work queue is full.
 inline constexpr int kTooLarge = -32003;        ///< A line longer than the server's limit.
+/// The server needs a token (`uamp serve --token-file`) and the request's was missing or wrong.
+inline constexpr int kUnauthorized = -32004;
 }  // namespace rpc_error
 
 /// An error answer.
@@ -77,6 +80,9 @@ struct RpcRequest {
   TaskMethodParams task_params;
   /// `cancel` (when there is no error): the id of the request to cancel, as JSON text.
   std::string cancel_id;
+  /// The request's "token" member (the server's shared secret), when it has one. Read before the
+  /// checks of the params, so that the server can check it before answering their errors.
+  std::optional<std::string> token;
 };
 
 /// What one line asks for.

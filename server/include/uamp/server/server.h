@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "uamp/proto/rpc.h"
@@ -29,6 +30,9 @@ inline constexpr int kProtocolVersion = 1;
 
 /// JSON-RPC error codes of the contract (proto/rpc.h).
 namespace error = proto::rpc_error;
+
+/// Shortest ServerOptions::token [bytes]: a short secret is guessed by trying.
+inline constexpr std::size_t kMinTokenBytes = 16;
 
 /// Largest ServerOptions::timeout_s and shutdown_grace_s [s]: a week.
 inline constexpr double kMaxTimeoutS = 7 * 86400.0;
@@ -58,13 +62,27 @@ struct ServerOptions {
   /// the CPU is unchanged: that is set by their nice value (WorkerPool::kWorkerNice). Off: the
   /// kernel's default slice.
   bool short_worker_slice = true;
+  /// Shared secret that every request except `ping` must carry as its "token" member (README,
+  /// "Access control"); others are answered kUnauthorized. At least kMinTokenBytes when set.
+  /// Empty: no token is needed.
+  std::string token;
+  /// Allows listening on an address that is not a loopback one without a token. Without it such
+  /// options are refused: anyone who reaches the port could make this machine plan.
+  bool insecure = false;
+  /// Connections open at once beyond which a new one is answered kBusy (id null) and closed,
+  /// >= 1.
+  int max_connections = 64;
   /// Receives one line per request (and the start/stop lines), without the newline. Called from
   /// the I/O thread only. Empty: standard error.
   std::function<void(const std::string& line)> log;
 };
 
-/// Checks the options; returns "" when they are usable, else a sentence naming the bad one.
+/// Checks the options; returns "" when they are usable, else a sentence naming the bad one
+/// (also: a non-loopback host without a token or `insecure`).
 std::string CheckOptions(const ServerOptions& options);
+
+/// True when `given` is `expected` (compared in time independent of where they differ).
+bool TokenMatches(const std::optional<std::string>& given, const std::string& expected);
 
 class Server {
  public:
