@@ -12,8 +12,12 @@
 #   --port P              the balancer's port, where clients connect [7700]
 #   --host H              the balancer's address [127.0.0.1]
 #   --base-port B         the servers listen on 127.0.0.1:B, B+1, ... [P+1]
+#   --max-queue Q         connections that may wait in HAProxy for a free server; one more is
+#                         answered JSON-RPC -32002 (busy) at once, as is every connection while no
+#                         server is up [256]
 #   --queue-timeout-s S   a connection that waits longer than S for a free server is closed by
-#                         HAProxy (the client sees the connection end, never a hang) [30]
+#                         HAProxy (TCP mode cannot answer it; the client sees the connection end,
+#                         never a hang) [30]
 #   --dir DIR             configuration, pid files and logs [out/cluster]
 #   --uamp PATH           the uamp executable [build/bin/uamp]
 #   --backend HOST:PORT   (config only, repeatable) a server on another machine, instead of the
@@ -34,7 +38,7 @@ if [ -z "$command" ] || [ "$command" = "--help" ] || [ "$command" = "-h" ]; then
 fi
 shift
 
-servers=2 workers=1 port=7700 host=127.0.0.1 base_port="" queue_timeout_s=30
+servers=2 workers=1 port=7700 host=127.0.0.1 base_port="" queue_timeout_s=30 max_queue=256
 dir=out/cluster uamp=build/bin/uamp
 backends=() serve_args=()
 die() { echo "cluster.sh: $*" >&2; exit 2; }
@@ -46,6 +50,7 @@ while (($#)); do
     --port) port="${2:?--port needs a number}"; shift 2 ;;
     --host) host="${2:?--host needs an address}"; shift 2 ;;
     --base-port) base_port="${2:?--base-port needs a number}"; shift 2 ;;
+    --max-queue) max_queue="${2:?--max-queue needs a number}"; shift 2 ;;
     --queue-timeout-s) queue_timeout_s="${2:?--queue-timeout-s needs a number}"; shift 2 ;;
     --dir) dir="${2:?--dir needs a folder}"; shift 2 ;;
     --uamp) uamp="${2:?--uamp needs a path}"; shift 2 ;;
@@ -60,6 +65,7 @@ is_uint "$port" && ((port >= 1 && port <= 65535)) || die "--port must be 1..6553
 [ -n "$base_port" ] || base_port=$((port + 1))
 is_uint "$base_port" && ((base_port >= 1 && base_port + servers - 1 <= 65535)) ||
   die "--base-port must leave room for $servers ports below 65536, not '$base_port'"
+is_uint "$max_queue" && ((max_queue <= 100000)) || die "--max-queue must be 0..100000, not '$max_queue'"
 is_uint "$queue_timeout_s" && ((queue_timeout_s >= 1)) || die "--queue-timeout-s must be a whole number of seconds >= 1"
 
 if ((${#backends[@]} == 0)); then
@@ -77,6 +83,9 @@ write_config() {
 global
     maxconn 4096
     stats socket $(realpath -m "$dir")/haproxy.sock mode 600 level admin
+    # JSON-RPC answers for the connections that cannot be placed (scripts/cluster/busy.lua).
+    setenv UAMP_MAX_QUEUE ${max_queue}
+    lua-load $(realpath "scripts/cluster/busy.lua")
 
 defaults
     mode tcp
@@ -92,6 +101,9 @@ defaults
 
 frontend uamp
     bind ${host}:${port}
+    # Answered -32002 at once rather than queued without end or refused without a word.
+    tcp-request content use-service lua.uamp_no_server if { nbsrv(uamp_servers) eq 0 }
+    tcp-request content use-service lua.uamp_queue_full if { queue(uamp_servers) ge ${max_queue} }
     default_backend uamp_servers
 
 backend uamp_servers

@@ -103,6 +103,77 @@ def wait_for(predicate, what, timeout_s=15.0):
     raise AssertionError(f"timed out after {timeout_s} s waiting for {what}")
 
 
+# A plan that searches for a long time (a goal inside a closed cage): holds a server's one worker.
+CAGE = {"format": "uamp.task/1", "name": "cage", "start": {"base": {"xyz": [0, 0, 1.0]}},
+        "scene": [{"name": "floor", "box": {"size": [8, 8, 0.02]}, "pose": {"xyz": [0, 0, -0.01]}}]
+        + [{"name": f"wall{i}", "box": {"size": size}, "pose": {"xyz": xyz}} for i, (size, xyz) in
+           enumerate([([1.6, 1.6, 0.05], [2.5, 0, 0.2]), ([1.6, 1.6, 0.05], [2.5, 0, 1.8]),
+                      ([1.6, 0.05, 1.6], [2.5, 0.8, 1.0]), ([1.6, 0.05, 1.6], [2.5, -0.8, 1.0]),
+                      ([0.05, 1.6, 1.6], [1.7, 0, 1.0]), ([0.05, 1.6, 1.6], [3.3, 0, 1.0])])],
+        "steps": [{"action": "goto", "base": {"xyz": [2.5, 0, 1.0]}}],
+        "planner": {"sampling_time_s": 60}}
+
+
+def backend_queue(sock_path):
+    """Connections waiting in HAProxy's queue of the backend (its BACKEND row's qcur)."""
+    with socket.socket(socket.AF_UNIX) as s:
+        s.connect(str(sock_path))
+        s.sendall(b"show stat\n")
+        data = b""
+        while chunk := s.recv(65536):
+            data += chunk
+    lines = data.decode().splitlines()
+    header = lines[0].lstrip("# ").split(",")
+    for line in lines[1:]:
+        row = dict(zip(header, line.split(",")))
+        if row.get("pxname") == "uamp_servers" and row.get("svname") == "BACKEND":
+            return int(row["qcur"] or 0)
+    return 0
+
+
+def check_busy_answers(uamp, source, script, check):
+    """One server, one worker, --max-queue 1: a connection beyond the queue and one while no
+    server is up are answered -32002 with their ids, not queued or dropped without a word."""
+    with tempfile.TemporaryDirectory(prefix="uamp_cluster_busy_") as tmp:
+        folder = pathlib.Path(tmp)
+        port = free_ports(2)
+        start = subprocess.run(
+            ["bash", str(script), "start", "--servers", "1", "--workers", "1", "--max-queue", "1",
+             "--port", str(port), "--dir", str(folder), "--uamp", uamp],
+            capture_output=True, text=True, cwd=source)
+        check(start.returncode == 0, f"a one-server cluster starts ({start.stderr.strip()})")
+        if start.returncode != 0:
+            return
+        try:
+            sock = folder / "haproxy.sock"
+            wait_for(lambda: sock.exists() and server_states(sock).get("uamp1") == "UP", "uamp1 UP")
+            holder = socket.create_connection(("127.0.0.1", port), timeout=TIMEOUT_S)
+            holder.sendall((json.dumps({"jsonrpc": "2.0", "id": "hold", "method": "plan",
+                                        "params": {"task": CAGE}}) + "\n").encode())
+            wait_for(lambda: call(port + 1, "server.info")["result"]["load"]["running"] == 1,
+                     "the server's worker to be busy")
+            waiting = socket.create_connection(("127.0.0.1", port), timeout=TIMEOUT_S)
+            waiting.sendall(b'{"jsonrpc":"2.0","id":"w","method":"ping"}\n')
+            wait_for(lambda: backend_queue(sock) == 1, "one connection in HAProxy's queue")
+            answer = call(port, "ping", None, "beyond")
+            check(answer.get("id") == "beyond" and answer.get("error", {}).get("code") == -32002
+                  and "queue" in answer["error"]["message"],
+                  f"a connection beyond --max-queue is answered -32002 at once: {answer}")
+            holder.close()  # the server cancels the abandoned plan; the queued ping gets its turn
+            line = waiting.makefile("r").readline()
+            check('"pong":true' in line, f"the queued connection is then served: {line.strip()}")
+            waiting.close()
+            os.kill(int((folder / "server-1.pid").read_text()), signal.SIGKILL)
+            wait_for(lambda: server_states(sock).get("uamp1") == "DOWN", "uamp1 DOWN", 10.0)
+            answer = call(port, "plan", {"task": CAGE}, 7)
+            check(answer.get("id") == 7 and answer.get("error", {}).get("code") == -32002
+                  and "no uamp server is up" in answer["error"]["message"],
+                  f"with no server up a request is answered -32002: {answer}")
+        finally:
+            subprocess.run(["bash", str(script), "stop", "--dir", str(folder)],
+                           capture_output=True, text=True, cwd=source)
+
+
 def main():
     uamp, source = sys.argv[1], pathlib.Path(sys.argv[2])
     script = source / "scripts" / "cluster.sh"
@@ -183,6 +254,8 @@ def main():
                 check(False, "the balancer's port is closed after stop")
             except OSError:
                 check(True, "the balancer's port is closed after stop")
+
+    check_busy_answers(uamp, source, script, check)
 
     print(f"{len(failures)} failed" if failures else "cluster test: every check passed")
     return 1 if failures else 0
