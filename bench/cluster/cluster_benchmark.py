@@ -8,11 +8,14 @@ loopback and measures, alternating the layouts so that the machine's load hits b
     clients through the balancer, one connection per request (as a batch client would), for 1 and
     for 2 servers; plans per second and the ratio;
   - latency: PINGS pings on one kept-open connection, straight to a server and through HAProxy;
-    and PINGS connect + ping + close, both ways (HAProxy's cost per new connection). p50 and p99.
+    and PINGS connect + ping + close, both ways (HAProxy's cost per new connection). p50 and p99;
+  - hang-up: HANGUPS clients that send a cabinet `plan` or `plan_and_simulate` straight to a
+    one-worker server and hang up after a random 0.02-3 s: how long the work took to stop after
+    each hang-up (from the server's log: "stopped S s after the cancel").
 Prints Markdown tables (bench/RESULTS.md, "Fleet").
 
 Usage: cluster_benchmark.py [--uamp build/bin/uamp] [--rounds 3] [--plans 12] [--clients 4]
-                            [--pings 2000]
+                            [--pings 2000] [--hangups 30]
 """
 
 import argparse
@@ -138,6 +141,32 @@ def throughput(port, tasks, clients):
     return len(statuses) / (time.perf_counter() - t), statuses
 
 
+def hangup_stop_delays(uamp, cabinet, count):
+    """Seconds from each hang-up to the end of the abandoned work, and how many finished first."""
+    import random
+    import re
+    log = tempfile.TemporaryFile(mode="w+")
+    server = subprocess.Popen([uamp, "serve", "--port", "0", "--workers", "1"],
+                              stdout=subprocess.PIPE, stderr=log, text=True)
+    try:
+        port = int(server.stdout.readline().rsplit(":", 1)[1])
+        rng = random.Random(1)
+        for i in range(count):
+            method = "plan_and_simulate" if i % 2 else "plan"
+            with socket.create_connection(("127.0.0.1", port)) as s:
+                s.sendall((json.dumps({"jsonrpc": "2.0", "id": i, "method": method,
+                                       "params": {"task": cabinet}}) + "\n").encode())
+                time.sleep(rng.uniform(0.02, 3.0 if i % 2 else 0.8))
+            time.sleep(0.3)
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    log.seek(0)
+    text = log.read()
+    delays = [float(x) for x in re.findall(r"stopped ([0-9.]+)s after the cancel", text)]
+    return delays, text.count(" ok")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--uamp", default=str(SOURCE / "build" / "bin" / "uamp"))
@@ -145,6 +174,7 @@ def main():
     parser.add_argument("--plans", type=int, default=12)
     parser.add_argument("--clients", type=int, default=4)
     parser.add_argument("--pings", type=int, default=2000)
+    parser.add_argument("--hangups", type=int, default=30)
     args = parser.parse_args()
     cabinet = json.loads((SOURCE / "examples" / "cabinet.json").read_text())
     tasks = []
@@ -193,6 +223,11 @@ def main():
         added99 = quantile(latency[("haproxy", kept)], 0.99) - quantile(latency[("direct", kept)], 0.99)
         print(f"\nadded by HAProxy ({'kept open' if kept else 'new per ping'}): "
               f"p50 {added50:+.3f} ms, p99 {added99:+.3f} ms")
+    if args.hangups > 0:
+        delays, finished = hangup_stop_delays(args.uamp, cabinet, args.hangups)
+        print(f"\nHang-up: {len(delays)} of {args.hangups} clients hung up while their work ran "
+              f"({finished} finished first); the work stopped after: median "
+              f"{statistics.median(delays) * 1e3:.1f} ms, max {max(delays) * 1e3:.1f} ms")
     return 0
 
 
