@@ -4,6 +4,7 @@ uamp_add_module(proto
   SOURCES
     src/problem.cpp
     src/json_value.cpp
+    src/json_location.cpp
     src/json_checks.cpp
     src/rpc.cpp
     src/paths.cpp

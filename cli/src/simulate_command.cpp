@@ -1,14 +1,12 @@
 // `uamp simulate TASK.json PLAN.json [-o SIM.json]`: closed-loop simulation of a plan.
 
-#include <fstream>
 #include <iostream>
-#include <sstream>
+#include <optional>
 #include <string>
 
 #include "command.h"
 #include "sim_summary.h"
 #include "task_input.h"
-#include "uamp/proto/plan.h"
 #include "uamp/proto/sim_json.h"
 #include "uamp/sim/simulate.h"
 
@@ -36,21 +34,9 @@ class SimulateCommand : public Command {
   int Run() override {
     std::optional<planner::Task> task = LoadTask(task_path_, std::cerr);
     if (!task) return kExitBadInput;
-    std::ifstream in(plan_path_, std::ios::binary);
-    if (!in) {
-      std::cerr << plan_path_ << ": cannot read the plan\n";
-      return kExitBadInput;
-    }
-    std::stringstream text;
-    text << in.rdbuf();
-    planner::PlanResult plan;
-    try {
-      plan = proto::PlanFromJson(text.str());
-    } catch (const std::exception& e) {
-      std::cerr << plan_path_ << ": " << e.what() << "\n";
-      return kExitBadInput;
-    }
-    const sim::SimulationResult result = sim::Simulate(*task, plan, TerminalProgressContext());
+    const std::optional<planner::PlanResult> plan = LoadPlan(plan_path_, std::cerr);
+    if (!plan) return kExitBadInput;
+    const sim::SimulationResult result = sim::Simulate(*task, *plan, TerminalProgressContext());
     if (result.status == sim::SimulationStatus::kInvalidPlan ||
         result.status == sim::SimulationStatus::kInvalidTask) {
       std::cerr << "uamp simulate: " << sim::SimulationStatusName(result.status) << ": " << result.message

@@ -70,15 +70,24 @@ std::string TooDeepMessage(int max_depth) {
   return "arrays and objects nest deeper than " + std::to_string(max_depth) + " levels here";
 }
 
-// nlohmann's messages start with "[json.exception.parse_error.101] parse error at line 3, column 5: ..."
-std::string CleanParseMessage(const std::string& what) {
-  std::string message = what;
-  if (message.starts_with("[json.exception.")) {
-    const std::size_t end = message.find("] ");
-    if (end != std::string::npos) message = message.substr(end + 2);
+namespace {
+
+// nlohmann's message without its tag and its position (SyntaxErrorAtByte finds the token's):
+// "[json.exception.parse_error.101] parse error at line 3, column 5: syntax error while ...".
+std::string ParseErrorReason(const std::string& what) {
+  std::string_view reason = what;
+  if (reason.starts_with("[json.exception.")) {
+    const std::size_t end = reason.find("] ");
+    if (end != std::string_view::npos) reason.remove_prefix(end + 2);
   }
-  return message;
+  if (reason.starts_with("parse error")) {
+    const std::size_t end = reason.find(": ");
+    if (end != std::string_view::npos) reason.remove_prefix(end + 2);
+  }
+  return std::string(reason);
 }
+
+}  // namespace
 
 template <typename JsonType>
 Parsed<JsonType> ParseJson(std::string_view text, const ParseOptions& options) {
@@ -124,9 +133,15 @@ Parsed<JsonType> ParseJson(std::string_view text, const ParseOptions& options) {
           return true;
         };
     out.value = JsonType::parse(text, callback, /*allow_exceptions=*/true, /*ignore_comments=*/false);
-  } catch (const nlohmann::json::exception& error) {
+  } catch (const nlohmann::json::parse_error& error) {
     out.value.reset();
-    out.syntax_error = error.what();
+    out.syntax_error = SyntaxErrorAtByte(text, error.byte, ParseErrorReason(error.what()));
+  } catch (const nlohmann::json::exception& error) {
+    // out_of_range.406, "number overflow parsing '1e999'", carries no position.
+    out.value.reset();
+    out.syntax_error = error.id == 406
+                           ? NumberOverflowError(text)
+                           : SyntaxErrorAtByte(text, text.size() + 1, ParseErrorReason(error.what()));
   } catch (const TooDeep& too_deep) {
     out.value.reset();
     out.too_deep = true;
@@ -207,7 +222,8 @@ JsonParseResult ParseJsonText(std::string_view text, int max_depth) {
   } else if (parsed.too_deep) {
     result.error = Problem{parsed.too_deep_pointer, detail::TooDeepMessage(max_depth)};
   } else {
-    result.error = Problem{"", detail::CleanParseMessage(parsed.syntax_error)};
+    result.error = Problem{parsed.syntax_error->pointer, FormatJsonSyntaxError(*parsed.syntax_error)};
+    result.syntax_error = std::move(parsed.syntax_error);
   }
   return result;
 }

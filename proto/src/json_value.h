@@ -47,12 +47,17 @@ struct Parsed {
   std::vector<RepeatedKey> repeated;  // In document order.
   bool too_deep = false;
   std::string too_deep_pointer;       // too_deep: the first array or object past the limit.
-  // A syntax error: the parser's own text, "[json.exception.parse_error.101] parse error at ...".
-  std::string syntax_error;
+  std::optional<JsonSyntaxError> syntax_error;  // Set when the text is not JSON.
 };
 
-// The parser's message without its exception tag: "parse error at line 3, column 5: ...".
-std::string CleanParseMessage(const std::string& what);
+// Where the offending token of a syntax error starts (json_location.cpp), and the pointer of the
+// value being read there, for a parser that stopped after reading `bytes_read` bytes (nlohmann's
+// parse_error::byte: the count of bytes read, the failing one included; text.size() + 1 when the
+// text ran out).
+JsonSyntaxError SyntaxErrorAtByte(std::string_view text, std::size_t bytes_read, std::string reason);
+// The syntax error of a number that does not fit a double (nlohmann's out_of_range.406, which has
+// no position): at the first such number of `text`.
+JsonSyntaxError NumberOverflowError(std::string_view text);
 
 // The one JSON parser. Never throws for any bytes.
 template <typename JsonType>

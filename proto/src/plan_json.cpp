@@ -294,7 +294,9 @@ PlanResult PlanFromJson(std::string_view text) {
   // No depth limit and no repeated-key check: the plan reader has never had them.
   detail::Parsed<Json> parsed =
       detail::ParseJson<Json>(text, {.max_depth = 0, .collect_repeated_keys = false});
-  if (!parsed.value) Fail("", "not valid JSON: " + parsed.syntax_error);
+  if (!parsed.value) {
+    Fail(parsed.syntax_error->pointer, "not valid JSON: " + FormatJsonSyntaxError(*parsed.syntax_error));
+  }
   return ReadPlan(*parsed.value);
 }
 

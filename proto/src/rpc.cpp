@@ -172,11 +172,15 @@ RpcLine ReadRpcLine(std::string& line) {
   }
   detail::Parsed<SortedJson> parsed = detail::ParseJson<SortedJson>(
       line, {.max_depth = kMaxJsonDepth, .collect_repeated_keys = true});
+  if (parsed.too_deep) {
+    out.requests.push_back(too_deep());
+    return out;
+  }
   if (!parsed.value) {
-    out.requests.push_back(parsed.too_deep ? too_deep()
-                                           : Failed(rpc_error::kParseError,
-                                                    "parse error: " +
-                                                        detail::CleanParseMessage(parsed.syntax_error)));
+    RpcRequest failed =
+        Failed(rpc_error::kParseError, "parse error: " + FormatJsonSyntaxError(*parsed.syntax_error));
+    failed.error->syntax_error = std::move(parsed.syntax_error);
+    out.requests.push_back(std::move(failed));
     return out;
   }
   line.clear();

@@ -1097,8 +1097,12 @@ TaskParseResult ParseTask(std::string_view json_text, const TaskContext& context
       json_text, {.max_depth = kMaxTaskDepth, .collect_repeated_keys = true});
   if (parsed.too_deep) return {std::nullopt, {{parsed.too_deep_pointer, TaskTooDeepMessage()}}};
   if (!parsed.value) {
-    return {std::nullopt,
-            {{"", "the document is not valid JSON: " + detail::CleanParseMessage(parsed.syntax_error)}}};
+    const JsonSyntaxError& error = *parsed.syntax_error;
+    TaskParseResult result;
+    result.problems.push_back(
+        {error.pointer, "the document is not valid JSON: " + FormatJsonSyntaxError(error)});
+    result.syntax_error = error;
+    return result;
   }
   return ParseTask(JsonValue(std::make_shared<const JsonValue::Impl>(
                        std::make_shared<const Json>(std::move(*parsed.value)), std::move(parsed.repeated))),

@@ -126,7 +126,7 @@ std::string TaskToJson(const planner::Task& task) {
       {.max_depth = 0, .collect_repeated_keys = false});
   if (!extensions.value) {
     throw std::invalid_argument("the task's extensions are not JSON: " +
-                                detail::CleanParseMessage(extensions.syntax_error));
+                                FormatJsonSyntaxError(*extensions.syntax_error));
   }
   json["extensions"] = std::move(*extensions.value);
   return json.dump(2);

@@ -46,8 +46,15 @@ inline nlohmann::json ProblemsJson(const std::vector<proto::Problem>& problems,
   return list;
 }
 
-/// The answer of an error found while reading a request (data: its problems, when it has any).
+/// The answer of an error found while reading a request (data: its problems, when it has any; a
+/// parse error's position, {line, column, pointer}).
 inline Reply ErrorReply(const proto::RpcError& error) {
+  if (error.syntax_error) {
+    return Reply::Error(error.code, error.message,
+                        {{"line", error.syntax_error->line},
+                         {"column", error.syntax_error->column},
+                         {"pointer", error.syntax_error->pointer}});
+  }
   return Reply::Error(error.code, error.message,
                       error.problems.empty()
                           ? nlohmann::json(nullptr)

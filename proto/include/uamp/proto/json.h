@@ -6,7 +6,9 @@
 /// (ParseTask, PlanFromJson, ReadRpcLine's params).
 ///
 /// The parser is strict JSON (RFC 8259, UTF-8, no comments, no NaN or infinity: a number that does
-/// not fit a double, like 1e999, is a syntax error). Beyond syntax it
+/// not fit a double, like 1e999, is a syntax error). A syntax error says where (JsonSyntaxError):
+/// the line and column of the offending token and, inside arrays and objects, the JSON Pointer of
+/// the value being read there. Beyond syntax it
 ///  - refuses nesting deeper than a limit while parsing (nested values are freed and written
 ///    recursively, and the server reads documents from the network), and
 ///  - records every key that appears more than once in one object, with its JSON Pointer: JSON
@@ -15,6 +17,7 @@
 /// Thread safety: a JsonValue is immutable; copies share the parsed value and may be used from
 /// several threads at once.
 
+#include <cstddef>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,13 +47,40 @@ class JsonValue {
   std::shared_ptr<const Impl> impl_;
 };
 
+/// Where and why a text is not JSON.
+///
+/// The position is that of the first byte of the offending token (what the parser could not take:
+/// a number too large, a bad literal, a string with a bad escape, a control character or bytes that
+/// are not UTF-8, a misplaced bracket, text after the value), or of the end of the text when it
+/// ends too early. Lines and columns count from 1; a column counts **bytes** from the start of its
+/// line (a tab is one column, "é" two; a line ends at '\n').
+struct JsonSyntaxError {
+  std::size_t line = 1;
+  std::size_t column = 1;
+  /// JSON Pointer of the value being read at that token, e.g. "/robot/pose/0" for the first
+  /// element of that array, "/steps/2" for a missing element after a trailing comma, or the
+  /// enclosing array or object when the token is no value (a missing ',' or ':', a bad key); ""
+  /// at the top level.
+  std::string pointer;
+  /// What is wrong, lower case, e.g. `number 1e999 does not fit a double` or `syntax error while
+  /// parsing array - unexpected number literal; expected ']'` (the parser's words).
+  std::string reason;
+
+  bool operator==(const JsonSyntaxError&) const = default;
+};
+
+/// `line 3, column 22 (at /robot/pose/0): number 1e999 does not fit a double`; without the
+/// "(at ...)" when the pointer is "".
+std::string FormatJsonSyntaxError(const JsonSyntaxError& error);
+
 struct JsonParseResult {
   std::optional<JsonValue> value;  ///< Set unless the text is not JSON or nests too deep.
-  /// Why there is no value: for a syntax error, pointer "" and the parser's message with the line
-  /// and column (`parse error at line 3, column 1: syntax error while parsing object key -
-  /// unexpected '}'; expected string literal`); for nesting, the pointer of the first array or
-  /// object deeper than the limit and `arrays and objects nest deeper than N levels here`.
+  /// Why there is no value: for a syntax error, the pointer of syntax_error and its
+  /// FormatJsonSyntaxError; for nesting, the pointer of the first array or object deeper than the
+  /// limit and `arrays and objects nest deeper than N levels here`.
   std::optional<Problem> error;
+  /// Set when the text is not JSON (not when it only nests too deep).
+  std::optional<JsonSyntaxError> syntax_error;
   bool ok() const { return value.has_value(); }
 };
 

@@ -49,7 +49,7 @@ planner::PlanResult PlanFromJson(const JsonValue& document);
 
 /// Parses (ParseJsonText's parser, with no depth limit) and reads a plan document given as JSON text
 /// (`uamp simulate PLAN.json`). Throws std::invalid_argument as above; text that is not JSON gives
-/// ": not valid JSON: " and the parser's message.
+/// "POINTER: not valid JSON: " and FormatJsonSyntaxError (json.h; POINTER may be empty).
 planner::PlanResult PlanFromJson(std::string_view text);
 
 }  // namespace uamp::proto

@@ -7,8 +7,10 @@
 /// itself; writing the responses is the server's.
 ///
 /// A request is answered with one of these errors, in this order of checks:
-///  - kParseError: the line is not JSON (not UTF-8, a syntax error; the message gives the line and
-///    column), id null;
+///  - kParseError: the line is not JSON (not UTF-8, a syntax error), id null; the message gives the
+///    column (the line is 1) and the pointer of the value where the line stops being JSON
+///    (`parse error: line 1, column 57 (at /params/task/a/0): number 1e999 does not fit a double`),
+///    RpcError::syntax_error the same as data;
 ///  - kInvalidRequest: nesting deeper than kMaxJsonDepth anywhere in the line (counted on the text,
 ///    before parsing), an empty batch, a request that is not an object, an "id" that is not a
 ///    string, number or null, a member other than jsonrpc/method/params/id, "jsonrpc" not "2.0",
@@ -53,6 +55,9 @@ struct RpcError {
   std::string message;  ///< error.message.
   /// error.data.problems, pointers relative to params; empty: the error has no data.
   std::vector<Problem> problems;
+  /// kParseError: where the line stops being JSON (error.data {line, column, pointer}, the pointer
+  /// into the request line).
+  std::optional<JsonSyntaxError> syntax_error;
 };
 
 /// The params of `task.validate`, `plan`, `simulate` and `plan_and_simulate`.

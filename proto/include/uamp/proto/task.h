@@ -80,6 +80,9 @@ struct TaskParseResult {
   /// Recoverable findings that do not stop planning, e.g. a URDF's missing visual mesh (pointer: the
   /// document's path of that URDF).
   std::vector<Problem> warnings;
+  /// Set when the text is not JSON: where and why (json.h); `problems` is then this one problem,
+  /// at its pointer, `the document is not valid JSON: ` and its FormatJsonSyntaxError.
+  std::optional<JsonSyntaxError> syntax_error;
   bool ok() const { return task.has_value(); }
 };
 
@@ -89,8 +92,10 @@ struct TaskParseResult {
 TaskParseResult ParseTask(const JsonValue& document, const TaskContext& context);
 
 /// Parses (ParseJsonText with kMaxTaskDepth) and validates a task document given as JSON text. Never
-/// throws for bad input: malformed JSON is one problem at pointer "" whose message gives the line and
-/// column; nesting too deep, one problem at the first array or object that is too deep.
+/// throws for bad input: malformed JSON is one problem (and `syntax_error`) at the pointer of the
+/// value where the text stops being JSON, whose message gives the line, the column and the pointer
+/// (`the document is not valid JSON: line 3, column 22 (at /robot/pose/0): number 1e999 does not
+/// fit a double`); nesting too deep, one problem at the first array or object that is too deep.
 TaskParseResult ParseTask(std::string_view json_text, const TaskContext& context);
 
 /// Reads and parses a task file with TaskFileContext(path) (its `load_model` replaced by `load_model` when
