@@ -13,8 +13,8 @@
 namespace uamp::cli {
 
 /// A file that is not JSON, GNU style so that editors jump there:
-/// "<path>:<line>:<column>: not valid JSON (at <pointer>): <reason>", without " (at ...)" at the top
-/// level (columns in bytes, json.h).
+/// "<path>:<line>:<column>: not valid JSON (at <pointer>): <reason>", without " (at ...)" at the
+/// top level (columns in bytes, json.h).
 std::string SyntaxErrorLine(const std::string& path, const proto::JsonSyntaxError& error);
 
 /// Parses and validates the task file at `path`. On problems writes them to `err`, one per line as

@@ -15,7 +15,8 @@
 namespace uamp::proto {
 
 std::string FormatJsonSyntaxError(const JsonSyntaxError& error) {
-  std::string text = "line " + std::to_string(error.line) + ", column " + std::to_string(error.column);
+  std::string text =
+      "line " + std::to_string(error.line) + ", column " + std::to_string(error.column);
   if (!error.pointer.empty()) text += " (at " + error.pointer + ")";
   return text + ": " + error.reason;
 }
@@ -130,6 +131,7 @@ std::uint32_t Hex4(std::string_view text, std::size_t at) {
 // The key a string token (a well-formed one: the parser read past it) stands for.
 std::string DecodeString(std::string_view quoted) {
   std::string out;
+  if (quoted.size() < 2) return out;
   const std::string_view text = quoted.substr(1, quoted.size() - 2);
   for (std::size_t i = 0; i < text.size(); ++i) {
     if (text[i] != '\\' || i + 1 >= text.size()) {
@@ -138,15 +140,26 @@ std::string DecodeString(std::string_view quoted) {
     }
     const char e = text[++i];
     switch (e) {
-      case 'b': out += '\b'; break;
-      case 'f': out += '\f'; break;
-      case 'n': out += '\n'; break;
-      case 'r': out += '\r'; break;
-      case 't': out += '\t'; break;
+      case 'b':
+        out += '\b';
+        break;
+      case 'f':
+        out += '\f';
+        break;
+      case 'n':
+        out += '\n';
+        break;
+      case 'r':
+        out += '\r';
+        break;
+      case 't':
+        out += '\t';
+        break;
       case 'u': {
         std::uint32_t code = Hex4(text, i + 1);
         i += 4;
-        if (code >= 0xD800 && code <= 0xDBFF && i + 6 < text.size() && text.substr(i + 1, 2) == "\\u") {
+        if (code >= 0xD800 && code <= 0xDBFF && i + 6 < text.size() &&
+            text.substr(i + 1, 2) == "\\u") {
           const std::uint32_t low = Hex4(text, i + 3);
           code = 0x10000 + ((code - 0xD800) << 10) + (low - 0xDC00);
           i += 6;
@@ -154,7 +167,8 @@ std::string DecodeString(std::string_view quoted) {
         AppendUtf8(code, &out);
         break;
       }
-      default: out += e;  // '"', '\\', '/'
+      default:
+        out += e;  // '"', '\\', '/'
     }
   }
   return out;
@@ -188,12 +202,14 @@ bool Overflows(std::string_view number) {
     while (i < number.size() && number[i] >= '0' && number[i] <= '9') ++i;
   }
   long long exponent = 0;
-  if (i < number.size()) {  // 'e' or 'E'
+  if (i + 1 < number.size()) {  // 'e' or 'E', then digits
     ++i;
     const bool negative = number[i] == '-';
     if (number[i] == '+' || number[i] == '-') ++i;
     constexpr long long kSaturated = std::numeric_limits<long long>::max() / 16;
-    for (; i < number.size(); ++i) exponent = std::min(kSaturated, exponent * 10 + (number[i] - '0'));
+    for (; i < number.size(); ++i) {
+      exponent = std::min(kSaturated, exponent * 10 + (number[i] - '0'));
+    }
     if (negative) exponent = -exponent;
   }
   return magnitude + exponent > 0;
@@ -217,7 +233,9 @@ class Locator {
       while (i < text_.size() && IsSpace(text_[i])) ++i;
       if (i >= text_.size()) return {text_.size(), Pointer(), {}};
       const Token token = Lex(text_, i);
-      if (stop(token)) return {token.start, Pointer(), text_.substr(token.start, token.end - token.start)};
+      if (stop(token)) {
+        return {token.start, Pointer(), text_.substr(token.start, token.end - token.start)};
+      }
       Take(token);
       // A broken token was cut just past the byte that breaks it: read on from that byte.
       i = token.valid ? token.end : std::max(token.start + 1, token.end - 1);
@@ -241,11 +259,15 @@ class Locator {
       if (!frames_.empty()) frames_.pop_back();
       ValueDone();
     } else if (c == ':') {
-      if (!frames_.empty() && frames_.back().state == State::kColon) frames_.back().state = State::kValue;
+      if (!frames_.empty() && frames_.back().state == State::kColon) {
+        frames_.back().state = State::kValue;
+      }
     } else if (c == ',') {
-      if (!frames_.empty()) frames_.back().state = frames_.back().is_object ? State::kKey : State::kValue;
-    } else if (token.kind == TokenKind::kString && !frames_.empty() && frames_.back().is_object &&
-               frames_.back().state == State::kKey) {
+      if (!frames_.empty()) {
+        frames_.back().state = frames_.back().is_object ? State::kKey : State::kValue;
+      }
+    } else if (token.kind == TokenKind::kString && token.valid && !frames_.empty() &&
+               frames_.back().is_object && frames_.back().state == State::kKey) {
       frames_.back().key = DecodeString(text_.substr(token.start, token.end - token.start));
       frames_.back().state = State::kColon;
     } else {
@@ -296,7 +318,8 @@ JsonSyntaxError At(std::string_view text, const Locator::Found& found, std::stri
 
 }  // namespace
 
-JsonSyntaxError SyntaxErrorAtByte(std::string_view text, std::size_t bytes_read, std::string reason) {
+JsonSyntaxError SyntaxErrorAtByte(std::string_view text, std::size_t bytes_read,
+                                  std::string reason) {
   // The last byte read, 0-based (text.size() when the text ran out).
   const std::size_t last = bytes_read == 0 ? 0 : bytes_read - 1;
   Locator locator(text);

@@ -139,9 +139,9 @@ Parsed<JsonType> ParseJson(std::string_view text, const ParseOptions& options) {
   } catch (const nlohmann::json::exception& error) {
     // out_of_range.406, "number overflow parsing '1e999'", carries no position.
     out.value.reset();
-    out.syntax_error = error.id == 406
-                           ? NumberOverflowError(text)
-                           : SyntaxErrorAtByte(text, text.size() + 1, ParseErrorReason(error.what()));
+    out.syntax_error =
+        error.id == 406 ? NumberOverflowError(text)
+                        : SyntaxErrorAtByte(text, text.size() + 1, ParseErrorReason(error.what()));
   } catch (const TooDeep& too_deep) {
     out.value.reset();
     out.too_deep = true;
@@ -222,7 +222,8 @@ JsonParseResult ParseJsonText(std::string_view text, int max_depth) {
   } else if (parsed.too_deep) {
     result.error = Problem{parsed.too_deep_pointer, detail::TooDeepMessage(max_depth)};
   } else {
-    result.error = Problem{parsed.syntax_error->pointer, FormatJsonSyntaxError(*parsed.syntax_error)};
+    result.error =
+        Problem{parsed.syntax_error->pointer, FormatJsonSyntaxError(*parsed.syntax_error)};
     result.syntax_error = std::move(parsed.syntax_error);
   }
   return result;

@@ -54,7 +54,8 @@ struct Parsed {
 // value being read there, for a parser that stopped after reading `bytes_read` bytes (nlohmann's
 // parse_error::byte: the count of bytes read, the failing one included; text.size() + 1 when the
 // text ran out).
-JsonSyntaxError SyntaxErrorAtByte(std::string_view text, std::size_t bytes_read, std::string reason);
+JsonSyntaxError SyntaxErrorAtByte(std::string_view text, std::size_t bytes_read,
+                                  std::string reason);
 // The syntax error of a number that does not fit a double (nlohmann's out_of_range.406, which has
 // no position): at the first such number of `text`.
 JsonSyntaxError NumberOverflowError(std::string_view text);

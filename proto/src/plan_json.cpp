@@ -295,7 +295,8 @@ PlanResult PlanFromJson(std::string_view text) {
   detail::Parsed<Json> parsed =
       detail::ParseJson<Json>(text, {.max_depth = 0, .collect_repeated_keys = false});
   if (!parsed.value) {
-    Fail(parsed.syntax_error->pointer, "not valid JSON: " + FormatJsonSyntaxError(*parsed.syntax_error));
+    Fail(parsed.syntax_error->pointer,
+         "not valid JSON: " + FormatJsonSyntaxError(*parsed.syntax_error));
   }
   return ReadPlan(*parsed.value);
 }

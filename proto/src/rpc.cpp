@@ -177,8 +177,8 @@ RpcLine ReadRpcLine(std::string& line) {
     return out;
   }
   if (!parsed.value) {
-    RpcRequest failed =
-        Failed(rpc_error::kParseError, "parse error: " + FormatJsonSyntaxError(*parsed.syntax_error));
+    RpcRequest failed = Failed(rpc_error::kParseError,
+                               "parse error: " + FormatJsonSyntaxError(*parsed.syntax_error));
     failed.error->syntax_error = std::move(parsed.syntax_error);
     out.requests.push_back(std::move(failed));
     return out;

@@ -134,12 +134,31 @@ TEST(CliValidate, NonJsonExitsTwoWithLineAndColumn) {
   Output run = Uamp("validate task.json", dir);
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_EQ(run.err,
-            "task.json: the document is not valid JSON: parse error at line 2, column 12: syntax error while "
-            "parsing value - unexpected '}'; expected '[', '{', or a literal\n");
+            "task.json:2:12: not valid JSON (at /steps/0): syntax error while parsing value - "
+            "unexpected '}'; "
+            "expected '[', '{', or a literal\n");
   std::ofstream(dir / "binary.json") << std::string("\x89PNG\r\n\x1a\n\0\0", 10);
   run = Uamp("validate binary.json", dir);
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_EQ(run.err.substr(0, 49), "binary.json: the document is not valid JSON: pars") << run.err;
+  EXPECT_EQ(run.err.substr(0, 33), "binary.json:1:1: not valid JSON: ") << run.err;
+}
+
+// FILE:LINE:COLUMN first (editors jump there), the pointer of the value, then why; the same line
+// from every command that reads the task.
+TEST(CliValidate, ANumberTooLargeIsReportedAtItsLineColumnAndPointer) {
+  const fs::path dir = ScratchDir();
+  std::ofstream(dir / "bad.json") << "{\"format\":\"uamp.task/1\",\n \"name\": \"x\",\n \"robot\": "
+                                     "{\"pose\": [1e999, 0, 0]}}\n";
+  const std::string expected =
+      "bad.json:3:21: not valid JSON (at /robot/pose/0): number 1e999 does not fit a double\n";
+  std::ofstream(dir / "plan.json") << "{}";
+  for (const char* command : {"validate bad.json", "plan bad.json", "simulate bad.json plan.json",
+                              "plan-and-simulate bad.json --out out"}) {
+    const Output run = Uamp(command, dir);
+    EXPECT_EQ(run.exit_code, 2) << command;
+    EXPECT_EQ(run.err, expected) << command;
+    EXPECT_EQ(run.out, "") << command;
+  }
 }
 
 TEST(CliValidate, RelativePathsResolveAgainstTheTaskFileNotTheWorkingDirectory) {
@@ -205,7 +224,23 @@ TEST(CliSimulate, HelpAndBadInput) {
   std::ofstream(dir / "bad.json") << "{\"format\": \"uamp.plan/1\"";
   const Output bad = Uamp("simulate " + task + " bad.json", dir);
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("bad.json: "), std::string::npos) << bad.err;
+  EXPECT_EQ(
+      bad.err,
+      "bad.json:1:25: not valid JSON: syntax error while parsing object - unexpected end of input; "
+      "expected '}'\n");
+  std::ofstream(dir / "huge.json")
+      << "{\"format\": \"uamp.plan/1\",\n \"steps\": [{\"trajectory\": "
+         "{\"times\": [0, 1e999]}}]}";
+  const Output huge = Uamp("simulate " + task + " huge.json", dir);
+  EXPECT_EQ(huge.exit_code, 2);
+  EXPECT_EQ(huge.err,
+            "huge.json:2:41: not valid JSON (at /steps/0/trajectory/times/1): number 1e999 does "
+            "not fit a "
+            "double\n");
+  std::ofstream(dir / "empty.json") << "{}";
+  const Output malformed = Uamp("simulate " + task + " empty.json", dir);
+  EXPECT_EQ(malformed.exit_code, 2);
+  EXPECT_EQ(malformed.err.substr(0, 12), "empty.json: ") << malformed.err;
 }
 
 // The bundled cabinet task end to end: plan, simulate, the three files; then `uamp simulate` on the plan.

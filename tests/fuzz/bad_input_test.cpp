@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "server/rpc_client.h"
@@ -231,17 +232,32 @@ TEST(BadInput, NonFiniteNumbersAreNotJson) {
   std::string text = Hop().dump();
   const std::string start = "[0,0,1.0]";
   ASSERT_NE(text.find(start), std::string::npos);
-  for (const std::string bad : {"[1e999,0,1.0]", "[NaN,0,1.0]", "[0,-Infinity,1.0]", "[0,0,inf]"}) {
+  // The bad number and its element of the pose.
+  for (const auto& [bad, index] :
+       std::vector<std::pair<std::string, std::string>>{{"[1e999,0,1.0]", "0"},
+                                                        {"[NaN,0,1.0]", "0"},
+                                                        {"[0,-Infinity,1.0]", "1"},
+                                                        {"[0,0,inf]", "2"}}) {
     std::string doc = text;
-    doc.replace(doc.find(start), start.size(), bad);
+    const std::size_t at = doc.find(start);
+    doc.replace(at, start.size(), bad);
+    const std::size_t column = at + bad.find_first_not_of("[0,") + 1;
     const Outcome run = UampOnTask("validate", "non_finite", doc);
     EXPECT_EQ(run.code, 2) << bad << "\n" << Show(run);
-    EXPECT_NE(run.err.find("not valid JSON"), std::string::npos) << bad << "\n" << Show(run);
+    EXPECT_NE(run.err.find(":1:" + std::to_string(column) + ": not valid JSON (at /"),
+              std::string::npos)
+        << bad << "\n"
+        << Show(run);
     RpcClient client(TheService().port());
-    client.SendRaw(R"({"jsonrpc":"2.0","id":1,"method":"task.validate","params":{"task":)" + doc + "}}\n");
+    const std::string prefix =
+        R"({"jsonrpc":"2.0","id":1,"method":"task.validate","params":{"task":)";
+    client.SendRaw(prefix + doc + "}}\n");
     const json response = client.Receive();
     EXPECT_TRUE(ErrorCode(response, server::error::kParseError)) << bad;
     EXPECT_TRUE(response["id"].is_null());
+    EXPECT_EQ(response["error"]["data"]["column"], prefix.size() + column) << response;
+    const std::string pointer = response["error"]["data"]["pointer"].get<std::string>();
+    EXPECT_TRUE(pointer.starts_with("/params/task/") && pointer.ends_with("/" + index)) << response;
   }
 }
 

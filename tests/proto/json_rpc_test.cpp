@@ -3,8 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "test_util.h"
@@ -50,11 +54,223 @@ TEST(ParseJsonText, SyntaxErrorsHaveLineAndColumn) {
   ASSERT_TRUE(result.error.has_value());
   EXPECT_EQ(result.error->pointer, "");
   EXPECT_EQ(result.error->message,
-            "parse error at line 3, column 1: syntax error while parsing object key - unexpected "
-            "'}'; expected string literal");
+            "line 3, column 1: syntax error while parsing object key - unexpected '}'; expected "
+            "string literal");
+  ASSERT_TRUE(result.syntax_error.has_value());
+  EXPECT_EQ(*result.syntax_error,
+            (JsonSyntaxError{3, 1, "",
+                             "syntax error while parsing object key - unexpected '}'; "
+                             "expected string literal"}));
   for (const char* text : {"", " ", "{} {}", "[1e999]", "[NaN]", "\"\xff\""}) {
     EXPECT_FALSE(ParseJsonText(text).ok()) << text;
   }
+}
+
+TEST(ParseJsonText, ANumberTooLargeIsASyntaxErrorAtItsPosition) {
+  const JsonParseResult result = ParseJsonText(
+      "{\"format\": \"uamp.task/1\",\n \"name\": \"x\",\n \"robot\": {\"pose\": [1e999, 0, 0]}}\n");
+  ASSERT_TRUE(result.syntax_error.has_value());
+  EXPECT_EQ(*result.syntax_error,
+            (JsonSyntaxError{3, 21, "/robot/pose/0", "number 1e999 does not fit a double"}));
+  EXPECT_EQ(*result.error,
+            (Problem{"/robot/pose/0",
+                     "line 3, column 21 (at /robot/pose/0): number 1e999 does not fit a double"}));
+  // Underflow is 0, and an integer too large for 64 bits a double: both are JSON; the first
+  // number that overflows is the one reported.
+  const JsonParseResult later =
+      ParseJsonText("[1e-999, 123456789012345678901234567890, -1E+400, 1e999]");
+  ASSERT_TRUE(later.syntax_error.has_value());
+  EXPECT_EQ(*later.syntax_error,
+            (JsonSyntaxError{1, 43, "/2", "number -1E+400 does not fit a double"}));
+  EXPECT_TRUE(
+      ParseJsonText("[1e-999, 123456789012345678901234567890, 1.7976931348623157e308]").ok());
+}
+
+TEST(ParseJsonText, EverySyntaxErrorIsLocated) {
+  struct Case {
+    const char* text;
+    JsonSyntaxError expected;
+  };
+  const std::vector<Case> cases = {
+      {"",
+       {1, 1, "",
+        "syntax error while parsing value - unexpected end of input; expected '[', "
+        "'{', or a literal"}},
+      {"{} x",
+       {1, 4, "",
+        "syntax error while parsing value - invalid literal; last read: '{} x'; "
+        "expected end of input"}},
+      {"[1, 2 3]",
+       {1, 7, "",
+        "syntax error while parsing array - unexpected number literal; "
+        "expected ']'"}},
+      {"[1,\n 2,\n]",
+       {3, 1, "/2",
+        "syntax error while parsing value - unexpected ']'; expected "
+        "'[', '{', or a literal"}},
+      {"{\"a\" 1}",
+       {1, 6, "/a",
+        "syntax error while parsing object separator - unexpected number "
+        "literal; expected ':'"}},
+      {"{\"a\": {\"b\": [0, {\"c\": NaN}]}}",
+       {1, 23, "/a/b/1/c",
+        "syntax error while parsing value - invalid literal; last read: '\"c\": N'"}},
+      {"[\"\\uD800\"]",
+       {1, 2, "/0",
+        "syntax error while parsing value - invalid string: surrogate "
+        "U+D800..U+DBFF must be followed by U+DC00..U+DFFF; last read: "
+        "'\"\\uD800\"'"}},
+      {"{\"a\\/b\": [1, {\"\\u00e9~\": \"x",
+       {1, 23, "/a~1b/1/\xc3\xa9~0",
+        "syntax error while parsing value - invalid string: "
+        "missing closing quote; last read: '\"x'"}},
+  };
+  for (const Case& c : cases) {
+    const JsonParseResult result = ParseJsonText(c.text);
+    ASSERT_TRUE(result.syntax_error.has_value()) << c.text;
+    EXPECT_EQ(*result.syntax_error, c.expected) << c.text << "\n"
+                                                << FormatJsonSyntaxError(*result.syntax_error);
+    EXPECT_EQ(result.error->pointer, c.expected.pointer) << c.text;
+  }
+}
+
+// A random JSON text with the offset and pointer of each of its scalars.
+struct Document {
+  std::string text;
+  struct Leaf {
+    std::size_t offset;  // [offset, end) in text.
+    std::size_t end;
+    std::string pointer;
+  };
+  std::vector<Leaf> leaves;
+};
+
+class DocumentWriter {
+ public:
+  explicit DocumentWriter(unsigned seed) : random_(seed) {}
+
+  Document Write() {
+    Value("", 0);
+    return std::move(document_);
+  }
+
+ private:
+  void Space() {
+    static const char* const kSpaces[] = {"", " ", "\n", "\t", "  ", "\r\n  "};
+    document_.text += kSpaces[Pick(6)];
+  }
+
+  // JSON text of a key and the key it stands for.
+  std::pair<std::string, std::string> Key() {
+    static const std::pair<const char*, const char*> kKeys[] = {
+        {"\"pose\"", "pose"},
+        {"\"a/b\"", "a/b"},
+        {"\"~x\"", "~x"},
+        {"\"\\u00e9\"", "\xc3\xa9"},
+        {"\"\xc3\xa9t\xc3\xa9\"", "\xc3\xa9t\xc3\xa9"},
+        {"\"q\\\"\\\\\"", "q\"\\"},
+        {"\"\"", ""},
+        {"\"x\\/y\"", "x/y"},
+        {"\"[{\"", "[{"}};
+    const auto& [text, key] = kKeys[Pick(9)];
+    return {text, key};
+  }
+
+  void Scalar(const std::string& pointer) {
+    static const char* const kScalars[] = {
+        "0",        "-1.5e3",     "1e-999", "123456789012345678901234567890",
+        "true",     "false",      "null",   "\"s,]}\"",
+        "\"\\\"\"", "\"\\u005b\""};
+    const std::size_t offset = document_.text.size();
+    document_.text += kScalars[Pick(10)];
+    document_.leaves.push_back({offset, document_.text.size(), pointer});
+  }
+
+  void Value(const std::string& pointer, int depth) {
+    const unsigned kind = depth >= 4 ? 2 : Pick(3);
+    if (kind == 2) {
+      Scalar(pointer);
+    } else if (kind == 0) {
+      document_.text += '[';
+      const unsigned n = Pick(4);
+      for (unsigned i = 0; i < n; ++i) {
+        if (i > 0) document_.text += ',';
+        Space();
+        Value(PointerAppend(pointer, i), depth + 1);
+        Space();
+      }
+      document_.text += ']';
+    } else {
+      document_.text += '{';
+      const unsigned n = Pick(4);
+      for (unsigned i = 0; i < n; ++i) {
+        if (i > 0) document_.text += ',';
+        Space();
+        auto [text, key] = Key();
+        document_.text += text;
+        Space();
+        document_.text += ':';
+        Space();
+        Value(PointerAppend(pointer, key), depth + 1);
+        Space();
+      }
+      document_.text += '}';
+    }
+  }
+
+  unsigned Pick(unsigned n) { return std::uniform_int_distribution<unsigned>(0, n - 1)(random_); }
+
+  std::mt19937 random_;
+  Document document_;
+};
+
+// Line and column (1-based, bytes) of `offset`.
+std::pair<std::size_t, std::size_t> LineAndColumn(const std::string& text, std::size_t offset) {
+  const std::string before = text.substr(0, offset);
+  const std::size_t newline = before.rfind('\n');
+  return {static_cast<std::size_t>(std::count(before.begin(), before.end(), '\n')) + 1,
+          newline == std::string::npos ? offset + 1 : offset - newline};
+}
+
+// Property: corrupting one value of a valid document is reported exactly at that value, whatever
+// the corruption: a number too large, a bad literal, a bad string, or the text ending inside one.
+TEST(ParseJsonText, ACorruptedValueIsReportedAtItsLineColumnAndPointer) {
+  struct Corruption {
+    const char* value;  // Replaces the value; "\"abc" also cuts the text after it.
+    const char* reason_start;
+  };
+  const std::vector<Corruption> corruptions = {
+      {"1e999", "number 1e999 does not fit a double"},
+      {"-1e999", "number -1e999 does not fit a double"},
+      {"tru", "syntax error while parsing value - invalid literal"},
+      {"nul", "syntax error while parsing value - invalid literal"},
+      {"NaN", "syntax error while parsing value - invalid literal"},
+      {"1.", "syntax error while parsing value - invalid number; expected digit after '.'"},
+      {"\"a\\q\"",
+       "syntax error while parsing value - invalid string: forbidden character after backslash"},
+      {"\"a\x01\"", "syntax error while parsing value - invalid string: control character U+0001"},
+      {"\"\xff\"", "syntax error while parsing value - invalid string: ill-formed UTF-8 byte"},
+      {"\"abc", "syntax error while parsing value - invalid string: missing closing quote"},
+  };
+  int checked = 0;
+  for (unsigned seed = 1; seed <= 300; ++seed) {
+    const Document document = DocumentWriter(seed).Write();
+    ASSERT_TRUE(ParseJsonText(document.text).ok()) << document.text;
+    const Document::Leaf& leaf = document.leaves[seed % document.leaves.size()];
+    const Corruption& corruption = corruptions[seed % corruptions.size()];
+    std::string text = document.text.substr(0, leaf.offset) + corruption.value;
+    if (std::string_view(corruption.value) != "\"abc") text += document.text.substr(leaf.end);
+    const JsonParseResult result = ParseJsonText(text);
+    ASSERT_TRUE(result.syntax_error.has_value()) << text;
+    const auto [line, column] = LineAndColumn(text, leaf.offset);
+    const JsonSyntaxError& error = *result.syntax_error;
+    EXPECT_EQ(error.line, line) << text << "\n" << FormatJsonSyntaxError(error);
+    EXPECT_EQ(error.column, column) << text << "\n" << FormatJsonSyntaxError(error);
+    EXPECT_EQ(error.pointer, leaf.pointer) << text << "\n" << FormatJsonSyntaxError(error);
+    EXPECT_TRUE(error.reason.starts_with(corruption.reason_start)) << error.reason;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 300);
 }
 
 TEST(ParseJsonText, NestingBeyondTheLimitIsRefusedAtItsPointer) {
@@ -109,9 +325,28 @@ TEST(ReadRpcLine, BlankLinesAndParseErrors) {
   const RpcRequest truncated = ReadOne(R"({"jsonrpc": "2.0", "id": 1, "method": "pi)");
   ASSERT_TRUE(truncated.error.has_value());
   EXPECT_EQ(truncated.error->code, rpc_error::kParseError);
-  EXPECT_EQ(truncated.error->message.substr(0, 27), "parse error: parse error at");
+  EXPECT_EQ(
+      truncated.error->message,
+      "parse error: line 1, column 39 (at /method): syntax error while parsing value - invalid "
+      "string: missing closing quote; last read: '\"pi'");
+  ASSERT_TRUE(truncated.error->syntax_error.has_value());
+  EXPECT_EQ(truncated.error->syntax_error->line, 1u);
+  EXPECT_EQ(truncated.error->syntax_error->column, 39u);
+  EXPECT_EQ(truncated.error->syntax_error->pointer, "/method");
+  EXPECT_TRUE(truncated.error->problems.empty());
   EXPECT_EQ(truncated.id, "null");
   EXPECT_TRUE(truncated.method.empty());
+  const RpcRequest overflow = ReadOne(
+      R"({"jsonrpc":"2.0","id":1,"method":"task.validate","params":{"task":{"a":[1e999]}}})");
+  ASSERT_TRUE(overflow.error.has_value());
+  EXPECT_EQ(overflow.error->code, rpc_error::kParseError);
+  EXPECT_EQ(
+      overflow.error->message,
+      "parse error: line 1, column 73 (at /params/task/a/0): number 1e999 does not fit a double");
+  ASSERT_TRUE(overflow.error->syntax_error.has_value());
+  EXPECT_EQ(*overflow.error->syntax_error,
+            (JsonSyntaxError{1, 73, "/params/task/a/0", "number 1e999 does not fit a double"}));
+  EXPECT_EQ(overflow.id, "null");
   // Too deep is refused on the text, whatever else is wrong with it.
   const RpcRequest deep = ReadOne("{\"a\" " + std::string(300, '['));
   ASSERT_TRUE(deep.error.has_value());

@@ -6,8 +6,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <string>
 
 #include "json_schema.h"
 #include "task_rules.h"
@@ -42,9 +44,17 @@ std::vector<fs::path> JsonFiles(const fs::path& folder) {
   return files;
 }
 
-std::vector<std::string> Lines(const std::vector<Problem>& problems, const std::string& file) {
+// As `uamp validate` prints them: a file that is not JSON as FILE:LINE:COLUMN.
+std::vector<std::string> Lines(const TaskParseResult& result, const std::string& file) {
+  if (const std::optional<JsonSyntaxError>& e = result.syntax_error) {
+    return {file + ":" + std::to_string(e->line) + ":" + std::to_string(e->column) +
+            ": not valid JSON" + (e->pointer.empty() ? "" : " (at " + e->pointer + ")") + ": " +
+            e->reason};
+  }
   std::vector<std::string> lines;
-  for (const Problem& p : problems) lines.push_back(p.pointer.empty() ? file + ": " + p.message : FormatProblem(p));
+  for (const Problem& p : result.problems) {
+    lines.push_back(p.pointer.empty() ? file + ": " + p.message : FormatProblem(p));
+  }
   return lines;
 }
 
@@ -116,7 +126,7 @@ TEST(TaskExamples, InvalidOnesGiveExactlyTheirExpectedProblems) {
     ASSERT_TRUE(fs::exists(expected_file)) << "every invalid example needs a .expected file";
     const TaskParseResult result = ParseTaskFile(file.string());
     EXPECT_FALSE(result.ok());
-    EXPECT_EQ(Lines(result.problems, file.filename().string()), ExpectedLines(expected_file));
+    EXPECT_EQ(Lines(result, file.filename().string()), ExpectedLines(expected_file));
 
     const std::string stem = file.stem().string();
     Json document;

@@ -3,10 +3,11 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string_view>
 
 #include "task_rules.h"
 #include "test_util.h"
@@ -259,17 +260,36 @@ TEST(TaskParser, MalformedJsonIsOneProblemWithLineAndColumn) {
   const TaskParseResult result = ParseTask("{\n  \"format\": \"uamp.task/1\",\n}", Context());
   ASSERT_EQ(result.problems.size(), 1u);
   EXPECT_EQ(result.problems[0].pointer, "");
-  EXPECT_EQ(result.problems[0].message,
-            "the document is not valid JSON: parse error at line 3, column 1: syntax error while parsing "
-            "object key - unexpected '}'; expected string literal");
+  EXPECT_EQ(
+      result.problems[0].message,
+      "the document is not valid JSON: line 3, column 1: syntax error while parsing object key - "
+      "unexpected '}'; expected string literal");
   EXPECT_EQ(FormatProblem(result.problems[0]).substr(0, 12), "(document): ");
+  ASSERT_TRUE(result.syntax_error.has_value());
+  EXPECT_EQ(result.syntax_error->line, 3u);
+  EXPECT_EQ(result.syntax_error->column, 1u);
+}
+
+TEST(TaskParser, MalformedJsonInsideAValueIsAProblemAtItsPointer) {
+  const TaskParseResult result =
+      ParseTask("{\"format\": \"uamp.task/1\",\n \"robot\": {\"pose\": [0, -1e999]}}", Context());
+  ASSERT_EQ(result.problems.size(), 1u);
+  EXPECT_EQ(result.problems[0], (Problem{"/robot/pose/1",
+                                         "the document is not valid JSON: line 2, column 24 (at "
+                                         "/robot/pose/1): number -1e999 does not fit a double"}));
+  ASSERT_TRUE(result.syntax_error.has_value());
+  EXPECT_EQ(*result.syntax_error,
+            (JsonSyntaxError{2, 24, "/robot/pose/1", "number -1e999 does not fit a double"}));
+  EXPECT_FALSE(ParseTask("{\"format\": \"uamp.task/1\"}", Context()).syntax_error.has_value());
 }
 
 TEST(TaskParser, EmptyTextAndTrailingTextAreNotJson) {
   for (const char* text : {"", "   ", "{\"format\": \"uamp.task/1\"} {}", "{\"format\": 1e999}"}) {
     const TaskParseResult result = ParseTask(text, Context());
     ASSERT_EQ(result.problems.size(), 1u) << text;
-    EXPECT_EQ(result.problems[0].pointer, "") << text;
+    EXPECT_EQ(result.problems[0].pointer,
+              text == std::string_view("{\"format\": 1e999}") ? "/format" : "")
+        << text;
     EXPECT_EQ(result.problems[0].message.substr(0, 31), "the document is not valid JSON:") << text;
   }
 }

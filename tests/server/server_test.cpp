@@ -262,12 +262,39 @@ TEST(Server, ParseErrors) {
   client.SendRaw("{\"jsonrpc\": \"2.0\", \"id\": 1, \"method\": \"pi\n");  // truncated
   const json truncated = client.Receive();
   EXPECT_TRUE(IsError(truncated, error::kParseError, nullptr));
-  EXPECT_NE(truncated["error"]["message"].get<std::string>().find("parse error"), std::string::npos);
+  EXPECT_EQ(
+      truncated["error"]["message"],
+      "parse error: line 1, column 39 (at /method): syntax error while parsing value - invalid "
+      "string: missing closing quote; last read: '\"pi'")
+      << truncated;
+  EXPECT_EQ(truncated["error"]["data"],
+            (json{{"line", 1}, {"column", 39}, {"pointer", "/method"}}));
 
   client.SendRaw("{\"jsonrpc\": \"2.0\", \"id\": 1, \"method\": \"p\xff\xfeng\"}\n");  // not UTF-8
   const json utf8 = client.Receive();
   EXPECT_TRUE(IsError(utf8, error::kParseError, nullptr));
   EXPECT_NE(utf8["error"]["message"].get<std::string>().find("UTF-8"), std::string::npos) << utf8;
+  EXPECT_EQ(utf8["error"]["data"], (json{{"line", 1}, {"column", 39}, {"pointer", "/method"}}));
+
+  // A number too large for a double: at its column, with the pointer into the request line.
+  client.SendRaw(
+      R"({"jsonrpc":"2.0","id":1,"method":"task.validate","params":{"task":{"a":[1e999]}}})"
+      "\n");
+  const json overflow = client.Receive();
+  EXPECT_TRUE(IsError(overflow, error::kParseError, nullptr));
+  EXPECT_EQ(
+      overflow["error"]["message"],
+      "parse error: line 1, column 73 (at /params/task/a/0): number 1e999 does not fit a double")
+      << overflow;
+  EXPECT_EQ(overflow["error"]["data"],
+            (json{{"line", 1}, {"column", 73}, {"pointer", "/params/task/a/0"}}));
+
+  // Text after the request: the top level.
+  client.SendRaw("{\"jsonrpc\": \"2.0\", \"id\": 1, \"method\": \"ping\"} x\n");
+  const json trailing = client.Receive();
+  EXPECT_TRUE(IsError(trailing, error::kParseError, nullptr));
+  EXPECT_EQ(trailing["error"]["data"], (json{{"line", 1}, {"column", 47}, {"pointer", ""}}))
+      << trailing;
 
   client.SendRaw(std::string(300, '[') + std::string(300, ']') + "\n");  // too deep
   EXPECT_TRUE(IsError(client.Receive(), error::kInvalidRequest, nullptr));

@@ -69,7 +69,7 @@ struct JsonSyntaxError {
   bool operator==(const JsonSyntaxError&) const = default;
 };
 
-/// `line 3, column 22 (at /robot/pose/0): number 1e999 does not fit a double`; without the
+/// `line 3, column 21 (at /robot/pose/0): number 1e999 does not fit a double`; without the
 /// "(at ...)" when the pointer is "".
 std::string FormatJsonSyntaxError(const JsonSyntaxError& error);
 

@@ -47,9 +47,10 @@ std::string PlanToJson(const planner::PlanResult& plan, const std::string& task_
 /// counts).
 planner::PlanResult PlanFromJson(const JsonValue& document);
 
-/// Parses (ParseJsonText's parser, with no depth limit) and reads a plan document given as JSON text
-/// (`uamp simulate PLAN.json`). Throws std::invalid_argument as above; text that is not JSON gives
-/// "POINTER: not valid JSON: " and FormatJsonSyntaxError (json.h; POINTER may be empty).
+/// Parses (ParseJsonText's parser, with no depth limit) and reads a plan document given as JSON
+/// text. Throws std::invalid_argument as above; text that is not JSON gives "POINTER: not valid
+/// JSON: " and FormatJsonSyntaxError (json.h; POINTER may be empty). `uamp simulate PLAN.json`
+/// parses with ParseJsonText itself, to print a syntax error's line and column.
 planner::PlanResult PlanFromJson(std::string_view text);
 
 }  // namespace uamp::proto

@@ -9,7 +9,7 @@
 /// A request is answered with one of these errors, in this order of checks:
 ///  - kParseError: the line is not JSON (not UTF-8, a syntax error), id null; the message gives the
 ///    column (the line is 1) and the pointer of the value where the line stops being JSON
-///    (`parse error: line 1, column 57 (at /params/task/a/0): number 1e999 does not fit a double`),
+///    (`parse error: line 1, column 73 (at /params/task/a/0): number 1e999 does not fit a double`),
 ///    RpcError::syntax_error the same as data;
 ///  - kInvalidRequest: nesting deeper than kMaxJsonDepth anywhere in the line (counted on the text,
 ///    before parsing), an empty batch, a request that is not an object, an "id" that is not a

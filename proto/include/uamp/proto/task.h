@@ -91,11 +91,12 @@ struct TaskParseResult {
 /// that is too deep, and is not read further. Never throws for bad input.
 TaskParseResult ParseTask(const JsonValue& document, const TaskContext& context);
 
-/// Parses (ParseJsonText with kMaxTaskDepth) and validates a task document given as JSON text. Never
-/// throws for bad input: malformed JSON is one problem (and `syntax_error`) at the pointer of the
-/// value where the text stops being JSON, whose message gives the line, the column and the pointer
-/// (`the document is not valid JSON: line 3, column 22 (at /robot/pose/0): number 1e999 does not
-/// fit a double`); nesting too deep, one problem at the first array or object that is too deep.
+/// Parses (ParseJsonText with kMaxTaskDepth) and validates a task document given as JSON text.
+/// Never throws for bad input: malformed JSON is one problem (and `syntax_error`) at the pointer of
+/// the value where the text stops being JSON, whose message gives the line, the column and the
+/// pointer (`the document is not valid JSON: line 3, column 21 (at /robot/pose/0): number 1e999
+/// does not fit a double`); nesting too deep, one problem at the first array or object that is too
+/// deep.
 TaskParseResult ParseTask(std::string_view json_text, const TaskContext& context);
 
 /// Reads and parses a task file with TaskFileContext(path) (its `load_model` replaced by `load_model` when
