@@ -72,8 +72,10 @@ std::string TooDeepMessage(int max_depth) {
 
 namespace {
 
-// nlohmann's message without its tag and its position (SyntaxErrorAtByte finds the token's):
-// "[json.exception.parse_error.101] parse error at line 3, column 5: syntax error while ...".
+// nlohmann's message without its tag, its position (SyntaxErrorAtByte finds the token's) and its
+// "; last read: '...'" (the bytes read since a token began: often several tokens, and not always
+// UTF-8): "[json.exception.parse_error.101] parse error at line 3, column 5: syntax error while
+// parsing value - invalid literal; last read: '"a": tru}'; expected end of input".
 std::string ParseErrorReason(const std::string& what) {
   std::string_view reason = what;
   if (reason.starts_with("[json.exception.")) {
@@ -84,7 +86,13 @@ std::string ParseErrorReason(const std::string& what) {
     const std::size_t end = reason.find(": ");
     if (end != std::string_view::npos) reason.remove_prefix(end + 2);
   }
-  return std::string(reason);
+  const std::size_t last_read = reason.find("; last read: '");
+  if (last_read == std::string_view::npos) return std::string(reason);
+  const std::size_t expected = reason.rfind("'; expected ");
+  std::string out(reason.substr(0, last_read));
+  if (expected != std::string_view::npos && expected > last_read)
+    out += reason.substr(expected + 1);
+  return out;
 }
 
 }  // namespace

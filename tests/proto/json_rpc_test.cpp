@@ -99,36 +99,29 @@ TEST(ParseJsonText, EverySyntaxErrorIsLocated) {
   const std::vector<Case> cases = {
       {"",
        {1, 1, "",
-        "syntax error while parsing value - unexpected end of input; expected '[', "
-        "'{', or a literal"}},
+        "syntax error while parsing value - unexpected end of input; expected '[', '{', or a "
+        "literal"}},
       {"{} x",
-       {1, 4, "",
-        "syntax error while parsing value - invalid literal; last read: '{} x'; "
-        "expected end of input"}},
+       {1, 4, "", "syntax error while parsing value - invalid literal; expected end of input"}},
       {"[1, 2 3]",
-       {1, 7, "",
-        "syntax error while parsing array - unexpected number literal; "
-        "expected ']'"}},
+       {1, 7, "", "syntax error while parsing array - unexpected number literal; expected ']'"}},
       {"[1,\n 2,\n]",
        {3, 1, "/2",
-        "syntax error while parsing value - unexpected ']'; expected "
-        "'[', '{', or a literal"}},
+        "syntax error while parsing value - unexpected ']'; expected '[', '{', or a literal"}},
       {"{\"a\" 1}",
        {1, 6, "/a",
-        "syntax error while parsing object separator - unexpected number "
-        "literal; expected ':'"}},
+        "syntax error while parsing object separator - unexpected number literal; expected ':'"}},
       {"{\"a\": {\"b\": [0, {\"c\": NaN}]}}",
-       {1, 23, "/a/b/1/c",
-        "syntax error while parsing value - invalid literal; last read: '\"c\": N'"}},
+       {1, 23, "/a/b/1/c", "syntax error while parsing value - invalid literal"}},
       {"[\"\\uD800\"]",
        {1, 2, "/0",
-        "syntax error while parsing value - invalid string: surrogate "
-        "U+D800..U+DBFF must be followed by U+DC00..U+DFFF; last read: "
-        "'\"\\uD800\"'"}},
+        "syntax error while parsing value - invalid string: surrogate U+D800..U+DBFF must be "
+        "followed by U+DC00..U+DFFF"}},
       {"{\"a\\/b\": [1, {\"\\u00e9~\": \"x",
        {1, 26, "/a~1b/1/\xc3\xa9~0",
-        "syntax error while parsing value - invalid string: "
-        "missing closing quote; last read: '\"x'"}},
+        "syntax error while parsing value - invalid string: missing closing quote"}},
+      {"[\"\xff\"]",
+       {1, 2, "/0", "syntax error while parsing value - invalid string: ill-formed UTF-8 byte"}},
   };
   for (const Case& c : cases) {
     const JsonParseResult result = ParseJsonText(c.text);
@@ -334,7 +327,7 @@ TEST(ReadRpcLine, BlankLinesAndParseErrors) {
   EXPECT_EQ(
       truncated.error->message,
       "parse error: line 1, column 39 (at /method): syntax error while parsing value - invalid "
-      "string: missing closing quote; last read: '\"pi'");
+      "string: missing closing quote");
   ASSERT_TRUE(truncated.error->syntax_error.has_value());
   EXPECT_EQ(truncated.error->syntax_error->line, 1u);
   EXPECT_EQ(truncated.error->syntax_error->column, 39u);

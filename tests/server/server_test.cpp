@@ -265,7 +265,7 @@ TEST(Server, ParseErrors) {
   EXPECT_EQ(
       truncated["error"]["message"],
       "parse error: line 1, column 39 (at /method): syntax error while parsing value - invalid "
-      "string: missing closing quote; last read: '\"pi'")
+      "string: missing closing quote")
       << truncated;
   EXPECT_EQ(truncated["error"]["data"],
             (json{{"line", 1}, {"column", 39}, {"pointer", "/method"}}));
