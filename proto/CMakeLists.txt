@@ -13,5 +13,6 @@ uamp_add_module(proto
     src/task_writer.cpp
     src/benchmark_report.cpp
     src/sim_json.cpp
+    src/bench_run.cpp
   PUBLIC_DEPS uamp::bench_suite uamp::sim uamp::model_io uamp::model
   PRIVATE_DEPS uamp::dep::json)

@@ -7,6 +7,7 @@ uamp_add_module(server
     src/methods.cpp
     src/worker_pool.cpp
     src/scheduling.cpp
-  PUBLIC_DEPS uamp::proto uamp::sim uamp::planner
+    src/bench_run.cpp
+  PUBLIC_DEPS uamp::proto uamp::bench_suite uamp::sim uamp::planner
   PRIVATE_DEPS uamp::dep::asio uamp::dep::json)
 target_compile_definitions(uamp_server PRIVATE UAMP_VERSION="${PROJECT_VERSION}")

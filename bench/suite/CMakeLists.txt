@@ -4,4 +4,5 @@
 uamp_add_module(bench_suite
   SOURCES
     src/benchmark.cpp
+    src/suite.cpp
   PUBLIC_DEPS uamp::planner uamp::model)

@@ -81,6 +81,26 @@ std::optional<RpcError> ReadTaskParams(const std::string& method, SortedJson* pa
   return std::nullopt;
 }
 
+// The params of bench.run: an object, kept whole (the worker reads it, bench_run.h), and its
+// timeout_s.
+std::optional<RpcError> ReadBenchRunParams(SortedJson* params,
+                                           const std::vector<RepeatedKey>& repeated,
+                                           TaskMethodParams* out) {
+  if (params == nullptr || !params->is_object()) {
+    return InvalidParams("", "bench.run takes its params by name: an object with the keys suite, "
+                             "index, name, timeout_s");
+  }
+  if (params->contains("timeout_s")) {
+    const SortedJson& t = params->at("timeout_s");
+    if (!t.is_number() || !(t.get<double>() > 0.0) || !std::isfinite(t.get<double>())) {
+      return InvalidParams("/timeout_s", "timeout_s must be a number of seconds > 0");
+    }
+    out->timeout_s = t.get<double>();
+  }
+  out->bench = Take(params, repeated, "/params");
+  return std::nullopt;
+}
+
 // The checks of one request (a line's value or a batch member); `repeated`: its repeated keys,
 // pointers relative to it.
 RpcRequest Check(SortedJson message, const std::vector<RepeatedKey>& repeated) {
@@ -143,6 +163,8 @@ RpcRequest Check(SortedJson message, const std::vector<RepeatedKey>& repeated) {
     }
   } else if (IsTaskMethod(method)) {
     request.error = ReadTaskParams(method, params, repeated, &request.task_params);
+  } else if (method == "bench.run") {
+    request.error = ReadBenchRunParams(params, repeated, &request.task_params);
   }
   return request;
 }

@@ -3,6 +3,9 @@
 #include <algorithm>
 
 #include "uamp/planner/ompl_seeds.h"
+#include "uamp/proto/bench_run.h"
+#include "uamp/proto/paths.h"
+#include "uamp/server/bench_run.h"
 #include "uamp/model/task.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/plan.h"
@@ -15,15 +18,19 @@ namespace {
 
 using json = nlohmann::json;
 
+// Suites kept for bench.run; a client's suite stays while its runs come in.
+constexpr std::size_t kMaxBenchSuites = 4;
+
 }  // namespace
 
 bool IsPoolMethod(const std::string& method) {
   return method == "task.validate" || method == "plan" || method == "simulate" ||
-         method == "plan_and_simulate";
+         method == "plan_and_simulate" || method == "bench.run";
 }
 
 std::vector<std::string> MethodNames() {
-  return {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "cancel"};
+  return {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "bench.run",
+          "cancel"};
 }
 
 Methods::Methods(const ServerOptions& options)
@@ -42,6 +49,7 @@ Reply Methods::Run(const std::string& method, const proto::TaskMethodParams& par
     if (method == "plan") return Plan(params, cancel);
     if (method == "simulate") return Simulate(params, cancel);
     if (method == "plan_and_simulate") return PlanAndSimulate(params, cancel);
+    if (method == "bench.run") return BenchRun(params, cancel);
     return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
   } catch (const std::exception& e) {
     return Reply::Error(error::kInternalError, std::string("internal error: ") + e.what());
@@ -149,6 +157,70 @@ Reply Methods::PlanAndSimulate(const proto::TaskMethodParams& params,
   std::optional<std::string> sim_text = SimulationText(*task, plan, cancel);
   if (!sim_text) return Reply::Error(error::kCancelled, "cancelled");
   return Reply::Raw(R"({"plan":)" + *plan_text + R"(,"simulation":)" + *sim_text + "}");
+}
+
+std::shared_ptr<const Methods::BenchSuite> Methods::Suite(
+    const planner::BenchmarkSuiteOptions& options, Reply* failure) const {
+  const std::string key = proto::BenchmarkSuiteOptionsJson(options);
+  std::lock_guard<std::mutex> lock(suites_mutex_);
+  const auto found = suites_.find(key);
+  if (found != suites_.end()) return found->second;
+  auto suite = std::make_shared<BenchSuite>();
+  for (const char* name : planner::kBenchmarkTaskNames) {
+    const std::string path = proto::DataDir() + "/examples/" + name + ".json";
+    proto::TaskParseResult parsed = proto::ParseTaskFile(path);
+    if (!parsed.task) {
+      *failure = Reply::Error(error::kInternalError,
+                            "the server cannot load its bundled task " + path);
+      return nullptr;
+    }
+    suite->tasks.push_back(std::move(*parsed.task));
+  }
+  const std::string problem = planner::MakeBenchmarkSuite(options, &suite->tasks, &suite->results);
+  if (!problem.empty()) {
+    *failure = ErrorReply(proto::InvalidParams("/suite", problem));
+    return nullptr;
+  }
+  suite->jobs = planner::BenchmarkJobs(suite->results);
+  if (suites_.size() >= kMaxBenchSuites) suites_.clear();
+  suites_[key] = suite;
+  return suite;
+}
+
+Reply Methods::BenchRun(const proto::TaskMethodParams& params,
+                        const std::atomic<bool>& cancel) const {
+  proto::BenchRunParams bench;
+  try {
+    bench = proto::BenchRunParamsFromJson(params.bench.value_or(proto::JsonValue()));
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    const std::size_t colon = what.find(": ");
+    return ErrorReply(proto::InvalidParams(what.substr(0, colon), what.substr(colon + 2)));
+  }
+  Reply failure;
+  const std::shared_ptr<const BenchSuite> suite = Suite(bench.suite, &failure);
+  if (!suite) return failure;
+  if (bench.index < 0 || bench.index >= static_cast<int>(suite->jobs.size())) {
+    return ErrorReply(proto::InvalidParams(
+        "/index", "the suite has " + std::to_string(suite->jobs.size()) + " runs, not run " +
+                      std::to_string(bench.index)));
+  }
+  const planner::BenchmarkJob& job = suite->jobs[bench.index];
+  const std::string name = job.whole_task ? suite->results.task_names[job.problem]
+                                          : suite->results.problems[job.problem].name;
+  if (name != bench.name) {
+    return ErrorReply(proto::InvalidParams(
+        "/name", "run " + std::to_string(bench.index) + " of this server's suite is of \"" + name +
+                     "\", the client's of \"" + bench.name +
+                     "\" (another version of uamp or other bundled tasks)"));
+  }
+  // A run does not stop part-way; a cancel that comes before it starts is honoured.
+  if (cancel.load()) return Reply::Error(error::kCancelled, "cancelled");
+  if (job.whole_task) {
+    return Reply::Raw(
+        proto::BenchRunResultJson(name, RunBenchmarkTaskJob(suite->results, suite->tasks, job)));
+  }
+  return Reply::Raw(proto::BenchRunResultJson(name, RunBenchmarkStepJob(suite->results, job)));
 }
 
 json Methods::Info(int running, int queued) const {

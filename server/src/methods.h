@@ -4,12 +4,16 @@
 // their params) and server.info.
 
 #include <atomic>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "reply.h"
+#include "uamp/bench/suite.h"
 #include "uamp/proto/rpc.h"
 #include "uamp/proto/task.h"
 #include "uamp/server/server.h"
@@ -42,12 +46,26 @@ class Methods {
   Reply Plan(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   Reply Simulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   Reply PlanAndSimulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
+  Reply BenchRun(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   // The parsed task, or the -32602 reply listing its problems (pointers under /task).
   std::optional<planner::Task> ParseTaskParam(const proto::TaskMethodParams& params,
                                               Reply* problems) const;
 
+  // A benchmark suite built for bench.run, shared by the runs of its jobs.
+  struct BenchSuite {
+    planner::BenchmarkResults results;
+    std::vector<planner::Task> tasks;
+    std::vector<planner::BenchmarkJob> jobs;
+  };
+  // The suite of `options` (built on first use, then cached), or the reply saying why not.
+  std::shared_ptr<const BenchSuite> Suite(const planner::BenchmarkSuiteOptions& options,
+                                          Reply* failure) const;
+
   ServerOptions options_;
   proto::TaskContext context_;
+  // Suites of bench.run by their options (BenchmarkSuiteOptionsJson); built under the mutex.
+  mutable std::mutex suites_mutex_;
+  mutable std::map<std::string, std::shared_ptr<const BenchSuite>> suites_;
 };
 
 }  // namespace uamp::server

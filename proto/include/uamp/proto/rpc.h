@@ -20,7 +20,8 @@
 ///    `plan`, `simulate`, `plan_and_simulate` whose params are not an object, have a key the method
 ///    does not take (task.validate: task; simulate: task, plan, timeout_s; plan and
 ///    plan_and_simulate: task, timeout_s), lack `task` (or simulate's `plan`), or have a
-///    `timeout_s` that is not a number > 0.
+///    `timeout_s` that is not a number > 0; `bench.run` whose params are not an object or have a
+///    `timeout_s` that is not a number > 0 (the rest of its params is read on a worker).
 /// Where a check looks at the members of an object in turn (unknown members, unknown params), it
 /// takes them in key order, and the task and plan documents of a request are read in key order.
 /// A method outside the contract passes with its name only (the server answers it -32601).
@@ -60,6 +61,8 @@ struct TaskMethodParams {
   JsonValue task;                   ///< params.task, not checked yet: ParseTask reads it.
   std::optional<JsonValue> plan;    ///< simulate: params.plan, not checked yet: PlanFromJson reads it.
   std::optional<double> timeout_s;  ///< When given: finite and > 0 [s].
+  /// bench.run: the params object, not checked yet: BenchRunParamsFromJson (bench_run.h) reads it.
+  std::optional<JsonValue> bench;
 };
 
 /// One request of a line, after the checks of its envelope and of its method's params.
