@@ -13,9 +13,10 @@ add_executable(uamp
   src/plan_and_simulate_command.cpp
   src/progress.cpp
   src/output_file.cpp
-  src/serve_command.cpp)
+  src/serve_command.cpp
+  src/rpc_client.cpp)
 target_include_directories(uamp PRIVATE src)
-target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::warnings)
+target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::dep::asio uamp::warnings)
 target_compile_definitions(uamp PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
 # GCC 12 reports a false -Wnull-dereference inside libstdc++ strings inlined into CLI11 2.1.2's parser
 # (source options come after the target's warning flags, so this one wins).

@@ -17,7 +17,9 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <atomic>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -27,12 +29,17 @@
 
 #include "command.h"
 #include "output_file.h"
+#include "rpc_client.h"
 #include "task_input.h"
 #include "uamp/bench/benchmark.h"
+#include "uamp/bench/suite.h"
 #include "uamp/planner/sampling.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/benchmark_report.h"
+#include "uamp/proto/bench_run.h"
 #include "uamp/proto/paths.h"
+#include "uamp/proto/rpc.h"
+#include "uamp/server/bench_run.h"
 #include "uamp/sim/simulate.h"
 
 namespace uamp::cli {
@@ -46,8 +53,6 @@ using planner::BenchmarkRun;
 using planner::TaskRun;
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kBundledTasks[] = {"cabinet", "drawer", "bulb"};
-constexpr int kVariantsPerTask = 2;
 constexpr std::size_t kMaxMessage = 4000;
 
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -132,66 +137,15 @@ bool Decode(const std::string& bytes, Run* run) {
 }
 
 
-// A bundled task planned whole with `configuration` (and the task's own sampling budget) and
-// flown in the closed-loop simulation (noise and delay as the task says, its simulation seeded
-// with `seed` as well).
-TaskRun RunWholeTask(const planner::Task& task, const BenchmarkConfiguration& configuration,
-                     std::uint32_t seed) {
-  TaskRun run;
-  planner::TaskRunNumbers& n = run.numbers;
-  const std::clock_t cpu_start = std::clock();
-  try {
-    // The task's own sampling budget, as `uamp plan` would use it.
-    planner::Task configured = planner::ConfigureTaskRun(task, configuration, seed, 0.0);
-    configured.simulation.seed = seed;
-    planner::ReseedOmpl(seed);
-    const planner::PlanResult plan = planner::PlanTask(configured);
-    n.planned = plan.status == planner::PlanStatus::kSuccess;
-    n.planning_time_s = plan.planning_time_s;
-    n.steps = static_cast<int>(plan.steps.size());
-    run.status = planner::PlanStatusName(plan.status);
-    if (!n.planned) {
-      run.message = plan.message;
-    } else {
-      n.duration_s = plan.duration_s;
-      n.path_length = 0.0;
-      for (const planner::StepPlan& step : plan.steps) n.path_length += step.metrics.path_length;
-      const sim::SimulationResult sim = sim::Simulate(configured, plan);
-      run.status = sim::SimulationStatusName(sim.status);
-      n.simulated = sim.status == sim::SimulationStatus::kSuccess ||
-                    sim.status == sim::SimulationStatus::kStepFailed;
-      n.physical_success = sim.status == sim::SimulationStatus::kSuccess;
-      if (!n.physical_success) run.message = sim.message;
-      if (n.simulated) {
-        n.position_rmse_m = sim.tracking.position_rmse_m;
-        n.attitude_rmse_rad = sim.tracking.attitude_rmse_rad;
-        n.worst_step_position_rmse_m = 0.0;
-        n.worst_step_attitude_rmse_rad = 0.0;
-        for (const sim::StepSimulation& step : sim.steps) {
-          n.steps_succeeded += step.success ? 1 : 0;
-          n.worst_step_position_rmse_m =
-              std::max(n.worst_step_position_rmse_m, step.tracking.position_rmse_m);
-          n.worst_step_attitude_rmse_rad =
-              std::max(n.worst_step_attitude_rmse_rad, step.tracking.attitude_rmse_rad);
-        }
-        n.real_time_factor = sim.real_time_factor;
-      }
-    }
-  } catch (const std::exception& e) {
-    n.crashed = true;
-    run.status = "crash";
-    run.message = std::string("exception: ") + e.what();
-  }
-  n.cpu_time_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  return run;
-}
+using planner::BenchmarkJob;
+using Job = BenchmarkJob;
 
-struct Job {
-  bool whole_task = false;  ///< A whole-task closed-loop run (problem = task index) or a step run.
-  int problem = 0;
-  int configuration = 0;
-  int run = 0;
-};
+// A run that takes far longer than its budget allows is stuck (its process is killed, the server
+// stops waiting): whole tasks plan and then fly tens of seconds in the simulation.
+double KillAfter(const BenchmarkResults& results, const Job& job) {
+  return job.whole_task ? 300.0 + 100.0 * results.sampling_time_s
+                        : 60.0 + 40.0 * results.sampling_time_s;
+}
 
 struct Child {
   pid_t pid = -1;
@@ -201,18 +155,10 @@ struct Child {
   std::string bytes;
 };
 
-// The seed of whole-task run `run` of task `task`: distinct from every step run's.
-std::uint32_t TaskRunSeed(std::uint32_t suite_seed, int task, int run) {
-  return planner::RunSeed(suite_seed, 100000 + task, run);
-}
-
 class Runner {
  public:
-  Runner(BenchmarkResults* results, const std::vector<planner::Task>* tasks, int jobs,
-         double kill_after_s)
-      : results_(results), tasks_(tasks), jobs_(jobs), kill_after_s_(kill_after_s) {}
-
-  void set_kill_after(double seconds) { kill_after_s_ = seconds; }
+  Runner(BenchmarkResults* results, const std::vector<planner::Task>* tasks, int jobs)
+      : results_(results), tasks_(tasks), jobs_(jobs) {}
 
   // Starts `job` in a child (waits for a free slot first).
   void Start(const Job& job) {
@@ -234,17 +180,12 @@ class Runner {
     if (pid == 0) {
       close(fds[0]);
       if (job.whole_task) {
-        const TaskRun run = RunWholeTask(
-            (*tasks_)[job.problem], results_->task_configurations[job.configuration],
-            TaskRunSeed(results_->seed, job.problem, job.run));
+        const TaskRun run = server::RunBenchmarkTaskJob(*results_, *tasks_, job);
         WriteAll(fds[1], &run.numbers, sizeof run.numbers);
         WriteString(fds[1], run.status);
         WriteString(fds[1], run.message);
       } else {
-        const BenchmarkProblem& problem = results_->problems[job.problem];
-        const BenchmarkRun run = planner::RunBenchmark(
-            problem, results_->configurations[job.configuration],
-            planner::RunSeed(results_->seed, job.problem, job.run), results_->sampling_time_s);
+        const BenchmarkRun run = server::RunBenchmarkStepJob(*results_, job);
         WriteAll(fds[1], &run.numbers, sizeof run.numbers);
         WriteString(fds[1], run.plan_status);
         WriteString(fds[1], run.message);
@@ -305,7 +246,7 @@ class Runner {
         rusage usage{};
         const pid_t r = wait4(child.pid, &status, WNOHANG, &usage);
         if (r == 0) {
-          if (Since(child.started) > kill_after_s_) kill(child.pid, SIGKILL);
+          if (Since(child.started) > KillAfter(*results_, child.job)) kill(child.pid, SIGKILL);
           ++i;
           continue;
         }
@@ -314,6 +255,7 @@ class Runner {
         const Job job = child.job;
         const std::string bytes = std::move(child.bytes);
         const double t = Since(child.started);
+        const double kill_after_s = KillAfter(*results_, job);
         children_.erase(children_.begin() + static_cast<std::ptrdiff_t>(i));
         any = true;
         const double memory_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;
@@ -336,7 +278,7 @@ class Runner {
         }
         if (WIFSIGNALED(status)) {
           RecordCrash(job,
-                      WTERMSIG(status) == SIGKILL && t > kill_after_s_
+                      WTERMSIG(status) == SIGKILL && t > kill_after_s
                           ? "killed after " + std::to_string(static_cast<int>(t)) + " s"
                           : std::string("crashed: signal ") + std::to_string(WTERMSIG(status)) +
                                 " (" + strsignal(WTERMSIG(status)) + ")",
@@ -369,54 +311,302 @@ class Runner {
   BenchmarkResults* results_;
   const std::vector<planner::Task>* tasks_;
   int jobs_;
-  double kill_after_s_;
   std::vector<Child> children_;
   int done_ = 0;
 };
 
-std::vector<std::string> Split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
+// Runs jobs as `bench.run` requests to a server (or a balancer in front of several): `slots`
+// requests in flight, each on a connection and a thread of its own. A run whose connection drops,
+// or that is answered "busy" (-32002) or "cancelled" (-32800), is sent again (runs are
+// deterministic: a second answer is the answer the first would have been), up to `attempts`
+// times with a growing pause; then the whole suite stops with an error naming the run.
+class RemoteRunner {
+ public:
+  RemoteRunner(std::string host, std::string port, int slots, int attempts,
+               BenchmarkResults* results, const planner::BenchmarkSuiteOptions& options,
+               const std::vector<Job>& jobs)
+      : host_(std::move(host)),
+        port_(std::move(port)),
+        slots_(slots),
+        attempts_(attempts),
+        results_(results),
+        options_(options),
+        jobs_(jobs) {}
+
+  // Runs the jobs `indices` (into `jobs`); calls on_done (serialised) after recording each run.
+  // Returns an empty string, or why a run could not be made.
+  std::string Run(const std::vector<int>& indices) {
+    indices_ = &indices;
+    std::vector<std::thread> threads;
+    const int n = std::min<int>(slots_, static_cast<int>(indices.size()));
+    for (int t = 0; t < n; ++t) threads.emplace_back([this] { Slot(); });
+    for (std::thread& thread : threads) thread.join();
+    return error_;
   }
-  return out;
+
+  int done() const { return done_; }
+  std::function<void(const Job&)> on_done;
+
+ private:
+  void Slot() {
+    RpcConnection connection(host_, port_);
+    int id = 0;
+    for (;;) {
+      const std::size_t next = next_.fetch_add(1);
+      if (next >= indices_->size() || failed_.load()) return;
+      const int index = (*indices_)[next];
+      const Job& job = jobs_[index];
+      proto::BenchRunParams params;
+      params.suite = options_;
+      params.index = index;
+      params.name = job.whole_task ? results_->task_names[job.problem]
+                                   : results_->problems[job.problem].name;
+      std::string last_error;
+      bool recorded = false;
+      for (int attempt = 1; attempt <= attempts_ && !recorded && !failed_.load(); ++attempt) {
+        if (attempt > 1) {
+          // Long enough in all for a balancer to take a dead server out (HAProxy: 2 s).
+          std::this_thread::sleep_for(std::chrono::milliseconds(
+              std::min(4000, 250 << std::min(attempt - 2, 4))));
+        }
+        const Clock::time_point started = Clock::now();
+        const std::optional<std::string> line = connection.Call(
+            proto::BenchRunRequestLine(++id, params, KillAfter(*results_, job)), &last_error);
+        if (!line) continue;
+        proto::BenchRunAnswer answer;
+        try {
+          answer = proto::ReadBenchRunAnswer(*line, job.whole_task);
+        } catch (const std::invalid_argument& e) {
+          Fail("the answer to run " + planner::BenchmarkJobName(*results_, job) +
+               " is not a bench.run answer: " + e.what());
+          return;
+        }
+        if (answer.error_code == proto::rpc_error::kBusy ||
+            answer.error_code == proto::rpc_error::kCancelled) {
+          last_error = "answered " + std::to_string(answer.error_code) + " " + answer.error_message;
+          continue;
+        }
+        if (answer.error_code == proto::rpc_error::kTimeout) {
+          // The local runner kills a run this slow: the same outcome, a crashed run.
+          answer.error_code = 0;
+          const std::string why =
+              "timed out on the server after " + std::to_string(static_cast<int>(Since(started))) +
+              " s";
+          answer.run.numbers.status = planner::BenchmarkStatus::kCrash;
+          answer.run.numbers.time_s = Since(started);
+          answer.run.plan_status = "crash";
+          answer.run.message = why;
+          answer.task_run.numbers.crashed = true;
+          answer.task_run.status = "crash";
+          answer.task_run.message = why;
+        }
+        if (answer.error_code != 0) {
+          Fail("the server at " + host_ + ":" + port_ + " refused run " +
+               planner::BenchmarkJobName(*results_, job) + ": " + answer.error_message);
+          return;
+        }
+        Record(job, answer);
+        recorded = true;
+      }
+      if (!recorded && !failed_.load()) {
+        Fail("run " + planner::BenchmarkJobName(*results_, job) + " failed " +
+             std::to_string(attempts_) + " times through " + host_ + ":" + port_ +
+             " (last: " + last_error + ")");
+        return;
+      }
+    }
+  }
+
+  void Record(const Job& job, const proto::BenchRunAnswer& answer) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (job.whole_task) {
+      results_->task_runs[job.problem][job.configuration][job.run] = answer.task_run;
+    } else {
+      results_->runs[job.problem][job.configuration][job.run] = answer.run;
+    }
+    ++done_;
+    if (on_done) on_done(job);
+  }
+
+  void Fail(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!failed_.exchange(true)) error_ = why;
+  }
+
+  std::string host_, port_;
+  int slots_;
+  int attempts_;
+  BenchmarkResults* results_;
+  const planner::BenchmarkSuiteOptions& options_;
+  const std::vector<Job>& jobs_;
+  const std::vector<int>* indices_ = nullptr;
+  std::atomic<std::size_t> next_{0};
+  std::atomic<bool> failed_{false};
+  std::mutex mutex_;
+  std::string error_;
+  int done_ = 0;
+};
+
+// K/N with 1 <= K <= N; a sentence naming the problem otherwise.
+std::string ParseShard(const std::string& text, int* k, int* n) {
+  const std::size_t slash = text.find('/');
+  auto number = [](const std::string& digits, int* out) {
+    if (digits.empty() || digits.size() > 6 ||
+        digits.find_first_not_of("0123456789") != std::string::npos) {
+      return false;
+    }
+    *out = std::stoi(digits);
+    return true;
+  };
+  if (slash == std::string::npos || !number(text.substr(0, slash), k) ||
+      !number(text.substr(slash + 1), n)) {
+    return "--shard '" + text + "': expected K/N, two whole numbers (e.g. 2/3)";
+  }
+  if (*n < 1) return "--shard '" + text + "': N must be at least 1";
+  if (*k < 1 || *k > *n) {
+    return "--shard '" + text + "': K must be between 1 and N (" + std::to_string(*n) + ")";
+  }
+  return "";
+}
+
+// The bundled tasks of a suite from `dir` (default: the data folder's examples); nothing when one
+// cannot be loaded (said on stderr).
+std::optional<std::vector<planner::Task>> LoadBundledTasks(const std::string& dir) {
+  const std::string folder = dir.empty() ? proto::DataDir() + "/examples" : dir;
+  std::vector<planner::Task> tasks;
+  for (const char* name : planner::kBenchmarkTaskNames) {
+    const std::string path = folder + "/" + name + ".json";
+    std::optional<planner::Task> task = LoadTask(path, std::cerr);
+    if (!task) {
+      std::cerr << "uamp bench: cannot load the bundled task " << path << "\n";
+      return std::nullopt;
+    }
+    tasks.push_back(std::move(*task));
+  }
+  return tasks;
+}
+
+// Writes a result file whole or not at all (output_file.h); false, said on stderr, when it cannot.
+bool Write(const fs::path& path, const std::string& text) {
+  const std::optional<std::string> error = WriteFileAtomically(path.string(), text);
+  if (error) std::cerr << "uamp bench: cannot write " << *error << "\n";
+  return !error;
+}
+
+void WriteProblemLog(const BenchmarkResults& results, int p, const std::string& out) {
+  const fs::path path = fs::path(out) / "logs" / proto::BenchmarkLogFileName(results.problems[p]);
+  Write(path, proto::OmplBenchmarkLog(results, p));
+}
+
+bool MakeFolders(const std::string& out, bool results) {
+  std::error_code ec;
+  fs::create_directories(fs::path(out), ec);
+  if (!ec && results) fs::create_directories(fs::path(out) / "logs", ec);
+  if (!ec && results) fs::create_directories(fs::path(out) / "plots", ec);
+  if (ec) std::cerr << "uamp bench: cannot create " << out << ": " << ec.message() << "\n";
+  return !ec;
+}
+
+// The summaries and plots (and, with `logs`, every problem's log) of a finished suite.
+bool WriteResults(const BenchmarkResults& results, const std::string& out, bool logs) {
+  if (logs) {
+    for (int p = 0; p < static_cast<int>(results.problems.size()); ++p) {
+      WriteProblemLog(results, p, out);
+    }
+  }
+  bool ok = Write(fs::path(out) / "summary.json", proto::BenchmarkSummaryJson(results)) &&
+            Write(fs::path(out) / "summary.md", proto::BenchmarkSummaryMarkdown(results));
+  for (const auto& [name, svg] : proto::BenchmarkPlots(results)) {
+    ok = Write(fs::path(out) / "plots" / name, svg) && ok;
+  }
+  return ok;
+}
+
+void Progress(int done, int total, double elapsed, const BenchmarkResults& results,
+              const Job& job) {
+  const std::string what = job.whole_task
+                               ? results.task_names[job.problem] + " (whole, closed loop)"
+                               : results.problems[job.problem].name;
+  const std::string configuration = job.whole_task
+                                        ? results.task_configurations[job.configuration].Name()
+                                        : results.configurations[job.configuration].Name();
+  constexpr int kWidth = 30;
+  const int filled = total > 0 ? done * kWidth / total : kWidth;
+  std::string bar(filled, '#');
+  bar.resize(kWidth, '.');
+  const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
+  std::fprintf(stderr, "\r[%s] %d/%d %s ETA %s  %-28.28s %-28.28s", bar.c_str(), done, total,
+               Duration(elapsed).c_str(), Duration(eta).c_str(), what.c_str(),
+               configuration.c_str());
+  std::fflush(stderr);
+}
+
+void PrintSummary(const BenchmarkResults& results) {
+  std::printf("%-32s %8s %10s %10s %8s\n", "configuration", "success", "median s", "p90 s",
+              "length");
+  for (std::size_t c = 0; c < results.configurations.size(); ++c) {
+    const planner::BenchmarkStatistics s =
+        planner::Summarize(planner::ConfigurationRuns(results, static_cast<int>(c)));
+    std::printf("%-32s %7.0f%% %10.3f %10.3f %8.2f\n", results.configurations[c].Name().c_str(),
+                100.0 * s.success_rate, s.median_time_s, s.p90_time_s, s.median_length);
+  }
+  for (const std::string& note : results.notes) std::printf("note: %s\n", note.c_str());
 }
 
 class BenchCommand : public Command {
  public:
   CLI::App* Define(CLI::App& app) override {
-    CLI::App* sub = app.add_subcommand("bench", "Planner-quality benchmarks (OMPL logs, summary, plots)");
-    sub->add_option("--suite", suite_, "paper: every step of the bundled tasks; clutter: free "
-                                       "flights through walls and pillars; full: both plus "
-                                       "randomised task variants")
+    CLI::App* sub =
+        app.add_subcommand("bench", "Planner-quality benchmarks (OMPL logs, summary, plots)");
+    sub->add_option("--suite", options_.suite,
+                    "paper: every step of the bundled tasks; clutter: free "
+                    "flights through walls and pillars; full: both plus "
+                    "randomised task variants")
         ->check(CLI::IsMember({"paper", "clutter", "full"}))
         ->capture_default_str();
-    sub->add_option("--runs", runs_, "Runs per configuration and problem")
+    sub->add_option("--runs", options_.runs, "Runs per configuration and problem")
         ->check(CLI::Range(1, 1000))
         ->capture_default_str();
-    sub->add_option("--seed", seed_, "Seed of the problems and the runs")->capture_default_str();
+    sub->add_option("--seed", options_.seed, "Seed of the problems and the runs")
+        ->capture_default_str();
     sub->add_option("--out", out_, "Output folder")->capture_default_str();
-    sub->add_option("--time", time_s_, "OMPL time budget per sampled segment [s]")
+    sub->add_option("--time", options_.sampling_time_s, "OMPL time budget per sampled segment [s]")
         ->check(CLI::Range(0.01, 60.0))
         ->capture_default_str();
-    sub->add_option("--jobs", jobs_, "Runs at once (each in its own process)")
+    sub->add_option("--jobs", jobs_,
+                    "Runs at once: each in its own process, or with --endpoint requests in "
+                    "flight (each on a connection of its own)")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();
     factor_options_ = {
-        sub->add_option("--samplers", samplers_, "Comma-separated samplers")->capture_default_str(),
-        sub->add_option("--refinements", refinements_, "Comma-separated: simplifier, nlopt")
+        sub->add_option("--samplers", options_.samplers, "Comma-separated samplers")
             ->capture_default_str(),
-        sub->add_option("--models", models_, "Comma-separated: vkc, decoupled")
+        sub->add_option("--refinements", options_.refinements, "Comma-separated: simplifier, nlopt")
+            ->capture_default_str(),
+        sub->add_option("--models", options_.models, "Comma-separated: vkc, decoupled")
             ->capture_default_str()};
-    sub->add_option("--max-problems", max_problems_, "Keep only the first N problems (0: all)")
+    sub->add_option("--max-problems", options_.max_problems,
+                    "Keep only the first N problems (0: all)")
         ->check(CLI::Range(0, 100000));
-    sub->add_option("--tasks", tasks_dir_, "Folder of the bundled tasks (default: <data>/examples)");
-    sub->add_option("--task-runs", task_runs_,
+    tasks_option_ = sub->add_option("--tasks", tasks_dir_,
+                                    "Folder of the bundled tasks (default: <data>/examples)");
+    sub->add_option("--task-runs", options_.task_runs,
                     "Whole-task closed-loop runs per bundled task and configuration (paper and "
                     "full suites; default: as --runs; 0: none)")
         ->check(CLI::Range(0, 1000));
+    sub->add_option("--endpoint", endpoint_,
+                    "HOST:PORT of a uamp server (or of a balancer in front of several, "
+                    "scripts/cluster.sh) that makes the runs (method bench.run); --jobs requests "
+                    "in flight. The servers plan their own bundled tasks (--tasks is refused)");
+    sub->add_option("--attempts", attempts_,
+                    "With --endpoint: attempts per run (a dropped connection or a busy or "
+                    "cancelled answer is retried) before the suite stops with an error")
+        ->check(CLI::Range(1, 100))
+        ->capture_default_str();
+    sub->add_option("--shard", shard_,
+                    "K/N: make only the runs whose index i (0-based, in the order of a whole run) "
+                    "has i mod N = K-1, and write them to OUT/shard.json; `uamp bench merge` "
+                    "combines the N shard folders");
     sub->footer(
         "The paper suite runs every sampler with the simplifier and NLopt after RRTConnect and\n"
         "BIT* (14 configurations); --samplers/--refinements/--models run their cross product.\n"
@@ -426,331 +616,300 @@ class BenchCommand : public Command {
         "times: planning success, physical success, tracking RMSE.\n"
         "Writes DIR/logs/<problem>.log (OMPL benchmark logs: ompl_benchmark_statistics\n"
         "DIR/logs/*.log -d DIR/bench.db makes a Planner Arena database), DIR/summary.json,\n"
-        "DIR/summary.md and DIR/plots/*.svg. Exits 0 when the suite ran (whatever the runs'\n"
-        "outcomes), 2 on bad input.");
+        "DIR/summary.md and DIR/plots/*.svg; with --shard only DIR/shard.json. A run made with\n"
+        "--endpoint or merged from shards writes the same files as a local run, apart from the\n"
+        "timings (and the host, CPU, date and memory fields).\n"
+        "Exits 0 when the suite ran (whatever the runs' outcomes), 2 on bad input, an\n"
+        "unreachable endpoint or a run that failed every attempt.");
+
+    merge_ = sub->add_subcommand("merge",
+                                 "Combine the folders of `uamp bench --shard K/N` (all N of one "
+                                 "suite) into the results of the whole suite");
+    merge_->add_option("DIR", merge_dirs_, "Shard folders (each with a shard.json)")
+        ->required();
+    merge_->add_option("--out", merge_out_, "Output folder")->required();
+    merge_->add_option("--tasks", merge_tasks_dir_,
+                       "Folder of the bundled tasks the shards used (default: <data>/examples)");
+    merge_->footer(
+        "Refuses (exit 2) shards of different suites (options, seeds, configurations), of\n"
+        "different splits, a missing or repeated shard, or shards whose problems differ from the\n"
+        "suite this uamp builds. Writes what an unsharded `uamp bench` writes.");
     return sub;
   }
 
   int Run() override {
+    if (merge_->parsed()) return Merge();
     const Clock::time_point start = Clock::now();
+    for (const CLI::Option* option : factor_options_) options_.explicit_factors |= option->count() > 0;
+    int shard = 1, shards = 1;
+    if (!shard_.empty()) {
+      const std::string problem = ParseShard(shard_, &shard, &shards);
+      if (!problem.empty()) return BadInput(problem);
+    }
+    std::string host, port;
+    if (!endpoint_.empty()) {
+      if (!ParseEndpoint(endpoint_, &host, &port)) {
+        return BadInput("--endpoint '" + endpoint_ + "': expected HOST:PORT");
+      }
+      if (tasks_option_->count() > 0) {
+        return BadInput("--tasks cannot be used with --endpoint: the servers plan their own "
+                        "bundled tasks");
+      }
+      // Fail fast, before planning the tasks, when nobody answers.
+      RpcConnection connection(host, port);
+      std::string error;
+      const std::optional<std::string> pong =
+          connection.Call(R"({"jsonrpc":"2.0","id":0,"method":"ping"})" "\n", &error);
+      if (!pong || pong->find("\"pong\":true") == std::string::npos) {
+        return BadInput("cannot reach a uamp server at " + endpoint_ + ": " +
+                        (pong ? "the answer to ping is not a pong: " + *pong : error));
+      }
+    }
+
     BenchmarkResults results;
-    results.suite = suite_;
-    results.seed = seed_;
-    results.runs_per_configuration = runs_;
-    results.sampling_time_s = time_s_;
     results.host = HostName();
     results.cpu = CpuDescription();
     results.date = UtcNow();
-    results.command = "uamp bench --suite " + suite_ + " --runs " + std::to_string(runs_) +
-                      " --seed " + std::to_string(seed_) + " --time " + std::to_string(time_s_) +
-                      " --jobs " + std::to_string(jobs_) +
-                      (max_problems_ > 0 ? " --max-problems " + std::to_string(max_problems_) : "") +
-                      (task_runs_ >= 0 ? " --task-runs " + std::to_string(task_runs_) : "");
-    if (!MakeConfigurations(&results) || !MakeProblems(&results)) return kExitBadInput;
-
-    std::error_code ec;
-    fs::create_directories(fs::path(out_) / "logs", ec);
-    fs::create_directories(fs::path(out_) / "plots", ec);
-    if (ec) {
-      std::cerr << "uamp bench: cannot create " << out_ << ": " << ec.message() << "\n";
-      return kExitBadInput;
+    std::optional<std::vector<planner::Task>> tasks = LoadBundledTasks(tasks_dir_);
+    if (!tasks) return kExitBadInput;
+    tasks_ = std::move(*tasks);
+    std::cout << "uamp bench: planning the tasks once for the steps' start states\n";
+    const std::string problem = planner::MakeBenchmarkSuite(options_, &tasks_, &results);
+    if (!problem.empty()) return BadInput(problem);
+    const std::vector<Job> jobs = planner::BenchmarkJobs(results);
+    std::vector<int> selected;
+    for (int i = 0; i < static_cast<int>(jobs.size()); ++i) {
+      if (i % shards == shard - 1) selected.push_back(i);
     }
+    const bool sharded = !shard_.empty();
+    if (!MakeFolders(out_, !sharded)) return kExitBadInput;
 
     const int problems = static_cast<int>(results.problems.size());
-    const int configurations = static_cast<int>(results.configurations.size());
-    results.runs.assign(problems, std::vector<std::vector<BenchmarkRun>>(
-                                      configurations, std::vector<BenchmarkRun>(runs_)));
-    results.problem_time_s.assign(problems, 0.0);
-    const int task_runs = suite_ == "clutter" ? 0 : (task_runs_ >= 0 ? task_runs_ : runs_);
-    if (task_runs > 0) MakeTaskConfigurations(&results, task_runs);
-    const int whole = static_cast<int>(results.task_names.size() * results.task_configurations.size()) *
-                      task_runs;
-    const int total = problems * configurations * runs_ + whole;
-    std::cout << "uamp bench: " << problems << " problems × " << configurations
-              << " configurations × " << runs_ << " runs";
+    const int task_runs = results.task_runs.empty() ? 0 : static_cast<int>(results.task_runs[0][0].size());
+    const int whole = static_cast<int>(jobs.size()) - problems *
+                                                          static_cast<int>(results.configurations.size()) *
+                                                          options_.runs;
+    const int total = static_cast<int>(selected.size());
+    std::cout << "uamp bench: " << problems << " problems × " << results.configurations.size()
+              << " configurations × " << options_.runs << " runs";
     if (whole > 0) {
       std::cout << " + " << results.task_names.size() << " whole tasks × "
                 << results.task_configurations.size() << " configurations × " << task_runs
                 << " closed-loop runs";
     }
-    std::cout << " = " << total << " runs\n";
+    std::cout << " = " << jobs.size() << " runs";
+    if (sharded) std::cout << "; shard " << shard << "/" << shards << ": " << total << " of them";
+    if (!endpoint_.empty()) std::cout << ", made by " << endpoint_;
+    std::cout << "\n";
 
     const bool terminal = isatty(STDERR_FILENO) != 0;
-    // A run that takes far longer than its budget allows is stuck: its process is killed.
-    Runner runner(&results, &tasks_, jobs_, 60.0 + 40.0 * time_s_);
     const Clock::time_point runs_start = Clock::now();
-    std::vector<int> remaining(problems, configurations * runs_);
+    std::vector<int> remaining(problems, 0);
     std::vector<Clock::time_point> problem_start(problems, Clock::now());
-    runner.on_done = [&](const Job& job) {
-      if (job.whole_task) {
-        if (terminal) Progress(runner.done(), total, Since(runs_start), results, job);
-        return;
-      }
-      if (--remaining[job.problem] == 0) {
+    std::vector<bool> started(problems, false);
+    for (int i : selected) {
+      if (!jobs[i].whole_task) ++remaining[jobs[i].problem];
+    }
+    int done = 0;
+    auto on_done = [&](const Job& job) {
+      ++done;
+      if (!job.whole_task && --remaining[job.problem] == 0) {
         results.problem_time_s[job.problem] = Since(problem_start[job.problem]);
-        WriteProblemLog(results, job.problem);
+        if (!sharded) WriteProblemLog(results, job.problem, out_);
       }
-      if (terminal) Progress(runner.done(), total, Since(runs_start), results, job);
+      if (terminal) Progress(done, total, Since(runs_start), results, job);
     };
-    for (int p = 0; p < problems; ++p) {
-      problem_start[p] = Clock::now();
-      for (int r = 0; r < runs_; ++r) {
-        for (int c = 0; c < configurations; ++c) runner.Start(Job{false, p, c, r});
-      }
-    }
-    // Whole tasks: planning plus simulation (tens of seconds of flight) per run.
-    runner.set_kill_after(300.0 + 100.0 * time_s_);
-    for (int t = 0; t < static_cast<int>(results.task_names.size()); ++t) {
-      for (int r = 0; r < task_runs; ++r) {
-        for (int c = 0; c < static_cast<int>(results.task_configurations.size()); ++c) {
-          runner.Start(Job{true, t, c, r});
+    if (endpoint_.empty()) {
+      Runner runner(&results, &tasks_, jobs_);
+      runner.on_done = on_done;
+      for (int i : selected) {
+        const Job& job = jobs[i];
+        if (!job.whole_task && !started[job.problem]) {
+          started[job.problem] = true;
+          problem_start[job.problem] = Clock::now();
         }
+        runner.Start(job);
       }
+      runner.Finish();
+    } else {
+      // Every problem starts at once: its runs are spread over the fleet.
+      RemoteRunner runner(host, port, jobs_, attempts_, &results, options_, jobs);
+      runner.on_done = on_done;
+      const std::string error = runner.Run(selected);
+      if (terminal) std::fprintf(stderr, "\n");
+      if (!error.empty()) return BadInput(error + "; nothing was written");
     }
-    runner.Finish();
-    if (terminal) std::fprintf(stderr, "\n");
+    if (terminal && endpoint_.empty()) std::fprintf(stderr, "\n");
     results.total_time_s = Since(start);
 
-    bool ok = Write(fs::path(out_) / "summary.json", proto::BenchmarkSummaryJson(results)) &&
-              Write(fs::path(out_) / "summary.md", proto::BenchmarkSummaryMarkdown(results));
-    for (const auto& [name, svg] : proto::BenchmarkPlots(results)) {
-      ok = Write(fs::path(out_) / "plots" / name, svg) && ok;
+    if (sharded) {
+      proto::BenchmarkShard out;
+      out.suite = options_;
+      out.shard = shard;
+      out.shards = shards;
+      out.jobs = static_cast<int>(jobs.size());
+      for (const planner::BenchmarkProblem& p : results.problems) out.problems.push_back(p.name);
+      out.host = results.host;
+      out.cpu = results.cpu;
+      out.date = results.date;
+      out.total_time_s = results.total_time_s;
+      out.problem_time_s = results.problem_time_s;
+      for (int i : selected) {
+        const Job& job = jobs[i];
+        proto::BenchmarkShard::Entry entry;
+        entry.index = i;
+        if (job.whole_task) {
+          entry.task_run = results.task_runs[job.problem][job.configuration][job.run];
+        } else {
+          entry.run = results.runs[job.problem][job.configuration][job.run];
+        }
+        out.entries.push_back(std::move(entry));
+      }
+      if (!Write(fs::path(out_) / "shard.json", proto::BenchmarkShardJson(out, jobs))) {
+        return kExitBadInput;
+      }
+      std::cout << "shard " << shard << "/" << shards << " (" << total << " runs) in " << out_
+                << "/shard.json (" << Duration(results.total_time_s)
+                << "); `uamp bench merge` combines the shards\n";
+      return kExitSuccess;
     }
-    if (!ok) return kExitBadInput;
+    if (!WriteResults(results, out_, false)) return kExitBadInput;
     PrintSummary(results);
     std::cout << "results in " << out_ << " (" << Duration(results.total_time_s) << ")\n";
     return kExitSuccess;
   }
 
  private:
-  bool MakeConfigurations(BenchmarkResults* results) {
-    const std::vector<std::string> samplers = Split(samplers_);
-    const std::vector<std::string> refinements = Split(refinements_);
-    const std::vector<std::string> models = Split(models_);
-    for (const std::string& s : samplers) {
-      if (!planner::IsSamplerName(s)) {
-        std::cerr << "uamp bench: unknown sampler '" << s << "'\n";
-        return false;
+  static int BadInput(const std::string& why) {
+    std::cerr << "uamp bench: " << why << "\n";
+    return kExitBadInput;
+  }
+
+  int Merge() {
+    std::vector<proto::BenchmarkShard> shards;
+    for (const std::string& dir : merge_dirs_) {
+      const fs::path path = fs::path(dir) / "shard.json";
+      std::ifstream in(path, std::ios::binary);
+      if (!in) {
+        return BadInput(dir + " has no shard.json (not a folder of `uamp bench --shard K/N`)");
+      }
+      std::stringstream text;
+      text << in.rdbuf();
+      try {
+        shards.push_back(proto::ReadBenchmarkShard(text.str()));
+      } catch (const std::invalid_argument& e) {
+        return BadInput(path.string() + ": " + e.what());
       }
     }
-    for (const std::string& r : refinements) {
-      if (r != "simplifier" && r != "nlopt") {
-        std::cerr << "uamp bench: unknown refinement '" << r << "' (simplifier, nlopt)\n";
-        return false;
+    const proto::BenchmarkShard& first = shards.front();
+    const std::string suite = proto::BenchmarkSuiteOptionsJson(first.suite);
+    std::vector<int> given(first.shards + 1, -1);
+    for (std::size_t i = 0; i < shards.size(); ++i) {
+      const proto::BenchmarkShard& s = shards[i];
+      if (proto::BenchmarkSuiteOptionsJson(s.suite) != suite) {
+        return BadInput(merge_dirs_[i] + " and " + merge_dirs_[0] +
+                        " are shards of different suites ('" +
+                        planner::BenchmarkSuiteCommand(s.suite) + "' and '" +
+                        planner::BenchmarkSuiteCommand(first.suite) + "')");
+      }
+      if (s.shards != first.shards) {
+        return BadInput(merge_dirs_[i] + " is shard " + std::to_string(s.shard) + "/" +
+                        std::to_string(s.shards) + " but " + merge_dirs_[0] + " is shard " +
+                        std::to_string(first.shard) + "/" + std::to_string(first.shards) +
+                        ": shards of different splits");
+      }
+      if (s.shard < 1 || s.shard > s.shards) {
+        return BadInput(merge_dirs_[i] + ": shard " + std::to_string(s.shard) + "/" +
+                        std::to_string(s.shards) + " is out of range");
+      }
+      if (given[s.shard] >= 0) {
+        return BadInput("shard " + std::to_string(s.shard) + "/" + std::to_string(s.shards) +
+                        " is given twice: " + merge_dirs_[given[s.shard]] + " and " +
+                        merge_dirs_[i]);
+      }
+      given[s.shard] = static_cast<int>(i);
+    }
+    for (int k = 1; k <= first.shards; ++k) {
+      if (given[k] < 0) {
+        return BadInput("shard " + std::to_string(k) + "/" + std::to_string(first.shards) +
+                        " is missing");
       }
     }
-    for (const std::string& m : models) {
-      if (m != "vkc" && m != "decoupled") {
-        std::cerr << "uamp bench: unknown model '" << m << "' (vkc, decoupled)\n";
-        return false;
+
+    BenchmarkResults results;
+    std::optional<std::vector<planner::Task>> tasks = LoadBundledTasks(merge_tasks_dir_);
+    if (!tasks) return kExitBadInput;
+    std::cout << "uamp bench merge: planning the tasks once for the steps' start states\n";
+    const std::string problem = planner::MakeBenchmarkSuite(first.suite, &*tasks, &results);
+    if (!problem.empty()) return BadInput(problem);
+    const std::vector<Job> jobs = planner::BenchmarkJobs(results);
+    std::vector<std::string> names;
+    for (const planner::BenchmarkProblem& p : results.problems) names.push_back(p.name);
+    const int n = first.shards;
+    for (std::size_t i = 0; i < shards.size(); ++i) {
+      const proto::BenchmarkShard& s = shards[i];
+      if (s.problems != names || s.jobs != static_cast<int>(jobs.size())) {
+        return BadInput(merge_dirs_[i] + ": its problems differ from the suite this uamp builds "
+                        "from the same options (another version of uamp, or other bundled "
+                        "tasks: --tasks)");
       }
-    }
-    if (samplers.empty() || refinements.empty() || models.empty()) {
-      std::cerr << "uamp bench: no configuration to run\n";
-      return false;
-    }
-    bool explicit_factors = false;
-    for (const CLI::Option* option : factor_options_) explicit_factors |= option->count() > 0;
-    if (suite_ == "paper" && !explicit_factors) {
-      // The paper suite's documented subset, so that --runs 20 fits in 30 minutes on 2 cores:
-      // every sampler with OMPL's simplifier, NLopt after RRTConnect and BIT* only, both models.
-      for (const std::string& model : models) {
-        for (const std::string& sampler : samplers) {
-          results->configurations.push_back({sampler, "simplifier", model});
-          if (sampler == "RRTConnect" || sampler == "BITstar") {
-            results->configurations.push_back({sampler, "nlopt", model});
-          }
+      std::size_t expected = 0;
+      for (int index = s.shard - 1; index < static_cast<int>(jobs.size()); index += n) ++expected;
+      int previous = -1;
+      for (const proto::BenchmarkShard::Entry& e : s.entries) {
+        if (e.index <= previous || e.index >= static_cast<int>(jobs.size()) ||
+            e.index % n != s.shard - 1) {
+          return BadInput(merge_dirs_[i] + ": run " + std::to_string(e.index) +
+                          " does not belong to shard " + std::to_string(s.shard) + "/" +
+                          std::to_string(n) + " or is repeated");
+        }
+        previous = e.index;
+        const Job& job = jobs[e.index];
+        if (job.whole_task) {
+          results.task_runs[job.problem][job.configuration][job.run] = e.task_run;
+        } else {
+          results.runs[job.problem][job.configuration][job.run] = e.run;
         }
       }
-      return true;
-    }
-    results->configurations = planner::BenchmarkConfigurations(samplers, refinements, models);
-    return true;
-  }
-
-  // RRTConnect with the simplifier and with NLopt, for every model asked for.
-  void MakeTaskConfigurations(BenchmarkResults* results, int task_runs) const {
-    for (const std::string& model : Split(models_)) {
-      for (const char* refinement : {"simplifier", "nlopt"}) {
-        results->task_configurations.push_back({"RRTConnect", refinement, model});
+      if (s.entries.size() != expected) {
+        return BadInput(merge_dirs_[i] + ": shard " + std::to_string(s.shard) + "/" +
+                        std::to_string(n) + " has " + std::to_string(s.entries.size()) +
+                        " runs, not " + std::to_string(expected) + " (an unfinished shard?)");
       }
-    }
-    for (const planner::Task& task : tasks_) results->task_names.push_back(task.name);
-    results->task_runs.assign(
-        tasks_.size(), std::vector<std::vector<TaskRun>>(results->task_configurations.size(),
-                                                         std::vector<TaskRun>(task_runs)));
-  }
-
-  bool MakeProblems(BenchmarkResults* results) {
-    const std::string dir = tasks_dir_.empty() ? proto::DataDir() + "/examples" : tasks_dir_;
-    std::vector<planner::Task>& tasks = tasks_;
-    for (const char* name : kBundledTasks) {
-      const std::string path = dir + "/" + name + ".json";
-      std::optional<planner::Task> task = LoadTask(path, std::cerr);
-      if (!task) {
-        std::cerr << "uamp bench: cannot load the bundled task " << path << "\n";
-        return false;
+      for (std::size_t p = 0; p < s.problem_time_s.size() && p < results.problem_time_s.size();
+           ++p) {
+        results.problem_time_s[p] += s.problem_time_s[p];
       }
-      task->planner.seed = seed_;
-      tasks.push_back(std::move(*task));
+      results.total_time_s += s.total_time_s;
     }
-    std::cout << "uamp bench: planning the tasks once for the steps' start states\n";
-    auto add = [&](const planner::Task& task, const std::string& name, const std::string& family) {
-      if (Full(*results)) return;
-      std::string note;
-      for (BenchmarkProblem& p : planner::StepProblems(task, name, family, &note)) {
-        results->problems.push_back(std::move(p));
-      }
-      if (!note.empty()) results->notes.push_back(note);
-    };
-    if (suite_ == "paper" || suite_ == "full") {
-      for (const planner::Task& task : tasks) add(task, task.name, "task");
+    // Where and when: the first shard's.
+    const proto::BenchmarkShard& one = shards[given[1]];
+    results.host = one.host;
+    results.cpu = one.cpu;
+    results.date = one.date;
+    if (!MakeFolders(merge_out_, true) || !WriteResults(results, merge_out_, true)) {
+      return kExitBadInput;
     }
-    if (suite_ == "full") {
-      for (std::size_t t = 0; t < tasks.size(); ++t) {
-        for (int v = 0; v < kVariantsPerTask; ++v) {
-          std::string description;
-          planner::Task variant = planner::PerturbTask(
-              tasks[t], planner::RunSeed(seed_, 1000 + static_cast<int>(t), v), {}, &description);
-          const std::string name = tasks[t].name + "~" + std::to_string(v);
-          const std::size_t first = results->problems.size();
-          add(variant, name, "variant");
-          for (std::size_t p = first; p < results->problems.size(); ++p) {
-            results->problems[p].description += ": " + description;
-          }
-        }
-      }
-    }
-    if (suite_ == "clutter" || suite_ == "full") AddClutter(tasks.front().robot, results);
-    if (max_problems_ > 0 && static_cast<int>(results->problems.size()) > max_problems_) {
-      results->problems.resize(max_problems_);
-    }
-    if (results->problems.empty()) {
-      std::cerr << "uamp bench: the suite has no problems\n";
-      return false;
-    }
-    return true;
-  }
-
-  // With --max-problems, the suite stops growing (and planning tasks) once it has enough.
-  bool Full(const BenchmarkResults& results) const {
-    return max_problems_ > 0 && static_cast<int>(results.problems.size()) >= max_problems_;
-  }
-
-  void AddClutter(const planner::RobotSpec& robot, BenchmarkResults* results) {
-    std::vector<planner::Task> flights;
-    flights.push_back(planner::FreeFlightTask(robot, planner::WindowScene(), {-1.5, -0.5, 1.0},
-                                              {1.5, -0.5, 1.0}, "window"));
-    flights.push_back(planner::FreeFlightTask(robot, planner::GroveScene(), {-1.5, 0.0, 1.0},
-                                              {1.5, 0.0, 1.0}, "grove"));
-    std::vector<std::string> descriptions = {
-        "a wall at x = 0 with a 0.9 m window centred at y = 1.0, z = 1.05; from (−1.5, −0.5, 1) "
-        "to (1.5, −0.5, 1)",
-        "7 pillars (r = 0.1 m) in staggered rows; from (−1.5, 0, 1) to (1.5, 0, 1)"};
-    // Randomised: a window anywhere in the wall, and groves of 7 pillars at least 0.75 m apart.
-    for (int k = 0; k < 2; ++k) {
-      std::mt19937 rng(planner::RunSeed(seed_, 2000, k));
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      const double wy = -1.0 + 2.0 * u(rng);
-      const double wz = 0.9 + 0.5 * u(rng);
-      const double y0 = -1.0 + 2.0 * u(rng);
-      const double y1 = -1.0 + 2.0 * u(rng);
-      flights.push_back(planner::FreeFlightTask(robot, planner::WindowScene(wy, wz), {-1.5, y0, 1.0},
-                                                {1.5, y1, 1.0}, "window~" + std::to_string(k)));
-      char text[200];
-      std::snprintf(text, sizeof text,
-                    "random window centred at y = %.3f, z = %.3f; from (−1.5, %.3f, 1) to (1.5, "
-                    "%.3f, 1)",
-                    wy, wz, y0, y1);
-      descriptions.push_back(text);
-      std::vector<Eigen::Vector2d> pillars;
-      for (int attempt = 0; attempt < 1000 && pillars.size() < 7; ++attempt) {
-        const Eigen::Vector2d p(-0.8 + 1.6 * u(rng), -1.0 + 2.0 * u(rng));
-        bool clear = true;
-        for (const Eigen::Vector2d& q : pillars) clear = clear && (p - q).norm() >= 0.75;
-        if (clear) pillars.push_back(p);
-      }
-      flights.push_back(planner::FreeFlightTask(robot, planner::PillarGrove(pillars),
-                                                {-1.5, 0.0, 1.0}, {1.5, 0.0, 1.0},
-                                                "grove~" + std::to_string(k)));
-      std::string where = "random grove of " + std::to_string(pillars.size()) + " pillars at";
-      for (const Eigen::Vector2d& p : pillars) {
-        std::snprintf(text, sizeof text, " (%.2f, %.2f)", p.x(), p.y());
-        where += text;
-      }
-      descriptions.push_back(where + "; from (−1.5, 0, 1) to (1.5, 0, 1)");
-    }
-    for (std::size_t i = 0; i < flights.size() && !Full(*results); ++i) {
-      flights[i].planner.seed = seed_;
-      std::string note;
-      std::vector<BenchmarkProblem> problems =
-          planner::StepProblems(flights[i], "clutter", "clutter", &note);
-      if (!note.empty()) results->notes.push_back(note);
-      for (BenchmarkProblem& p : problems) {
-        p.name = "clutter/" + flights[i].name;
-        p.description = descriptions[i];
-        results->problems.push_back(std::move(p));
-      }
-    }
-  }
-
-  void WriteProblemLog(const BenchmarkResults& results, int p) const {
-    const fs::path path = fs::path(out_) / "logs" / proto::BenchmarkLogFileName(results.problems[p]);
-    Write(path, proto::OmplBenchmarkLog(results, p));
-  }
-
-  // Writes a result file whole or not at all (output_file.h); false, said on stderr, when it cannot.
-  static bool Write(const fs::path& path, const std::string& text) {
-    const std::optional<std::string> error = WriteFileAtomically(path.string(), text);
-    if (error) std::cerr << "uamp bench: cannot write " << *error << "\n";
-    return !error;
-  }
-
-  static void Progress(int done, int total, double elapsed, const BenchmarkResults& results,
-                       const Job& job) {
-    const std::string what =
-        job.whole_task ? results.task_names[job.problem] + " (whole, closed loop)"
-                       : results.problems[job.problem].name;
-    const std::string configuration =
-        job.whole_task ? results.task_configurations[job.configuration].Name()
-                       : results.configurations[job.configuration].Name();
-    constexpr int kWidth = 30;
-    const int filled = total > 0 ? done * kWidth / total : kWidth;
-    std::string bar(filled, '#');
-    bar.resize(kWidth, '.');
-    const double eta = done > 0 ? elapsed * (total - done) / done : 0.0;
-    std::fprintf(stderr, "\r[%s] %d/%d %s ETA %s  %-28.28s %-28.28s", bar.c_str(), done, total,
-                 Duration(elapsed).c_str(), Duration(eta).c_str(), what.c_str(),
-                 configuration.c_str());
-    std::fflush(stderr);
-  }
-
-  static void PrintSummary(const BenchmarkResults& results) {
-    std::printf("%-32s %8s %10s %10s %8s\n", "configuration", "success", "median s", "p90 s",
-                "length");
-    for (std::size_t c = 0; c < results.configurations.size(); ++c) {
-      const planner::BenchmarkStatistics s =
-          planner::Summarize(planner::ConfigurationRuns(results, static_cast<int>(c)));
-      std::printf("%-32s %7.0f%% %10.3f %10.3f %8.2f\n", results.configurations[c].Name().c_str(),
-                  100.0 * s.success_rate, s.median_time_s, s.p90_time_s, s.median_length);
-    }
-    for (const std::string& note : results.notes) std::printf("note: %s\n", note.c_str());
+    PrintSummary(results);
+    std::cout << "merged " << shards.size() << " shards (" << jobs.size() << " runs) into "
+              << merge_out_ << "\n";
+    return kExitSuccess;
   }
 
   std::vector<CLI::Option*> factor_options_;
-  std::string suite_ = "paper";
-  int runs_ = 20;
-  std::uint32_t seed_ = 1;
+  CLI::Option* tasks_option_ = nullptr;
+  planner::BenchmarkSuiteOptions options_;
   std::string out_ = "bench_results";
-  double time_s_ = 0.5;
   int jobs_ = 1;
-  std::string samplers_ = "RRTConnect,RRTstar,BITstar,PRM,KPIECE1";
-  std::string refinements_ = "simplifier,nlopt";
-  std::string models_ = "vkc,decoupled";
-  int max_problems_ = 0;
-  int task_runs_ = -1;
   std::string tasks_dir_;
+  std::string endpoint_;
+  int attempts_ = 8;
+  std::string shard_;
   std::vector<planner::Task> tasks_;  ///< The bundled tasks, as loaded.
+  CLI::App* merge_ = nullptr;
+  std::vector<std::string> merge_dirs_;
+  std::string merge_out_;
+  std::string merge_tasks_dir_;
 };
 
 }  // namespace
