@@ -228,7 +228,8 @@ std::string BenchRunRequestLine(int id, const BenchRunParams& params, double tim
 }
 
 BenchRunParams BenchRunParamsFromJson(const JsonValue& value) {
-  const Json& j = *value.impl().Ordered();
+  const std::shared_ptr<const Json> ordered = value.impl().Ordered();
+  const Json& j = *ordered;
   if (!j.is_object()) Fail("", "bench.run takes its params by name: suite, index, name, timeout_s");
   for (const auto& [key, member] : j.items()) {
     if (key != "suite" && key != "index" && key != "name" && key != "timeout_s") {

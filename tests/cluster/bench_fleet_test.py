@@ -26,7 +26,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).parent))
 from cluster_test import free_ports, process_gone, server_states, wait_for  # noqa: E402
 
 SUITE = ["--suite", "paper", "--samplers", "RRTConnect,KPIECE1", "--refinements", "simplifier",
-         "--models", "vkc", "--runs", "3", "--max-problems", "4", "--task-runs", "0",
+         "--models", "vkc", "--runs", "6", "--max-problems", "6", "--task-runs", "0",
          "--time", "0.3", "--seed", "7"]
 
 # summary.json: keys whose values are timings (or where and when the suite ran).
@@ -35,8 +35,9 @@ TIMING_KEYS = {"host", "cpu", "date", "memory_mb", "real_time_factor", "median_r
 # OMPL logs: run properties that are timings.
 TIMING_PROPERTIES = {"time REAL", "cpu time REAL", "memory REAL", "sampling time REAL",
                      "optimization time REAL"}
-# summary.md: table columns whose header names a time (or CPU time, or a real-time factor).
-TIMING_COLUMN = re.compile(r"time|CPU|real-time", re.IGNORECASE)
+# summary.md: table columns whose header names a time (or CPU time, a real-time factor, or is in
+# ms); in the per-problem table ("success, median time [ms]") the part of each cell after the comma.
+TIMING_COLUMN = re.compile(r"time|CPU|real-time|\[ms\]", re.IGNORECASE)
 
 
 def is_timing_key(key):
@@ -84,8 +85,14 @@ def mask_log(text):
 
 
 def mask_markdown(text):
-    out, timing_columns = [], set()
+    out, timing_columns, per_problem = [], set(), False
     for line in text.splitlines():
+        if line.startswith("## "):
+            per_problem = "median time" in line
+        if per_problem and line.startswith("|") and "%," in line:
+            cells = line.strip().strip("|").split("|")
+            out.append("|".join([cells[0]] + [c.split(",")[0] + ", <timing>" for c in cells[1:]]))
+            continue
         if line.startswith("- host:"):
             out.append("- host: <masked>")
             continue
@@ -209,10 +216,12 @@ def main():
                      60.0)
             victim = int((cluster / "server-2.pid").read_text())
             killed_after = served(2)
+            mid_suite = remote.poll() is None
             os.kill(victim, signal.SIGKILL)
             wait_for(lambda: process_gone(victim), "the killed server to be gone", 5.0)
             out, err = remote.communicate(timeout=240)
             remote_s = time.monotonic() - started
+            check(mid_suite, "server 2 was killed while the suite ran")
             check(remote.returncode == 0,
                   f"the suite through HAProxy runs with a server killed mid-suite "
                   f"({remote_s:.1f} s; server 2 had logged {killed_after} bench.run) {err[-400:]}")
@@ -242,9 +251,10 @@ def main():
         check(difference is None,
               f"the merged shards equal the unsharded run, timings masked ({difference})")
 
-        other_seed = bench(*[("8" if a == "7" else a) for a in SUITE], "--max-problems", "1",
-                           "--shard", "1/3", "--out", str(folder / "other"), cwd=folder)
-        check(other_seed.returncode == 0, "a shard of another seed runs")
+        other_suite = [{"7": "8", "6": "1"}.get(a, a) for a in SUITE]  # seed 8, 1 problem, 1 run
+        other_seed = bench(*other_suite, "--shard", "1/3", "--out", str(folder / "other"),
+                           cwd=folder)
+        check(other_seed.returncode == 0, f"a shard of another seed runs {other_seed.stderr[-300:]}")
         for dirs, expected_message in (
                 ([shards[0], shards[1]], "shard 3/3 is missing"),
                 ([shards[0], shards[1], shards[1], shards[2]], "shard 2/3 is given twice"),
