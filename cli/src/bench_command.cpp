@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -17,7 +18,6 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
-#include <atomic>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -35,8 +35,8 @@
 #include "uamp/bench/suite.h"
 #include "uamp/planner/sampling.h"
 #include "uamp/planner/task_planner.h"
-#include "uamp/proto/benchmark_report.h"
 #include "uamp/proto/bench_run.h"
+#include "uamp/proto/benchmark_report.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/rpc.h"
 #include "uamp/server/bench_run.h"
@@ -55,7 +55,9 @@ using Clock = std::chrono::steady_clock;
 
 constexpr std::size_t kMaxMessage = 4000;
 
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 std::string UtcNow() {
   const std::time_t now = std::time(nullptr);
@@ -135,7 +137,6 @@ bool Decode(const std::string& bytes, Run* run) {
   return take(&run->numbers, sizeof run->numbers) && take_string(StatusOf(run)) &&
          take_string(&run->message);
 }
-
 
 using planner::BenchmarkJob;
 using Job = BenchmarkJob;
@@ -284,8 +285,10 @@ class Runner {
                                 " (" + strsignal(WTERMSIG(status)) + ")",
                       t);
         } else {
-          RecordCrash(job, "the run's process exited with status " +
-                               std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1), t);
+          RecordCrash(job,
+                      "the run's process exited with status " +
+                          std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1),
+                      t);
         }
       }
       if (any || !wait || children_.empty()) return;
@@ -359,15 +362,15 @@ class RemoteRunner {
       proto::BenchRunParams params;
       params.suite = options_;
       params.index = index;
-      params.name = job.whole_task ? results_->task_names[job.problem]
-                                   : results_->problems[job.problem].name;
+      params.name =
+          job.whole_task ? results_->task_names[job.problem] : results_->problems[job.problem].name;
       std::string last_error;
       bool recorded = false;
       for (int attempt = 1; attempt <= attempts_ && !recorded && !failed_.load(); ++attempt) {
         if (attempt > 1) {
           // Long enough in all for a balancer to take a dead server out (HAProxy: 2 s).
-          std::this_thread::sleep_for(std::chrono::milliseconds(
-              std::min(4000, 250 << std::min(attempt - 2, 4))));
+          std::this_thread::sleep_for(
+              std::chrono::milliseconds(std::min(4000, 250 << std::min(attempt - 2, 4))));
         }
         const Clock::time_point started = Clock::now();
         const std::optional<std::string> line = connection.Call(
@@ -389,9 +392,8 @@ class RemoteRunner {
         if (answer.error_code == proto::rpc_error::kTimeout) {
           // The local runner kills a run this slow: the same outcome, a crashed run.
           answer.error_code = 0;
-          const std::string why =
-              "timed out on the server after " + std::to_string(static_cast<int>(Since(started))) +
-              " s";
+          const std::string why = "timed out on the server after " +
+                                  std::to_string(static_cast<int>(Since(started))) + " s";
           answer.run.numbers.status = planner::BenchmarkStatus::kCrash;
           answer.run.numbers.time_s = Since(started);
           answer.run.plan_status = "crash";
@@ -610,7 +612,8 @@ class BenchCommand : public Command {
     sub->footer(
         "The paper suite runs every sampler with the simplifier and NLopt after RRTConnect and\n"
         "BIT* (14 configurations); --samplers/--refinements/--models run their cross product.\n"
-        "The paper and full suites then plan each bundled task whole and fly it in the closed-loop\n"
+        "The paper and full suites then plan each bundled task whole and fly it in the "
+        "closed-loop\n"
         "simulation (RRTConnect with the simplifier and with NLopt, every model, the task's own\n"
         "sampling budget), --task-runs\n"
         "times: planning success, physical success, tracking RMSE.\n"
@@ -625,8 +628,7 @@ class BenchCommand : public Command {
     merge_ = sub->add_subcommand("merge",
                                  "Combine the folders of `uamp bench --shard K/N` (all N of one "
                                  "suite) into the results of the whole suite");
-    merge_->add_option("DIR", merge_dirs_, "Shard folders (each with a shard.json)")
-        ->required();
+    merge_->add_option("DIR", merge_dirs_, "Shard folders (each with a shard.json)")->required();
     merge_->add_option("--out", merge_out_, "Output folder")->required();
     merge_->add_option("--tasks", merge_tasks_dir_,
                        "Folder of the bundled tasks the shards used (default: <data>/examples)");
@@ -640,7 +642,8 @@ class BenchCommand : public Command {
   int Run() override {
     if (merge_->parsed()) return Merge();
     const Clock::time_point start = Clock::now();
-    for (const CLI::Option* option : factor_options_) options_.explicit_factors |= option->count() > 0;
+    for (const CLI::Option* option : factor_options_)
+      options_.explicit_factors |= option->count() > 0;
     int shard = 1, shards = 1;
     if (!shard_.empty()) {
       const std::string problem = ParseShard(shard_, &shard, &shards);
@@ -652,14 +655,17 @@ class BenchCommand : public Command {
         return BadInput("--endpoint '" + endpoint_ + "': expected HOST:PORT");
       }
       if (tasks_option_->count() > 0) {
-        return BadInput("--tasks cannot be used with --endpoint: the servers plan their own "
-                        "bundled tasks");
+        return BadInput(
+            "--tasks cannot be used with --endpoint: the servers plan their own "
+            "bundled tasks");
       }
       // Fail fast, before planning the tasks, when nobody answers.
       RpcConnection connection(host, port);
       std::string error;
       const std::optional<std::string> pong =
-          connection.Call(R"({"jsonrpc":"2.0","id":0,"method":"ping"})" "\n", &error);
+          connection.Call(R"({"jsonrpc":"2.0","id":0,"method":"ping"})"
+                          "\n",
+                          &error);
       if (!pong || pong->find("\"pong\":true") == std::string::npos) {
         return BadInput("cannot reach a uamp server at " + endpoint_ + ": " +
                         (pong ? "the answer to ping is not a pong: " + *pong : error));
@@ -685,10 +691,10 @@ class BenchCommand : public Command {
     if (!MakeFolders(out_, !sharded)) return kExitBadInput;
 
     const int problems = static_cast<int>(results.problems.size());
-    const int task_runs = results.task_runs.empty() ? 0 : static_cast<int>(results.task_runs[0][0].size());
-    const int whole = static_cast<int>(jobs.size()) - problems *
-                                                          static_cast<int>(results.configurations.size()) *
-                                                          options_.runs;
+    const int task_runs =
+        results.task_runs.empty() ? 0 : static_cast<int>(results.task_runs[0][0].size());
+    const int whole = static_cast<int>(jobs.size()) -
+                      problems * static_cast<int>(results.configurations.size()) * options_.runs;
     const int total = static_cast<int>(selected.size());
     std::cout << "uamp bench: " << problems << " problems × " << results.configurations.size()
               << " configurations × " << options_.runs << " runs";
@@ -849,7 +855,8 @@ class BenchCommand : public Command {
     for (std::size_t i = 0; i < shards.size(); ++i) {
       const proto::BenchmarkShard& s = shards[i];
       if (s.problems != names || s.jobs != static_cast<int>(jobs.size())) {
-        return BadInput(merge_dirs_[i] + ": its problems differ from the suite this uamp builds "
+        return BadInput(merge_dirs_[i] +
+                        ": its problems differ from the suite this uamp builds "
                         "from the same options (another version of uamp, or other bundled "
                         "tasks: --tasks)");
       }

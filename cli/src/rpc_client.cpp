@@ -58,7 +58,8 @@ std::optional<std::string> RpcConnection::Call(const std::string& line, std::str
   }
   asio::write(impl_->socket, asio::buffer(line), ec);
   if (ec) return fail("cannot send the request");
-  const std::size_t n = asio::read_until(impl_->socket, asio::dynamic_buffer(impl_->buffer), '\n', ec);
+  const std::size_t n =
+      asio::read_until(impl_->socket, asio::dynamic_buffer(impl_->buffer), '\n', ec);
   if (ec) {
     if (ec == asio::error::eof) {
       *error = "the connection closed before the answer";

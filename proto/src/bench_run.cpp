@@ -24,50 +24,48 @@ struct Fields {
 
 const Fields<BenchmarkNumbers>& StepFields() {
   using N = BenchmarkNumbers;
-  static const Fields<N> fields{
-      {{"time_s", &N::time_s},
-       {"cpu_time_s", &N::cpu_time_s},
-       {"sampling_time_s", &N::sampling_time_s},
-       {"optimization_time_s", &N::optimization_time_s},
-       {"memory_mb", &N::memory_mb},
-       {"seed_length", &N::seed_length},
-       {"seed_smoothness", &N::seed_smoothness},
-       {"length", &N::length},
-       {"smoothness", &N::smoothness},
-       {"base_length_m", &N::base_length_m},
-       {"arm_length_rad", &N::arm_length_rad},
-       {"min_clearance_m", &N::min_clearance_m},
-       {"mean_clearance_m", &N::mean_clearance_m},
-       {"min_any_clearance_m", &N::min_any_clearance_m},
-       {"max_chain_error", &N::max_chain_error},
-       {"goal_error", &N::goal_error},
-       {"duration_s", &N::duration_s},
-       {"valid_segment_fraction", &N::valid_segment_fraction}},
-      {{"waypoints", &N::waypoints},
-       {"retries", &N::retries},
-       {"sampled_segments", &N::sampled_segments}},
-      {{"solved", &N::solved}, {"optimized", &N::optimized}}};
+  static const Fields<N> fields{{{"time_s", &N::time_s},
+                                 {"cpu_time_s", &N::cpu_time_s},
+                                 {"sampling_time_s", &N::sampling_time_s},
+                                 {"optimization_time_s", &N::optimization_time_s},
+                                 {"memory_mb", &N::memory_mb},
+                                 {"seed_length", &N::seed_length},
+                                 {"seed_smoothness", &N::seed_smoothness},
+                                 {"length", &N::length},
+                                 {"smoothness", &N::smoothness},
+                                 {"base_length_m", &N::base_length_m},
+                                 {"arm_length_rad", &N::arm_length_rad},
+                                 {"min_clearance_m", &N::min_clearance_m},
+                                 {"mean_clearance_m", &N::mean_clearance_m},
+                                 {"min_any_clearance_m", &N::min_any_clearance_m},
+                                 {"max_chain_error", &N::max_chain_error},
+                                 {"goal_error", &N::goal_error},
+                                 {"duration_s", &N::duration_s},
+                                 {"valid_segment_fraction", &N::valid_segment_fraction}},
+                                {{"waypoints", &N::waypoints},
+                                 {"retries", &N::retries},
+                                 {"sampled_segments", &N::sampled_segments}},
+                                {{"solved", &N::solved}, {"optimized", &N::optimized}}};
   return fields;
 }
 
 const Fields<TaskRunNumbers>& TaskFields() {
   using N = TaskRunNumbers;
-  static const Fields<N> fields{
-      {{"planning_time_s", &N::planning_time_s},
-       {"cpu_time_s", &N::cpu_time_s},
-       {"path_length", &N::path_length},
-       {"duration_s", &N::duration_s},
-       {"position_rmse_m", &N::position_rmse_m},
-       {"attitude_rmse_rad", &N::attitude_rmse_rad},
-       {"worst_step_position_rmse_m", &N::worst_step_position_rmse_m},
-       {"worst_step_attitude_rmse_rad", &N::worst_step_attitude_rmse_rad},
-       {"real_time_factor", &N::real_time_factor},
-       {"memory_mb", &N::memory_mb}},
-      {{"steps", &N::steps}, {"steps_succeeded", &N::steps_succeeded}},
-      {{"planned", &N::planned},
-       {"crashed", &N::crashed},
-       {"simulated", &N::simulated},
-       {"physical_success", &N::physical_success}}};
+  static const Fields<N> fields{{{"planning_time_s", &N::planning_time_s},
+                                 {"cpu_time_s", &N::cpu_time_s},
+                                 {"path_length", &N::path_length},
+                                 {"duration_s", &N::duration_s},
+                                 {"position_rmse_m", &N::position_rmse_m},
+                                 {"attitude_rmse_rad", &N::attitude_rmse_rad},
+                                 {"worst_step_position_rmse_m", &N::worst_step_position_rmse_m},
+                                 {"worst_step_attitude_rmse_rad", &N::worst_step_attitude_rmse_rad},
+                                 {"real_time_factor", &N::real_time_factor},
+                                 {"memory_mb", &N::memory_mb}},
+                                {{"steps", &N::steps}, {"steps_succeeded", &N::steps_succeeded}},
+                                {{"planned", &N::planned},
+                                 {"crashed", &N::crashed},
+                                 {"simulated", &N::simulated},
+                                 {"physical_success", &N::physical_success}}};
   return fields;
 }
 
@@ -323,7 +321,8 @@ BenchmarkShard ReadBenchmarkShard(std::string_view text) {
   shard.total_time_s = ReadReal(j, "", "total_time_s");
   const Json& times = Member(j, "", "problem_time_s");
   if (!times.is_array()) Fail("/problem_time_s", "expected an array");
-  for (const Json& t : times) shard.problem_time_s.push_back(t.is_number() ? t.get<double>() : kNaN);
+  for (const Json& t : times)
+    shard.problem_time_s.push_back(t.is_number() ? t.get<double>() : kNaN);
   const Json& runs = Member(j, "", "runs");
   if (!runs.is_array()) Fail("/runs", "expected an array");
   for (std::size_t i = 0; i < runs.size(); ++i) {

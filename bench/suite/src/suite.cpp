@@ -84,16 +84,17 @@ class ProblemMaker {
 
   void Add(const Task& task, const std::string& name, const std::string& family) {
     if (Full()) return;
-    for (BenchmarkProblem& p : Steps(task, name, family)) results_->problems.push_back(std::move(p));
+    for (BenchmarkProblem& p : Steps(task, name, family))
+      results_->problems.push_back(std::move(p));
   }
 
   void AddClutter(const RobotSpec& robot) {
     const std::uint32_t seed = options_.seed;
     std::vector<Task> flights;
-    flights.push_back(FreeFlightTask(robot, WindowScene(), {-1.5, -0.5, 1.0}, {1.5, -0.5, 1.0},
-                                     "window"));
-    flights.push_back(FreeFlightTask(robot, GroveScene(), {-1.5, 0.0, 1.0}, {1.5, 0.0, 1.0},
-                                     "grove"));
+    flights.push_back(
+        FreeFlightTask(robot, WindowScene(), {-1.5, -0.5, 1.0}, {1.5, -0.5, 1.0}, "window"));
+    flights.push_back(
+        FreeFlightTask(robot, GroveScene(), {-1.5, 0.0, 1.0}, {1.5, 0.0, 1.0}, "grove"));
     std::vector<std::string> descriptions = {
         "a wall at x = 0 with a 0.9 m window centred at y = 1.0, z = 1.05; from (−1.5, −0.5, 1) "
         "to (1.5, −0.5, 1)",
@@ -106,8 +107,8 @@ class ProblemMaker {
       const double wz = 0.9 + 0.5 * u(rng);
       const double y0 = -1.0 + 2.0 * u(rng);
       const double y1 = -1.0 + 2.0 * u(rng);
-      flights.push_back(FreeFlightTask(robot, WindowScene(wy, wz), {-1.5, y0, 1.0},
-                                       {1.5, y1, 1.0}, "window~" + std::to_string(k)));
+      flights.push_back(FreeFlightTask(robot, WindowScene(wy, wz), {-1.5, y0, 1.0}, {1.5, y1, 1.0},
+                                       "window~" + std::to_string(k)));
       char text[200];
       std::snprintf(text, sizeof text,
                     "random window centred at y = %.3f, z = %.3f; from (−1.5, %.3f, 1) to (1.5, "
@@ -153,8 +154,8 @@ std::string BenchmarkSuiteCommand(const BenchmarkSuiteOptions& o) {
   std::string command = "uamp bench --suite " + o.suite + " --runs " + std::to_string(o.runs) +
                         " --seed " + std::to_string(o.seed) + " --time " + time;
   if (o.explicit_factors) {
-    command += " --samplers " + o.samplers + " --refinements " + o.refinements + " --models " +
-               o.models;
+    command +=
+        " --samplers " + o.samplers + " --refinements " + o.refinements + " --models " + o.models;
   }
   if (o.max_problems > 0) command += " --max-problems " + std::to_string(o.max_problems);
   if (o.task_runs >= 0) command += " --task-runs " + std::to_string(o.task_runs);
@@ -181,9 +182,8 @@ std::string MakeBenchmarkSuite(const BenchmarkSuiteOptions& options, std::vector
     for (std::size_t t = 0; t < tasks->size(); ++t) {
       for (int v = 0; v < kVariantsPerTask; ++v) {
         std::string description;
-        const Task variant = PerturbTask((*tasks)[t],
-                                         RunSeed(options.seed, 1000 + static_cast<int>(t), v), {},
-                                         &description);
+        const Task variant = PerturbTask(
+            (*tasks)[t], RunSeed(options.seed, 1000 + static_cast<int>(t), v), {}, &description);
         const std::string name = (*tasks)[t].name + "~" + std::to_string(v);
         const std::size_t first = results->problems.size();
         maker.Add(variant, name, "variant");
@@ -196,7 +196,8 @@ std::string MakeBenchmarkSuite(const BenchmarkSuiteOptions& options, std::vector
   if (options.suite == "clutter" || options.suite == "full") {
     maker.AddClutter(tasks->front().robot);
   }
-  if (options.max_problems > 0 && static_cast<int>(results->problems.size()) > options.max_problems) {
+  if (options.max_problems > 0 &&
+      static_cast<int>(results->problems.size()) > options.max_problems) {
     results->problems.resize(options.max_problems);
   }
   if (results->problems.empty()) return "the suite has no problems";
@@ -216,9 +217,9 @@ std::string MakeBenchmarkSuite(const BenchmarkSuiteOptions& options, std::vector
       }
     }
     for (const Task& task : *tasks) results->task_names.push_back(task.name);
-    results->task_runs.assign(
-        tasks->size(), std::vector<std::vector<TaskRun>>(results->task_configurations.size(),
-                                                         std::vector<TaskRun>(task_runs)));
+    results->task_runs.assign(tasks->size(),
+                              std::vector<std::vector<TaskRun>>(results->task_configurations.size(),
+                                                                std::vector<TaskRun>(task_runs)));
   }
   return "";
 }

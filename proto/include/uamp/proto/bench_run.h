@@ -4,7 +4,8 @@
 /// The documents of a benchmark run made elsewhere (proto/README.md, "Benchmark runs"):
 ///  - the params and the result of the server method `bench.run` (one run of a suite the server
 ///    builds from the suite's options, uamp/bench/suite.h);
-///  - a shard file `shard.json` (format "uamp.bench-shard/1"): the runs one `uamp bench --shard K/N`
+///  - a shard file `shard.json` (format "uamp.bench-shard/1"): the runs one `uamp bench --shard
+///  K/N`
 ///    made, which `uamp bench merge` combines into the documents of the whole suite.
 /// A run's numbers are written so that reading them back gives the same doubles bit for bit
 /// (shortest round-trip decimal; NaN as null, ±infinity as the strings "inf" and "-inf").
@@ -43,10 +44,10 @@ std::string BenchRunResultJson(const std::string& name, const planner::TaskRun& 
 
 /// An answer to a `bench.run` request, read from its line.
 struct BenchRunAnswer {
-  std::string id;          ///< As JSON text.
-  int error_code = 0;      ///< 0: a result.
+  std::string id;      ///< As JSON text.
+  int error_code = 0;  ///< 0: a result.
   std::string error_message;
-  std::string name;        ///< result.name
+  std::string name;           ///< result.name
   planner::BenchmarkRun run;  ///< A step run's result.
   planner::TaskRun task_run;  ///< A whole-task run's result.
 };
@@ -56,17 +57,17 @@ BenchRunAnswer ReadBenchRunAnswer(std::string_view line, bool whole_task);
 /// What one shard of a suite ran.
 struct BenchmarkShard {
   planner::BenchmarkSuiteOptions suite;
-  int shard = 1;   ///< K of K/N, 1-based.
-  int shards = 1;  ///< N.
-  int jobs = 0;    ///< Jobs of the whole suite (of every shard).
+  int shard = 1;                      ///< K of K/N, 1-based.
+  int shards = 1;                     ///< N.
+  int jobs = 0;                       ///< Jobs of the whole suite (of every shard).
   std::vector<std::string> problems;  ///< Names of the suite's problems, in order.
   std::string host, cpu, date;        ///< Where and when the shard ran.
   double total_time_s = 0.0;
   std::vector<double> problem_time_s;  ///< Wall time spent on each problem by this shard [s].
   struct Entry {
-    int index = 0;  ///< The job's index in BenchmarkJobs.
-    planner::BenchmarkRun run;        ///< A step job's run.
-    planner::TaskRun task_run;        ///< A whole-task job's run.
+    int index = 0;              ///< The job's index in BenchmarkJobs.
+    planner::BenchmarkRun run;  ///< A step job's run.
+    planner::TaskRun task_run;  ///< A whole-task job's run.
   };
   std::vector<Entry> entries;  ///< The shard's jobs, in index order.
 };

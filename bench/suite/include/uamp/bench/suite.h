@@ -55,8 +55,8 @@ struct BenchmarkJob {
 /// the loaded bundled `tasks` (kBenchmarkTaskNames, in order; their planner seed is set to the
 /// suite's). Returns an empty string, or a sentence naming what is wrong with the options (an
 /// unknown sampler, refinement or model, no configuration, no problem).
-std::string MakeBenchmarkSuite(const BenchmarkSuiteOptions& options,
-                               std::vector<Task>* tasks, BenchmarkResults* results);
+std::string MakeBenchmarkSuite(const BenchmarkSuiteOptions& options, std::vector<Task>* tasks,
+                               BenchmarkResults* results);
 
 /// Every job of a suite `results` made by MakeBenchmarkSuite, in the order a local run starts
 /// them: per problem, per run, per configuration; then per task, per run, per task configuration.
