@@ -348,6 +348,8 @@ class RemoteRunner {
   }
 
   int done() const { return done_; }
+  /// Attempts that were sent again (a dropped connection, a busy or cancelled answer).
+  int retried() const { return retried_.load(); }
   std::function<void(const Job&)> on_done;
 
  private:
@@ -375,7 +377,10 @@ class RemoteRunner {
         const Clock::time_point started = Clock::now();
         const std::optional<std::string> line = connection.Call(
             proto::BenchRunRequestLine(++id, params, KillAfter(*results_, job)), &last_error);
-        if (!line) continue;
+        if (!line) {
+          ++retried_;
+          continue;
+        }
         proto::BenchRunAnswer answer;
         try {
           answer = proto::ReadBenchRunAnswer(*line, job.whole_task);
@@ -387,6 +392,7 @@ class RemoteRunner {
         if (answer.error_code == proto::rpc_error::kBusy ||
             answer.error_code == proto::rpc_error::kCancelled) {
           last_error = "answered " + std::to_string(answer.error_code) + " " + answer.error_message;
+          ++retried_;
           continue;
         }
         if (answer.error_code == proto::rpc_error::kTimeout) {
@@ -444,6 +450,7 @@ class RemoteRunner {
   const std::vector<int>* indices_ = nullptr;
   std::atomic<std::size_t> next_{0};
   std::atomic<bool> failed_{false};
+  std::atomic<int> retried_{0};
   std::mutex mutex_;
   std::string error_;
   int done_ = 0;
@@ -744,6 +751,11 @@ class BenchCommand : public Command {
       const std::string error = runner.Run(selected);
       if (terminal) std::fprintf(stderr, "\n");
       if (!error.empty()) return BadInput(error + "; nothing was written");
+      if (runner.retried() > 0) {
+        std::cout << "uamp bench: " << runner.retried()
+                  << " attempts were sent again (a dropped connection, or a busy or cancelled "
+                     "answer)\n";
+      }
     }
     if (terminal && endpoint_.empty()) std::fprintf(stderr, "\n");
     results.total_time_s = Since(start);

@@ -87,8 +87,9 @@ std::optional<RpcError> ReadBenchRunParams(SortedJson* params,
                                            const std::vector<RepeatedKey>& repeated,
                                            TaskMethodParams* out) {
   if (params == nullptr || !params->is_object()) {
-    return InvalidParams("", "bench.run takes its params by name: an object with the keys suite, "
-                             "index, name, timeout_s");
+    return InvalidParams("",
+                         "bench.run takes its params by name: an object with the keys suite, "
+                         "index, name, timeout_s");
   }
   if (params->contains("timeout_s")) {
     const SortedJson& t = params->at("timeout_s");

@@ -1,16 +1,17 @@
 #include "methods.h"
 
 #include <algorithm>
+#include <stdexcept>
 
+#include "uamp/model/task.h"
 #include "uamp/planner/ompl_seeds.h"
+#include "uamp/planner/task_planner.h"
 #include "uamp/proto/bench_run.h"
 #include "uamp/proto/paths.h"
-#include "uamp/server/bench_run.h"
-#include "uamp/model/task.h"
-#include "uamp/planner/task_planner.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/problem.h"
 #include "uamp/proto/sim_json.h"
+#include "uamp/server/bench_run.h"
 #include "uamp/sim/simulate.h"
 
 namespace uamp::server {
@@ -29,8 +30,8 @@ bool IsPoolMethod(const std::string& method) {
 }
 
 std::vector<std::string> MethodNames() {
-  return {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "bench.run",
-          "cancel"};
+  return {"ping",     "server.info",       "task.validate", "plan",
+          "simulate", "plan_and_simulate", "bench.run",     "cancel"};
 }
 
 Methods::Methods(const ServerOptions& options)
@@ -80,6 +81,17 @@ std::optional<planner::Task> Methods::ParseTaskParam(const proto::TaskMethodPara
 }
 
 namespace {
+
+// The -32602 error of a proto reader's exception ("pointer: message"), its pointer under `prefix`
+// and its message after `lead`.
+proto::RpcError InvalidParamsOf(const std::invalid_argument& e, const std::string& prefix,
+                                const std::string& lead) {
+  const std::string what = e.what();
+  const std::size_t colon = what.find(": ");
+  const std::string pointer = colon == std::string::npos ? "" : what.substr(0, colon);
+  const std::string message = colon == std::string::npos ? what : what.substr(colon + 2);
+  return proto::InvalidParams(prefix + pointer, lead + message);
+}
 
 std::string OneLine(std::string text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
@@ -133,12 +145,7 @@ Reply Methods::Simulate(const proto::TaskMethodParams& params,
   try {
     plan = proto::PlanFromJson(params.plan.value_or(proto::JsonValue()));
   } catch (const std::invalid_argument& e) {
-    // PlanFromJson says "pointer: message".
-    const std::string what = e.what();
-    const std::size_t colon = what.find(": ");
-    const std::string pointer = colon == std::string::npos ? "" : what.substr(0, colon);
-    const std::string message = colon == std::string::npos ? what : what.substr(colon + 2);
-    return ErrorReply(proto::InvalidParams("/plan" + pointer, "not a plan document: " + message));
+    return ErrorReply(InvalidParamsOf(e, "/plan", "not a plan document: "));
   }
   std::optional<std::string> text = SimulationText(*task, plan, cancel);
   if (!text) return Reply::Error(error::kCancelled, "cancelled");
@@ -170,8 +177,8 @@ std::shared_ptr<const Methods::BenchSuite> Methods::Suite(
     const std::string path = proto::DataDir() + "/examples/" + name + ".json";
     proto::TaskParseResult parsed = proto::ParseTaskFile(path);
     if (!parsed.task) {
-      *failure = Reply::Error(error::kInternalError,
-                            "the server cannot load its bundled task " + path);
+      *failure =
+          Reply::Error(error::kInternalError, "the server cannot load its bundled task " + path);
       return nullptr;
     }
     suite->tasks.push_back(std::move(*parsed.task));
@@ -193,17 +200,15 @@ Reply Methods::BenchRun(const proto::TaskMethodParams& params,
   try {
     bench = proto::BenchRunParamsFromJson(params.bench.value_or(proto::JsonValue()));
   } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    const std::size_t colon = what.find(": ");
-    return ErrorReply(proto::InvalidParams(what.substr(0, colon), what.substr(colon + 2)));
+    return ErrorReply(InvalidParamsOf(e, "", ""));
   }
   Reply failure;
   const std::shared_ptr<const BenchSuite> suite = Suite(bench.suite, &failure);
   if (!suite) return failure;
   if (bench.index < 0 || bench.index >= static_cast<int>(suite->jobs.size())) {
-    return ErrorReply(proto::InvalidParams(
-        "/index", "the suite has " + std::to_string(suite->jobs.size()) + " runs, not run " +
-                      std::to_string(bench.index)));
+    return ErrorReply(
+        proto::InvalidParams("/index", "the suite has " + std::to_string(suite->jobs.size()) +
+                                           " runs, not run " + std::to_string(bench.index)));
   }
   const planner::BenchmarkJob& job = suite->jobs[bench.index];
   const std::string name = job.whole_task ? suite->results.task_names[job.problem]

@@ -225,6 +225,8 @@ def main():
             check(remote.returncode == 0,
                   f"the suite through HAProxy runs with a server killed mid-suite "
                   f"({remote_s:.1f} s; server 2 had logged {killed_after} bench.run) {err[-400:]}")
+            retried = re.search(r"(\d+) attempts were sent again", out)
+            check(retried is not None, f"runs cut off by the kill were sent again: {retried and retried.group(0)}")
             runs = [served(i) for i in (1, 2, 3)]
             check(runs[0] > 0 and runs[2] > 0, f"bench.run requests logged per server: {runs}")
             difference = first_difference(expected, masked_outputs(folder / "remote"))

@@ -139,9 +139,39 @@ TEST(Server, PingAndServerInfo) {
   EXPECT_EQ(r["limits"]["max_line_bytes"], 64 * 1024);
   EXPECT_EQ(r["load"], json({{"running", 0}, {"queued", 0}}));
   EXPECT_EQ(r["simulation_format"], "uamp.sim/1");
-  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "cancel"}) {
+  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "bench.run", "cancel"}) {
     EXPECT_NE(std::find(r["methods"].begin(), r["methods"].end(), m), r["methods"].end()) << m;
   }
+}
+
+// bench.run: one run of the suite its options define; a name, index or option of another suite is
+// refused with a pointer to it.
+TEST(Server, BenchRun) {
+  TestServer server(Options());
+  RpcClient client(server.port());
+  json suite = {{"suite", "clutter"},   {"runs", 1},         {"seed", 1},
+                {"time_s", 0.2},        {"samplers", "RRTConnect"},
+                {"refinements", "simplifier"}, {"models", "vkc"},
+                {"explicit_factors", true},    {"max_problems", 1}, {"task_runs", 0}};
+  const json ok = client.Call("bench.run", {{"suite", suite}, {"index", 0}, {"name", "clutter/window"}}, 1);
+  ASSERT_TRUE(ok.contains("result")) << ok.dump();
+  EXPECT_EQ(ok["result"]["name"], "clutter/window");
+  EXPECT_TRUE(ok["result"]["run"]["plan_status"].is_string()) << ok.dump();
+  const json wrong_name =
+      client.Call("bench.run", {{"suite", suite}, {"index", 0}, {"name", "cabinet/00_pick"}}, 2);
+  EXPECT_EQ(wrong_name["error"]["code"], -32602) << wrong_name.dump();
+  EXPECT_EQ(wrong_name["error"]["data"]["problems"][0]["pointer"], "/name") << wrong_name.dump();
+  const json wrong_index =
+      client.Call("bench.run", {{"suite", suite}, {"index", 7}, {"name", "clutter/window"}}, 3);
+  EXPECT_EQ(wrong_index["error"]["data"]["problems"][0]["pointer"], "/index") << wrong_index.dump();
+  suite["samplers"] = "RRT*";
+  const json wrong_sampler =
+      client.Call("bench.run", {{"suite", suite}, {"index", 0}, {"name", "clutter/window"}}, 4);
+  EXPECT_EQ(wrong_sampler["error"]["data"]["problems"][0]["pointer"], "/suite")
+      << wrong_sampler.dump();
+  EXPECT_NE(wrong_sampler["error"]["message"].get<std::string>().find("unknown sampler 'RRT*'"),
+            std::string::npos)
+      << wrong_sampler.dump();
 }
 
 TEST(Server, TaskValidate) {
