@@ -14,7 +14,8 @@ add_executable(uamp
   src/progress.cpp
   src/output_file.cpp
   src/serve_command.cpp
-  src/rpc_client.cpp)
+  src/rpc_client.cpp
+  src/token_file.cpp)
 target_include_directories(uamp PRIVATE src)
 target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::dep::asio uamp::warnings)
 target_compile_definitions(uamp PRIVATE UAMP_VERSION="${PROJECT_VERSION}")

@@ -30,6 +30,7 @@
 #include "command.h"
 #include "output_file.h"
 #include "rpc_client.h"
+#include "token_file.h"
 #include "task_input.h"
 #include "uamp/bench/benchmark.h"
 #include "uamp/bench/suite.h"
@@ -325,11 +326,12 @@ class Runner {
 // times with a growing pause; then the whole suite stops with an error naming the run.
 class RemoteRunner {
  public:
-  RemoteRunner(std::string host, std::string port, int slots, int attempts,
+  RemoteRunner(std::string host, std::string port, std::string token, int slots, int attempts,
                BenchmarkResults* results, const planner::BenchmarkSuiteOptions& options,
                const std::vector<Job>& jobs)
       : host_(std::move(host)),
         port_(std::move(port)),
+        token_(std::move(token)),
         slots_(slots),
         attempts_(attempts),
         results_(results),
@@ -376,7 +378,8 @@ class RemoteRunner {
         }
         const Clock::time_point started = Clock::now();
         const std::optional<std::string> line = connection.Call(
-            proto::BenchRunRequestLine(++id, params, KillAfter(*results_, job)), &last_error);
+            proto::BenchRunRequestLine(++id, params, KillAfter(*results_, job), token_),
+            &last_error);
         if (!line) {
           ++retried_;
           continue;
@@ -442,6 +445,7 @@ class RemoteRunner {
   }
 
   std::string host_, port_;
+  std::string token_;  // The server's shared secret, or empty.
   int slots_;
   int attempts_;
   BenchmarkResults* results_;
@@ -612,6 +616,9 @@ class BenchCommand : public Command {
                     "cancelled answer is retried) before the suite stops with an error")
         ->check(CLI::Range(1, 100))
         ->capture_default_str();
+    sub->add_option("--token-file", token_file_,
+                    "With --endpoint: the file of the servers' shared secret (uamp serve "
+                    "--token-file), sent with every request");
     sub->add_option("--shard", shard_,
                     "K/N: make only the runs whose index i (0-based, in the order of a whole run) "
                     "has i mod N = K-1, and write them to OUT/shard.json; `uamp bench merge` "
@@ -666,16 +673,25 @@ class BenchCommand : public Command {
             "--tasks cannot be used with --endpoint: the servers plan their own "
             "bundled tasks");
       }
-      // Fail fast, before planning the tasks, when nobody answers.
+      if (!token_file_.empty()) {
+        std::string error;
+        if (!ReadTokenFile(token_file_, &token_, &error)) {
+          return BadInput("--token-file " + token_file_ + ": " + error);
+        }
+      }
+      // Fail fast, before planning the tasks, when nobody answers or the token is refused.
       RpcConnection connection(host, port);
       std::string error;
-      const std::optional<std::string> pong =
-          connection.Call(R"({"jsonrpc":"2.0","id":0,"method":"ping"})"
-                          "\n",
-                          &error);
-      if (!pong || pong->find("\"pong\":true") == std::string::npos) {
-        return BadInput("cannot reach a uamp server at " + endpoint_ + ": " +
-                        (pong ? "the answer to ping is not a pong: " + *pong : error));
+      const std::optional<std::string> info =
+          connection.Call(proto::RequestLineWithoutParams("server.info", 0, token_), &error);
+      if (!info) return BadInput("cannot reach a uamp server at " + endpoint_ + ": " + error);
+      if (info->find("\"code\":-32004") != std::string::npos) {
+        return BadInput("the server at " + endpoint_ + " refuses the token: " +
+                        (token_.empty() ? "it needs one (--token-file)" : "it is not its token"));
+      }
+      if (info->find("\"protocol_version\"") == std::string::npos) {
+        return BadInput("the answer of " + endpoint_ + " to server.info is not a uamp server's: " +
+                        info->substr(0, 200));
       }
     }
 
@@ -746,7 +762,7 @@ class BenchCommand : public Command {
       runner.Finish();
     } else {
       // Every problem starts at once: its runs are spread over the fleet.
-      RemoteRunner runner(host, port, jobs_, attempts_, &results, options_, jobs);
+      RemoteRunner runner(host, port, token_, jobs_, attempts_, &results, options_, jobs);
       runner.on_done = on_done;
       const std::string error = runner.Run(selected);
       if (terminal) std::fprintf(stderr, "\n");
@@ -922,6 +938,8 @@ class BenchCommand : public Command {
   int jobs_ = 1;
   std::string tasks_dir_;
   std::string endpoint_;
+  std::string token_file_;
+  std::string token_;
   int attempts_ = 8;
   std::string shard_;
   std::vector<planner::Task> tasks_;  ///< The bundled tasks, as loaded.

@@ -1,19 +1,14 @@
 // `uamp serve`: the JSON-RPC 2.0 server (shared/spec/protocol.md; README "Protocol").
 
-#include <sys/stat.h>
 #include <unistd.h>
 
-#include <cctype>
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include "command.h"
+#include "token_file.h"
 #include "uamp/server/server.h"
 
 namespace uamp::cli {
@@ -71,7 +66,7 @@ class ServeCommand : public Command {
   int Run() override {
     if (!token_file_.empty()) {
       std::string error;
-      if (!ReadToken(token_file_, &options_.token, &error)) {
+      if (!ReadTokenFile(token_file_, &options_.token, &error)) {
         std::cerr << "uamp serve: --token-file " << token_file_ << ": " << error << "\n";
         return kExitBadInput;
       }
@@ -107,35 +102,6 @@ class ServeCommand : public Command {
   }
 
  private:
-  // Reads the shared secret: the file's content without trailing white space. Warns when others
-  // than the owner may read the file.
-  static bool ReadToken(const std::string& path, std::string* token, std::string* error) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-      *error = std::string("cannot read it: ") + std::strerror(errno);
-      return false;
-    }
-    std::ostringstream content;
-    content << in.rdbuf();
-    std::string text = content.str();
-    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
-    if (text.empty()) {
-      *error = "it is empty";
-      return false;
-    }
-    if (text.find('\n') != std::string::npos) {
-      *error = "the token must be one line";
-      return false;
-    }
-    struct stat status {};
-    if (::stat(path.c_str(), &status) == 0 && (status.st_mode & (S_IRGRP | S_IROTH)) != 0) {
-      std::cerr << "uamp serve: warning: " << path
-                << " may be read by other users (chmod 600 it)\n";
-    }
-    *token = std::move(text);
-    return true;
-  }
-
   server::ServerOptions options_;
   std::string token_file_;
 };

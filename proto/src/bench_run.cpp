@@ -201,8 +201,8 @@ planner::BenchmarkSuiteOptions ReadOptions(const Json& j, const std::string& poi
 Json ParseText(std::string_view text) {
   detail::Parsed<Json> parsed = detail::ParseJson<Json>(text, {kMaxJsonDepth, false});
   if (!parsed.value) {
-    Fail("", parsed.syntax_error.empty() ? "nests too deep"
-                                         : detail::CleanParseMessage(parsed.syntax_error));
+    if (!parsed.syntax_error) Fail("", "nests too deep");
+    Fail(parsed.syntax_error->pointer, FormatJsonSyntaxError(*parsed.syntax_error));
   }
   return std::move(*parsed.value);
 }
@@ -213,7 +213,8 @@ std::string BenchmarkSuiteOptionsJson(const planner::BenchmarkSuiteOptions& opti
   return OptionsJson(options).dump();
 }
 
-std::string BenchRunRequestLine(int id, const BenchRunParams& params, double timeout_s) {
+std::string BenchRunRequestLine(int id, const BenchRunParams& params, double timeout_s,
+                                const std::string& token) {
   Json j = Json::object();
   j["jsonrpc"] = "2.0";
   j["id"] = id;
@@ -222,6 +223,7 @@ std::string BenchRunRequestLine(int id, const BenchRunParams& params, double tim
                  {"index", params.index},
                  {"name", params.name},
                  {"timeout_s", timeout_s}};
+  if (!token.empty()) j["token"] = token;
   return j.dump() + "\n";
 }
 

@@ -230,4 +230,10 @@ RpcLine ReadRpcLine(std::string& line) {
   return out;
 }
 
+std::string RequestLineWithoutParams(const std::string& method, int id, const std::string& token) {
+  nlohmann::json request = {{"jsonrpc", "2.0"}, {"id", id}, {"method", method}};
+  if (!token.empty()) request["token"] = token;
+  return request.dump() + "\n";
+}
+
 }  // namespace uamp::proto

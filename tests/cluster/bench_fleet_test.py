@@ -267,6 +267,37 @@ def main():
             check(run.returncode == 2 and expected_message in run.stderr,
                   f"merge of {[pathlib.Path(d).name for d in dirs]} exits 2: {run.stderr.strip()}")
 
+        # A server with a shared token: refused without it or with another, served with it.
+        token_file = folder / "token"
+        token_file.write_text("bench-fleet-shared-secret-0123\n")
+        token_file.chmod(0o600)
+        server = subprocess.Popen([uamp, "serve", "--port", "0", "--workers", "1",
+                                   "--token-file", str(token_file)],
+                                  stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        try:
+            endpoint = server.stdout.readline().split()[-1]
+            small = [{"7": "8", "6": "1"}.get(a, a) for a in SUITE]
+            wrong = folder / "wrong_token"
+            wrong.write_text("not-the-shared-secret-at-all\n")
+            wrong.chmod(0o600)
+            for extra, message in (([], "it needs one (--token-file)"),
+                                   (["--token-file", str(wrong)], "it is not its token")):
+                run = bench(*small, "--endpoint", endpoint, *extra, "--out", str(folder / "bad"),
+                            cwd=folder)
+                check(run.returncode == 2 and message in run.stderr,
+                      f"bench against a token server {' '.join(extra) or 'without a token'} "
+                      f"exits 2: {run.stderr.strip()}")
+            remote = bench(*small, "--endpoint", endpoint, "--token-file", str(token_file),
+                           "--out", str(folder / "token_remote"), cwd=folder)
+            alone = bench(*small, "--out", str(folder / "token_local"), cwd=folder)
+            check(remote.returncode == 0 and alone.returncode == 0 and
+                  first_difference(masked_outputs(folder / "token_local"),
+                                   masked_outputs(folder / "token_remote")) is None,
+                  f"with --token-file the server's runs equal the local ones {remote.stderr[-300:]}")
+        finally:
+            server.terminate()
+            server.wait(timeout=30)
+
     print(f"{len(failures)} failed" if failures else "bench fleet test: every check passed")
     return 1 if failures else 0
 

@@ -32,8 +32,10 @@ struct BenchRunParams {
   std::string name;
 };
 
-/// The request line (with '\n') of `bench.run` with id `id` and timeout `timeout_s` [s].
-std::string BenchRunRequestLine(int id, const BenchRunParams& params, double timeout_s);
+/// The request line (with '\n') of `bench.run` with id `id` and timeout `timeout_s` [s], carrying
+/// `token` (the server's shared secret) unless it is empty.
+std::string BenchRunRequestLine(int id, const BenchRunParams& params, double timeout_s,
+                                const std::string& token = "");
 
 /// Reads the params of `bench.run` (params.timeout_s is the envelope's and is skipped).
 BenchRunParams BenchRunParamsFromJson(const JsonValue& params);

@@ -103,6 +103,10 @@ struct RpcLine {
 /// The kInvalidParams error of one problem: message "invalid params: POINTER: message".
 RpcError InvalidParams(const std::string& pointer, const std::string& message);
 
+/// A request line (with '\n') of a method without params (ping, server.info) with id `id`,
+/// carrying `token` unless it is empty.
+std::string RequestLineWithoutParams(const std::string& method, int id, const std::string& token);
+
 /// Reads one line (without its '\n'; a trailing '\r' is ignored). Never throws for any bytes.
 /// `line` is consumed: emptied once parsed, so that a large line's memory is freed early.
 RpcLine ReadRpcLine(std::string& line);
