@@ -63,7 +63,8 @@ constexpr std::string_view kPlannerKeys[] = {
     "seed",         "sampler",         "sampling_time_s", "optimizer",           "waypoints",
     "time_limit_s", "safety_distance", "velocity_weight", "acceleration_weight", "mode"};
 constexpr std::string_view kSimulationKeys[] = {"seed",    "duration_margin_s", "noise",
-                                                "delay_s", "wind",              "physics_step_s"};
+                                                "delay_s", "wind",              "physics_step_s",
+                                                "allocation", "downwash"};
 
 constexpr std::int64_t kMaxSeed = std::numeric_limits<std::uint32_t>::max();
 
@@ -626,6 +627,15 @@ class TaskParser {
                                    planner::kMaxPhysicsStep, " s")) {
         options.physics_step_s = *t;
       }
+    }
+    if (const Json* x = Checker::Member(value, "allocation")) {
+      if (auto method = check_.Enum(*x, "/simulation/allocation", planner::kAllocationMethodNames,
+                                    "allocation method", "methods")) {
+        options.allocation = *method;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "downwash")) {
+      if (auto flag = check_.Bool(*x, "/simulation/downwash")) options.downwash = *flag;
     }
   }
 

@@ -119,7 +119,9 @@ std::string TaskToJson(const planner::Task& task) {
                             {"noise", s.noise},
                             {"delay_s", s.delay_s},
                             {"wind", Vector(s.wind_W)},
-                            {"physics_step_s", s.physics_step_s}};
+                            {"physics_step_s", s.physics_step_s},
+                            {"allocation", s.allocation},
+                            {"downwash", s.downwash}};
   // The extensions as ParseTask kept them: JSON text.
   detail::Parsed<Json> extensions = detail::ParseJson<Json>(
       task.extensions_json.empty() ? "{}" : task.extensions_json,

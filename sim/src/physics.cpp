@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include "ode_runtime.h"
@@ -108,6 +109,7 @@ struct GeneratorBody {
   double tilt_damping = 0.0, twist_damping = 0.0;
   std::array<double, 4> command{};
   std::array<double, 4> thrust{};
+  double wake_factor = 1.0;  // Of the last step: the thrust kept in the others' wakes.
   // In the rotor body's frame (origin at its centre of mass): the thrust axis and each motor's
   // position, fixed at construction (ApplyForces then needs no world transform per motor).
   Eigen::Vector3d z_body = Eigen::Vector3d::UnitZ();
@@ -148,6 +150,7 @@ struct PhysicsWorld::Impl {
   int ee_link = -1;
   dBodyID frame_body = nullptr;
   Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();
+  std::optional<DownwashModel> downwash_model;  // Set when options.downwash.
   std::vector<dBodyID> bodies;
   std::vector<dBodyID> object_bodies;  // The scene objects' bodies (they may sleep).
   std::vector<std::string> body_names;
@@ -563,20 +566,50 @@ struct PhysicsWorld::Impl {
     return "";
   }
 
+  // The generators as wake sources (rotor centre, thrust axis in W, lagged thrust), the factor of
+  // each one's thrust in the others' wakes, and the wakes' force on the frame.
+  void ApplyDownwash() {
+    std::array<WakeSource, control::kNumGenerators> sources;
+    for (std::size_t i = 0; i < generators.size(); ++i) {
+      const GeneratorBody& g = generators[i];
+      dVector3 axis;
+      dBodyVectorToWorld(g.rotor, g.z_body.x(), g.z_body.y(), g.z_body.z(), axis);
+      sources[i].p_W = ToEigen(dBodyGetPosition(g.rotor));
+      sources[i].thrust_axis_W = ToEigen(axis).normalized();
+      sources[i].thrust = g.thrust[0] + g.thrust[1] + g.thrust[2] + g.thrust[3];
+    }
+    for (std::size_t i = 0; i < generators.size(); ++i) {
+      generators[i].wake_factor = downwash_model->ThrustFactor(sources, i);
+    }
+    if (frame_body) {
+      const double area = M_PI * options.frame_drag_radius * options.frame_drag_radius;
+      const Eigen::Vector3d f_W = downwash_model->BodyForce(
+          sources, ToEigen(dBodyGetPosition(frame_body)), area, sources.size());
+      if (f_W.squaredNorm() > 0.0) dBodyAddForce(frame_body, f_W.x(), f_W.y(), f_W.z());
+    }
+  }
+
   void ApplyForces() {
     const double h = options.step_s;
     const control::QuadcopterParameters& quad = platform->quadcopter();
     for (GeneratorBody& g : generators) {
-      // Every motor's thrust along the rotor's z axis at the motor, its drag torque about z: summed
-      // in the rotor body's frame, about its centre of mass.
-      double total = 0.0;
-      Eigen::Vector3d torque = Eigen::Vector3d::Zero();
       for (int m = 0; m < 4; ++m) {
         const double target = g.command[m];
         g.thrust[m] += (target - g.thrust[m]) * (target > g.thrust[m] ? lag_up : lag_down);
-        total += g.thrust[m];
-        torque += g.thrust[m] * (g.p_body_motor[m].cross(g.z_body) +
-                                 MotorSpinSign(m) * quad.yaw_moment_coefficient * g.z_body);
+      }
+    }
+    if (downwash_model) ApplyDownwash();
+    for (GeneratorBody& g : generators) {
+      // Every motor's thrust along the rotor's z axis at the motor, its drag torque about z: summed
+      // in the rotor body's frame, about its centre of mass. In a wake every motor's inflow is the
+      // same, so its thrust and drag torque scale alike.
+      double total = 0.0;
+      Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+      for (int m = 0; m < 4; ++m) {
+        const double thrust = g.wake_factor * g.thrust[m];
+        total += thrust;
+        torque += thrust * (g.p_body_motor[m].cross(g.z_body) +
+                            MotorSpinSign(m) * quad.yaw_moment_coefficient * g.z_body);
       }
       const Eigen::Vector3d f = total * g.z_body;
       dBodyAddRelForce(g.rotor, f.x(), f.y(), f.z());
@@ -678,6 +711,12 @@ PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOpt
   Impl& s = *impl_;
   s.options = options;
   s.wind_W = options.wind_W;
+  if (options.downwash) {
+    if (!(options.frame_drag_radius >= 0.0) || !std::isfinite(options.frame_drag_radius)) {
+      throw std::invalid_argument("the frame's drag radius must be finite and >= 0");
+    }
+    s.downwash_model.emplace(options.downwash_parameters);  // throws for bad parameters
+  }
   s.lag_up = 1.0 - std::exp(-options.step_s / options.motor_time_constant_up_s);
   s.lag_down = 1.0 - std::exp(-options.step_s / options.motor_time_constant_down_s);
   const planner::ChainRobot& chain_robot = scene.robot;
@@ -945,8 +984,12 @@ std::array<double, 4> PhysicsWorld::MotorThrusts(int generator) const {
 }
 
 double PhysicsWorld::GeneratorThrust(int generator) const {
-  const std::array<double, 4>& t = impl_->generators.at(generator).thrust;
-  return t[0] + t[1] + t[2] + t[3];
+  const GeneratorBody& g = impl_->generators.at(generator);
+  return g.wake_factor * (g.thrust[0] + g.thrust[1] + g.thrust[2] + g.thrust[3]);
+}
+
+double PhysicsWorld::GeneratorWakeFactor(int generator) const {
+  return impl_->generators.at(generator).wake_factor;
 }
 
 Eigen::Isometry3d PhysicsWorld::RobotLinkPose(const std::string& link) const {

@@ -120,6 +120,16 @@ Eigen::Vector3d Blend(double tau) {
 // interpolated as written that reference would turn the vehicle a whole turn between two knots. Each
 // angle is shifted by the multiple of 2π that puts it within π of the previous knot's: the same
 // rotation at every knot, the short way between them. Returns `trajectory` itself when nothing moved.
+// The allocation method of a task's simulation options (one of planner::kAllocationMethodNames).
+control::AllocationMethod AllocationMethodNamed(const std::string& name) {
+  for (const control::AllocationMethod method :
+       {control::AllocationMethod::kPseudoInverse, control::AllocationMethod::kNullspace,
+        control::AllocationMethod::kDownwashAware}) {
+    if (name == control::AllocationMethodName(method)) return method;
+  }
+  throw std::invalid_argument("unknown allocation method \"" + name + "\"");
+}
+
 std::shared_ptr<const planner::Trajectory> WithContinuousBaseAngles(
     std::shared_ptr<const planner::Trajectory> trajectory, const std::array<int, 6>& base_index) {
   std::vector<Eigen::VectorXd> positions = trajectory->knot_positions();
@@ -212,10 +222,13 @@ class ClosedLoop {
     PhysicsOptions physics_options = options_.physics;
     physics_options.step_s = so.physics_step_s;
     physics_options.wind_W = so.wind_W;
+    physics_options.downwash = so.downwash;
     scene_ = planner::InstantiateScene(task_);
     physics_ = std::make_unique<PhysicsWorld>(scene_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
-    vehicle_ = std::make_unique<control::VehicleController>(platform, options_.vehicle);
+    control::VehicleControllerOptions vehicle_options = options_.vehicle;
+    vehicle_options.allocation.method = AllocationMethodNamed(so.allocation);
+    vehicle_ = std::make_unique<control::VehicleController>(platform, vehicle_options);
     vehicle_ws_ = std::make_unique<control::VehicleControllerWorkspace>(vehicle_->MakeWorkspace());
     arm_ = std::make_unique<control::ArmController>(platform, options_.arm);
     arm_ws_ = arm_->MakeWorkspace();

@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "uamp/sim/downwash.h"
 #include "uamp/control/platform.h"
 #include "uamp/model/task.h"
 #include "uamp/model_io/scene.h"
@@ -54,6 +55,13 @@ struct PhysicsOptions {
   double contact_cfm = 1e-5;             ///< Contact softness.
   int max_contacts_per_pair = 6;
   Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();  ///< [N] on the frame body.
+  /// The generators' wakes (downwash.h): each generator's thrust is scaled by
+  /// DownwashModel::ThrustFactor in the others' wakes, and the wakes push on the frame (a disc of
+  /// radius frame_drag_radius across each wake). false: every generator in still air.
+  bool downwash = false;
+  DownwashParameters downwash_parameters;
+  /// [m] The frame hub's cross-section as a disc (the bundled hub: 0.1 m × 0.1 m ≈ π 0.056²).
+  double frame_drag_radius = 0.056;
   double gripper_gain = 30.0;            ///< Finger servo: velocity = gain · error [1/s], bounded.
   /// Runaway bounds: beyond these the world counts as diverged.
   double max_speed = 50.0;               ///< [m/s] any body.
@@ -123,7 +131,11 @@ class PhysicsWorld {
   double GripperPosition() const;  ///< [m]
   /// Current (lagged) motor thrusts of generator i [N].
   std::array<double, 4> MotorThrusts(int generator) const;
-  double GeneratorThrust(int generator) const;  ///< Σ of its motors [N].
+  /// The thrust generator i makes [N]: Σ of its motors, times GeneratorWakeFactor(i).
+  double GeneratorThrust(int generator) const;
+  /// The factor in [0, 1] by which the other generators' wakes cut generator i's thrust in the last
+  /// step (1: in clean air, or options().downwash off).
+  double GeneratorWakeFactor(int generator) const;
   /// World pose of the robot link `link` (e.g. "ee_link").
   Eigen::Isometry3d RobotLinkPose(const std::string& link) const;
 

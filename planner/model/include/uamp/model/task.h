@@ -44,6 +44,9 @@ inline constexpr std::string_view kDefaultOptimizer = kOptimizerNames[0];
 /// Planning modes: "vkc" plans base, arm and object as one virtual kinematic chain (the seed paper's method);
 /// "decoupled" is the baseline that moves the base first, then the arm.
 inline constexpr std::array<std::string_view, 2> kPlanningModeNames = {"vkc", "decoupled"};
+/// The control allocation methods a simulation may use (uamp/control/allocation.h).
+inline constexpr std::array<std::string_view, 3> kAllocationMethodNames = {
+    "pseudo_inverse", "nullspace", "downwash_aware"};
 
 /// Robots built into uamp, by name, and the bundled URDF each one loads.
 struct BuiltinRobot {
@@ -249,6 +252,11 @@ struct SimulationOptions {
   double delay_s = 0.02;           ///< [s] sensing-to-actuation delay, >= 0.
   Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();  ///< [N] constant world-frame force on the vehicle.
   double physics_step_s = 0.001;  ///< [s] ODE step, in [kMinPhysicsStep, kMaxPhysicsStep].
+  /// How the controller distributes its wrench over the generators: one of kAllocationMethodNames.
+  std::string allocation = "downwash_aware";
+  /// The generators' wakes in the physics (uamp/sim/downwash.h): a generator inside another's wake
+  /// loses thrust, and the wakes push on the frame. false: every generator in still air.
+  bool downwash = true;
 };
 
 // ---------------------------------------------------------------------------------------------------------
