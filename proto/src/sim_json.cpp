@@ -54,7 +54,10 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
               {"end_s", Number(s.end_time_s)},
               {"tracking", Tracking(s.tracking)},
               {"max_contact_force_n", Number(s.max_contact_force_n)},
-              {"max_grasp_force_n", Number(s.max_grasp_force_n)}};
+              {"max_grasp_force_n", Number(s.max_grasp_force_n)},
+              {"downwash",
+               {{"exposure_s", Number(s.wake_exposure_s)},
+                {"min_thrust_factor", Number(s.min_wake_thrust_factor)}}}};
     if (s.checked.empty()) {
       step["check"] = nullptr;
     } else {

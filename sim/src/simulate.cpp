@@ -89,6 +89,7 @@ struct StepTrack {
   int samples = 0, arm_samples = 0;
   TrackingErrors errors;
   double max_contact = 0.0, max_grasp = 0.0;
+  double wake_exposure_s = 0.0, min_wake_factor = 1.0;
   // The step's first and largest robot contacts: what they were between (PhysicsWorld's words) and
   // when [s, simulated]; first_contact_time < 0 while the robot has touched nothing.
   std::string first_contact_pair, max_contact_pair;
@@ -120,6 +121,16 @@ Eigen::Vector3d Blend(double tau) {
 // interpolated as written that reference would turn the vehicle a whole turn between two knots. Each
 // angle is shifted by the multiple of 2π that puts it within π of the previous knot's: the same
 // rotation at every knot, the short way between them. Returns `trajectory` itself when nothing moved.
+// The allocation method of a task's simulation options (one of planner::kAllocationMethodNames).
+control::AllocationMethod AllocationMethodNamed(const std::string& name) {
+  for (const control::AllocationMethod method :
+       {control::AllocationMethod::kPseudoInverse, control::AllocationMethod::kNullspace,
+        control::AllocationMethod::kDownwashAware}) {
+    if (name == control::AllocationMethodName(method)) return method;
+  }
+  throw std::invalid_argument("unknown allocation method \"" + name + "\"");
+}
+
 std::shared_ptr<const planner::Trajectory> WithContinuousBaseAngles(
     std::shared_ptr<const planner::Trajectory> trajectory, const std::array<int, 6>& base_index) {
   std::vector<Eigen::VectorXd> positions = trajectory->knot_positions();
@@ -212,10 +223,13 @@ class ClosedLoop {
     PhysicsOptions physics_options = options_.physics;
     physics_options.step_s = so.physics_step_s;
     physics_options.wind_W = so.wind_W;
+    physics_options.downwash = so.downwash;
     scene_ = planner::InstantiateScene(task_);
     physics_ = std::make_unique<PhysicsWorld>(scene_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
-    vehicle_ = std::make_unique<control::VehicleController>(platform, options_.vehicle);
+    control::VehicleControllerOptions vehicle_options = options_.vehicle;
+    vehicle_options.allocation.method = AllocationMethodNamed(so.allocation);
+    vehicle_ = std::make_unique<control::VehicleController>(platform, vehicle_options);
     vehicle_ws_ = std::make_unique<control::VehicleControllerWorkspace>(vehicle_->MakeWorkspace());
     arm_ = std::make_unique<control::ArmController>(platform, options_.arm);
     arm_ws_ = arm_->MakeWorkspace();
@@ -803,6 +817,11 @@ class ClosedLoop {
           track.max_contact_time = result_.simulated_time_s;
         }
         track.max_grasp = std::max(track.max_grasp, physics_->last_grasp_force());
+        for (int i = 0; i < kNumGenerators; ++i) {
+          const double factor = physics_->GeneratorWakeFactor(i);
+          if (factor < kInWakeThrustFactor) track.wake_exposure_s += h;
+          track.min_wake_factor = std::min(track.min_wake_factor, factor);
+        }
       }
       if (n % 100 == 0 && context_.cancel && context_.cancel->load()) {
         result_.status = SimulationStatus::kCancelled;
@@ -843,6 +862,8 @@ class ClosedLoop {
       s.tracking = track.errors;
       s.max_contact_force_n = track.max_contact;
       s.max_grasp_force_n = track.max_grasp;
+      s.wake_exposure_s = track.wake_exposure_s;
+      s.min_wake_thrust_factor = track.min_wake_factor;
       if (!track.checked) {
         s.success = false;
         s.message = result_.status == SimulationStatus::kDiverged ? "not completed: the simulation diverged"

@@ -268,6 +268,9 @@ TEST(TaskSchema, DefaultsAreTheParsersDefaults) {
   EXPECT_EQ(s["physics_step_s"]["default"].get<double>(), task.simulation.physics_step_s);
   EXPECT_EQ(s["physics_step_s"]["minimum"].get<double>(), planner::kMinPhysicsStep);
   EXPECT_EQ(s["physics_step_s"]["maximum"].get<double>(), planner::kMaxPhysicsStep);
+  EXPECT_EQ(s["allocation"]["default"], task.simulation.allocation);
+  EXPECT_EQ(s["allocation"]["enum"].size(), planner::kAllocationMethodNames.size());
+  EXPECT_EQ(s["downwash"]["default"].get<bool>(), task.simulation.downwash);
   EXPECT_TRUE(task.simulation.wind_W.isZero());
   EXPECT_EQ(s["wind"]["default"], Json::array({0, 0, 0}));
   EXPECT_EQ(SchemaJson()["properties"]["name"]["default"], task.name);

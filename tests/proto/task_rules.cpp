@@ -276,7 +276,11 @@ std::vector<RuleCase> MakeCases() {
   c.push_back({"simulation_not_object", Set("/simulation", true),
                {"/simulation: expected an object, got true"}});
   c.push_back({"simulation_unknown_key", Set("/simulation/gravity", -9.81),
-               {R"(/simulation/gravity: unknown key "gravity" (valid keys: seed, duration_margin_s, noise, delay_s, wind, physics_step_s))"}});
+               {R"(/simulation/gravity: unknown key "gravity" (valid keys: seed, duration_margin_s, noise, delay_s, wind, physics_step_s, allocation, downwash))"}});
+  c.push_back({"allocation_unknown", Set("/simulation/allocation", "lsq"),
+               {R"(/simulation/allocation: unknown allocation method "lsq" (methods: pseudo_inverse, nullspace, downwash_aware))"}});
+  c.push_back({"downwash_not_bool", Set("/simulation/downwash", 1),
+               {"/simulation/downwash: expected true or false, got 1"}});
   c.push_back({"simulation_seed_not_integer", Set("/simulation/seed", 0.5),
                {"/simulation/seed: expected an integer, got 0.5"}});
   c.push_back({"noise_not_bool", Set("/simulation/noise", "off"),

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -156,6 +157,34 @@ TEST(BulbTask, SucceedsPhysicallyWithNoiseAndDelay) {
   EXPECT_TRUE(r.steps[1].success) << r.steps[1].message;
   EXPECT_LE(r.steps[1].error, r.steps[1].tolerance) << r.steps[1].message;
   EXPECT_THAT(r.steps[1].message, ::testing::HasSubstr("; seated in 'socket/socket'"));
+}
+
+// The downwash physics against the allocation: in the bulb's flip the pseudo-inverse tilts a
+// generator's thrust so that another flies in its wake, and that generator measurably loses thrust;
+// with the downwash physics off nothing does, and in the pick before the flip (near hover, every
+// wake going down past the others) nothing is in a wake either way.
+TEST(DownwashPhysics, ThePseudoInverseFlipPutsAGeneratorInAWakeWhereItLosesThrust) {
+  const Planned& p = PlannedTask("bulb");
+  ASSERT_EQ(p.plan.status, planner::PlanStatus::kSuccess) << p.plan.message;
+  planner::Task task = p.task;
+  task.simulation.allocation = "pseudo_inverse";
+  task.simulation.downwash = true;
+  const SimulationResult with = Simulate(task, p.plan);
+  Report(with, "bulb, pseudo-inverse, downwash physics");
+  ASSERT_GE(with.steps.size(), 2u);
+  std::printf("flip: exposure %.3f generator s, lowest thrust factor %.3f\n",
+              with.steps[1].wake_exposure_s, with.steps[1].min_wake_thrust_factor);
+  EXPECT_LT(with.steps[1].min_wake_thrust_factor, 0.9);
+  EXPECT_GT(with.steps[1].wake_exposure_s, 0.1);
+  EXPECT_EQ(with.steps[0].wake_exposure_s, 0.0);
+  EXPECT_EQ(with.steps[0].min_wake_thrust_factor, 1.0);
+
+  task.simulation.downwash = false;
+  const SimulationResult without = Simulate(task, p.plan);
+  for (const StepSimulation& s : without.steps) {
+    EXPECT_EQ(s.wake_exposure_s, 0.0) << s.index;
+    EXPECT_EQ(s.min_wake_thrust_factor, 1.0) << s.index;
+  }
 }
 
 // The door-opening step with the base shifted 5 cm off the closed chain: the hand can only follow by

@@ -117,6 +117,10 @@ struct TrackingErrors {
   int samples = 0;
 };
 
+/// A generator whose thrust factor (PhysicsWorld::GeneratorWakeFactor) is below this counts as in a
+/// wake (a 1 % loss).
+inline constexpr double kInWakeThrustFactor = 0.99;
+
 struct StepSimulation {
   int index = 0;
   std::string action;   ///< As in the plan.
@@ -127,6 +131,10 @@ struct StepSimulation {
   TrackingErrors tracking;
   double max_contact_force_n = 0.0;  ///< Largest robot contact force during the step.
   double max_grasp_force_n = 0.0;    ///< Largest force in the grasp joint during the step.
+  /// Downwash exposure [generator·s]: Σ over the generators of the time each one spent in another's
+  /// wake (its thrust factor below kInWakeThrustFactor), during the step.
+  double wake_exposure_s = 0.0;
+  double min_wake_thrust_factor = 1.0;  ///< The lowest thrust factor of any generator in the step.
   /// The checked quantity ("door_hinge", "object_position", ...; empty when none): measured value, target,
   /// |error| and tolerance [m or rad].
   std::string checked;
