@@ -237,6 +237,9 @@ Json SimStepJson(const sim::StepSimulation& s) {
               {"tracking", TrackingJson(s.tracking)},
               {"max_contact_force_n", Finite(s.max_contact_force_n)},
               {"max_grasp_force_n", Finite(s.max_grasp_force_n)},
+              {"downwash",
+               {{"exposure_s", Finite(s.wake_exposure_s)},
+                {"min_thrust_factor", Finite(s.min_wake_thrust_factor)}}},
               {"check", std::move(check)}};
 }
 
