@@ -42,4 +42,9 @@ void EnsureOdeForThisThread() {
   }
 }
 
+std::mutex& OdeMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 }  // namespace uamp::sim

@@ -4,6 +4,7 @@
 // OdeError instead (ODE is C++ inside, so the exception unwinds through it). The simulator checks its
 // state before every step so that these never fire in practice.
 
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -16,5 +17,12 @@ class OdeError : public std::runtime_error {
 
 /// dInitODE2 once per process, dAllocateODEDataForThread once per thread, our handlers installed.
 void EnsureOdeForThisThread();
+
+/// Held around everything that builds, collides, steps or destroys an ODE world. Debian's ODE 0.16
+/// is built without thread-local collider data (dGetConfiguration() lists no ODE_OU and no
+/// ODE_EXT_mt_collisions), so OPCODE's trimesh caches are process-global: two worlds colliding at
+/// once on two threads (the server simulating on two workers) corrupt them and crash or hang.
+/// Simulations on several threads take turns step by step; everything else runs in parallel.
+std::mutex& OdeMutex();
 
 }  // namespace uamp::sim

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 
@@ -181,6 +182,7 @@ struct PhysicsWorld::Impl {
   std::string divergence;
 
   ~Impl() {
+    const std::lock_guard<std::mutex> lock(OdeMutex());
     if (contacts) dJointGroupDestroy(contacts);
     if (space) dSpaceDestroy(space);
     if (world) dWorldDestroy(world);
@@ -658,8 +660,9 @@ struct PhysicsWorld::Impl {
     }
     ApplyForces();
     feedback_used = 0;
-    dJointGroupEmpty(contacts);
     try {
+      const std::lock_guard<std::mutex> lock(OdeMutex());
+      dJointGroupEmpty(contacts);
       CollideWithBoxOf(static_space, robot_space);
       CollideWithBoxOf(object_space, robot_space);
       // Objects against the scene and each other only while one of them is awake.
@@ -708,6 +711,7 @@ PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOpt
                                 "friction >= 0, contacts >= 1, finite wind)");
   }
   EnsureOdeForThisThread();
+  const std::lock_guard<std::mutex> lock(OdeMutex());
   Impl& s = *impl_;
   s.options = options;
   s.wind_W = options.wind_W;

@@ -10,9 +10,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <thread>
+#include <vector>
 
 #include "test_util.h"
 #include "uamp/planner/task_planner.h"
+#include "uamp/proto/sim_json.h"
 #include "uamp/proto/task.h"
 #include "uamp/sim/simulate.h"
 
@@ -184,6 +187,36 @@ TEST(DownwashPhysics, ThePseudoInverseFlipPutsAGeneratorInAWakeWhereItLosesThrus
   for (const StepSimulation& s : without.steps) {
     EXPECT_EQ(s.wake_exposure_s, 0.0) << s.index;
     EXPECT_EQ(s.min_wake_thrust_factor, 1.0) << s.index;
+  }
+}
+
+// Simulations on several threads at once (the server's workers) give each the result it has alone:
+// ODE's collision data is process-global in Debian's build (sim/src/ode_runtime.h, OdeMutex), and
+// two worlds colliding at once used to crash or hang the process.
+TEST(ParallelSimulation, TwoThreadsSimulatingAtOnceGetTheSerialResults) {
+  const std::vector<std::string> names = {"cabinet", "drawer", "bulb", "cabinet"};
+  std::vector<const Planned*> planned;
+  for (const std::string& name : names) planned.push_back(&PlannedTask(name));
+  proto::SimulationJsonOptions without_timing;
+  without_timing.include_timing = false;
+  std::vector<std::string> serial;
+  for (const Planned* p : planned) {
+    serial.push_back(proto::SimulationToJson(Simulate(p->task, p->plan), p->task.name, without_timing));
+  }
+  std::vector<std::string> parallel(names.size());
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&, t] {
+      for (std::size_t i = static_cast<std::size_t>(t); i < names.size(); i += 2) {
+        const Planned* p = planned[i];
+        parallel[i] =
+            proto::SimulationToJson(Simulate(p->task, p->plan), p->task.name, without_timing);
+      }
+    });
+  }
+  for (std::thread& thread : threads) thread.join();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    EXPECT_TRUE(parallel[i] == serial[i]) << names[i] << ": the parallel run's document differs";
   }
 }
 
