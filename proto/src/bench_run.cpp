@@ -76,7 +76,7 @@ Json Real(double v) {
 }
 
 [[noreturn]] void Fail(const std::string& pointer, const std::string& message) {
-  throw std::invalid_argument(pointer + ": " + message);
+  throw std::invalid_argument(PrintableText(pointer) + ": " + PrintableText(message));
 }
 
 const Json& Member(const Json& object, const std::string& pointer, const char* key) {

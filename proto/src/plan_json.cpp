@@ -98,7 +98,7 @@ Json Step(const StepPlan& s, int index, bool timing) {
 // Reading ---------------------------------------------------------------------------------------
 
 [[noreturn]] void Fail(const std::string& pointer, const std::string& message) {
-  throw std::invalid_argument(pointer + ": " + message);
+  throw std::invalid_argument(PrintableText(pointer) + ": " + PrintableText(message));
 }
 
 const Json& Member(const Json& j, const char* key, const std::string& pointer) {

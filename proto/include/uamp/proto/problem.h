@@ -23,6 +23,11 @@ struct Problem {
 /// "pointer: message"; the whole document's pointer "" is written as "(document)".
 std::string FormatProblem(const Problem& problem);
 
+/// `text` with every control character (bytes below 0x20, and 0x7f) written as \u00XX: a JSON
+/// Pointer may hold any character of a key, NUL included, and a message must still print whole
+/// (and survive std::exception::what()).
+std::string PrintableText(std::string_view text);
+
 /// One FormatProblem line per problem, each ending in '\n'.
 std::string FormatProblems(const std::vector<Problem>& problems);
 
