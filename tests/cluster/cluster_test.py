@@ -61,28 +61,24 @@ def call(port, method, params=None, request_id=1):
         return json.loads(line)
 
 
-def server_states(sock_path):
-    """HAProxy's view of the backend's servers: name -> status ("UP", "DOWN", ...)."""
+def stat_rows(sock_path):
+    """HAProxy's `show stat` over its stats socket: one dict per proxy or server row."""
     with socket.socket(socket.AF_UNIX) as s:
         s.connect(str(sock_path))
         s.sendall(b"show stat\n")
         data = b""
-        while True:
-            chunk = s.recv(65536)
-            if not chunk:
-                break
+        while chunk := s.recv(65536):
             data += chunk
     lines = data.decode().splitlines()
     header = lines[0].lstrip("# ").split(",")
-    states = {}
-    for line in lines[1:]:
-        fields = line.split(",")
-        if len(fields) < len(header):
-            continue
-        row = dict(zip(header, fields))
-        if row["pxname"] == "uamp_servers" and row["svname"].startswith("uamp"):
-            states[row["svname"]] = row["status"].split(" ")[0]
-    return states
+    return [dict(zip(header, fields)) for fields in (line.split(",") for line in lines[1:])
+            if len(fields) >= len(header)]
+
+
+def server_states(sock_path):
+    """HAProxy's view of the backend's servers: name -> status ("UP", "DOWN", ...)."""
+    return {row["svname"]: row["status"].split(" ")[0] for row in stat_rows(sock_path)
+            if row["pxname"] == "uamp_servers" and row["svname"].startswith("uamp")}
 
 
 def process_gone(pid):
@@ -116,17 +112,8 @@ CAGE = {"format": "uamp.task/1", "name": "cage", "start": {"base": {"xyz": [0, 0
 
 def backend_queue(sock_path):
     """Connections waiting in HAProxy's queue of the backend (its BACKEND row's qcur)."""
-    with socket.socket(socket.AF_UNIX) as s:
-        s.connect(str(sock_path))
-        s.sendall(b"show stat\n")
-        data = b""
-        while chunk := s.recv(65536):
-            data += chunk
-    lines = data.decode().splitlines()
-    header = lines[0].lstrip("# ").split(",")
-    for line in lines[1:]:
-        row = dict(zip(header, line.split(",")))
-        if row.get("pxname") == "uamp_servers" and row.get("svname") == "BACKEND":
+    for row in stat_rows(sock_path):
+        if row["pxname"] == "uamp_servers" and row["svname"] == "BACKEND":
             return int(row["qcur"] or 0)
     return 0
 
