@@ -6,5 +6,6 @@ uamp_add_module(sim
     src/physics.cpp
     src/simulate.cpp
     src/downwash.cpp
+    src/wind.cpp
   PUBLIC_DEPS uamp::control uamp::model_io uamp::model Eigen3::Eigen
   PRIVATE_DEPS uamp::dep::ode)

@@ -202,6 +202,22 @@ std::optional<Eigen::Vector3d> Checker::Vector3AtMost(const Json& value, const s
   return v;
 }
 
+std::optional<Eigen::Vector3d> Checker::Vector3In(const Json& value, const std::string& pointer,
+                                                  double lower, double upper,
+                                                  std::string_view unit) {
+  if (!value.is_array() || value.size() != 3) return Vector3(value, pointer);  // reports the shape
+  Eigen::Vector3d vector;
+  bool ok = true;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::optional<double> number =
+        NumberIn(value[i], PointerAppend(pointer, i), lower, upper, unit);
+    ok = ok && number.has_value();
+    if (number) vector[static_cast<Eigen::Index>(i)] = *number;
+  }
+  if (!ok) return std::nullopt;
+  return vector;
+}
+
 std::optional<bool> Checker::Bool(const Json& value, const std::string& pointer) {
   if (!value.is_boolean()) {
     Report(pointer, "expected true or false, got " + Describe(value));

@@ -62,6 +62,9 @@ class Checker {
   /// Vector3(value, pointer, bound) whose every component is at most `upper` (reported per component).
   std::optional<Eigen::Vector3d> Vector3AtMost(const Json& value, const std::string& pointer, Bound bound,
                                                double upper, std::string_view unit = "");
+  /// An array of three numbers, each in [lower, upper] (reported per component).
+  std::optional<Eigen::Vector3d> Vector3In(const Json& value, const std::string& pointer,
+                                           double lower, double upper, std::string_view unit = "");
   std::optional<bool> Bool(const Json& value, const std::string& pointer);
   /// An integer (a number with an integral value) in [lower, upper].
   std::optional<std::int64_t> Integer(const Json& value, const std::string& pointer,

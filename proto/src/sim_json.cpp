@@ -58,6 +58,11 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
               {"downwash",
                {{"exposure_s", Number(s.wake_exposure_s)},
                 {"min_thrust_factor", Number(s.min_wake_thrust_factor)}}}};
+    if (result.wind_velocity) {
+      step["wind"] = Json{{"max_speed_m_s", Number(s.max_wind_speed_m_s)},
+                          {"max_drag_n", Number(s.max_wind_drag_n)},
+                          {"min_inflow_thrust_factor", Number(s.min_inflow_thrust_factor)}};
+    }
     if (s.checked.empty()) {
       step["check"] = nullptr;
     } else {

@@ -62,9 +62,27 @@ constexpr std::string_view kToleranceKeys[] = {"position", "orientation"};
 constexpr std::string_view kPlannerKeys[] = {
     "seed",         "sampler",         "sampling_time_s", "optimizer",           "waypoints",
     "time_limit_s", "safety_distance", "velocity_weight", "acceleration_weight", "mode"};
-constexpr std::string_view kSimulationKeys[] = {"seed",    "duration_margin_s", "noise",
-                                                "delay_s", "wind",              "physics_step_s",
-                                                "allocation", "downwash"};
+constexpr std::string_view kSimulationKeys[] = {"seed",
+                                                "duration_margin_s",
+                                                "noise",
+                                                "delay_s",
+                                                "wind",
+                                                "physics_step_s",
+                                                "allocation",
+                                                "downwash",
+                                                "wind_velocity",
+                                                "mismatch",
+                                                "degraded_generator",
+                                                "noise_scale"};
+constexpr std::string_view kWindVelocityKeys[] = {"mean_m_s", "gust", "turbulence"};
+constexpr std::string_view kGustKeys[] = {"start_s", "duration_s", "amplitude_m_s", "direction"};
+constexpr std::string_view kTurbulenceKeys[] = {"sigma_m_s", "length_scale_m", "airspeed_m_s",
+                                                "seed"};
+constexpr std::string_view kMismatchKeys[] = {"mass_scale",        "inertia_scale",
+                                              "com_offset_m",      "thrust_scale",
+                                              "drag_torque_scale", "motor_time_constant_scale",
+                                              "gimbal_rate_scale"};
+constexpr std::string_view kDegradedGeneratorKeys[] = {"index", "thrust_scale"};
 
 constexpr std::int64_t kMaxSeed = std::numeric_limits<std::uint32_t>::max();
 
@@ -636,6 +654,135 @@ class TaskParser {
     }
     if (const Json* x = Checker::Member(value, "downwash")) {
       if (auto flag = check_.Bool(*x, "/simulation/downwash")) options.downwash = *flag;
+    }
+    if (const Json* x = Checker::Member(value, "wind_velocity")) ParseWindVelocity(*x);
+    if (const Json* x = Checker::Member(value, "mismatch")) ParseMismatch(*x);
+    if (const Json* x = Checker::Member(value, "degraded_generator")) {
+      const std::string pointer = "/simulation/degraded_generator";
+      if (check_.Object(*x, pointer, kDegradedGeneratorKeys)) {
+        planner::DegradedGenerator degraded;
+        bool ok = true;
+        if (const Json* index = check_.Required(*x, pointer, "index", " (the generator, 0..3)")) {
+          const auto i =
+              check_.Integer(*index, pointer + "/index", 0, planner::kNumThrustGenerators - 1);
+          ok = ok && i.has_value();
+          if (i) degraded.index = static_cast<int>(*i);
+        } else {
+          ok = false;
+        }
+        if (const Json* scale = check_.Required(*x, pointer, "thrust_scale")) {
+          const auto t = check_.NumberIn(*scale, pointer + "/thrust_scale", 0.0, 1.0);
+          ok = ok && t.has_value();
+          if (t) degraded.thrust_scale = *t;
+        } else {
+          ok = false;
+        }
+        if (ok) options.degraded_generator = degraded;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "noise_scale")) {
+      if (auto f = check_.NumberIn(*x, "/simulation/noise_scale", 0.0, planner::kMaxNoiseScale)) {
+        options.noise_scale = *f;
+      }
+    }
+  }
+
+  // A number member `key` of `object` in [lower, upper] into *out (unchanged when absent or bad).
+  void NumberMember(const Json& object, const std::string& pointer, std::string_view key,
+                    double lower, double upper, std::string_view unit, double* out) {
+    if (const Json* x = Checker::Member(object, key)) {
+      if (auto v = check_.NumberIn(*x, pointer + "/" + std::string(key), lower, upper, unit))
+        *out = *v;
+    }
+  }
+
+  void ParseWindVelocity(const Json& value) {
+    const std::string pointer = "/simulation/wind_velocity";
+    if (!check_.Object(value, pointer, kWindVelocityKeys)) return;
+    planner::WindVelocity& wind = task_.simulation.wind_velocity.emplace();
+    if (const Json* x = Checker::Member(value, "mean_m_s")) {
+      if (auto v = check_.Vector3In(*x, pointer + "/mean_m_s", -planner::kMaxWindSpeed,
+                                    planner::kMaxWindSpeed, " m/s")) {
+        wind.mean_W = *v;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "gust")) {
+      const std::string gp = pointer + "/gust";
+      if (check_.Object(*x, gp, kGustKeys)) {
+        planner::WindGust& gust = wind.gust.emplace();
+        NumberMember(*x, gp, "start_s", 0.0, planner::kMaxGustTime, " s", &gust.start_s);
+        if (const Json* d = Checker::Member(*x, "duration_s")) {
+          if (auto t = check_.NumberAtMost(*d, gp + "/duration_s", Bound::kPositive,
+                                           planner::kMaxGustTime, " s")) {
+            gust.duration_s = *t;
+          }
+        }
+        NumberMember(*x, gp, "amplitude_m_s", 0.0, planner::kMaxWindSpeed, " m/s",
+                     &gust.amplitude_m_s);
+        if (const Json* d = Checker::Member(*x, "direction")) {
+          if (auto v = check_.Vector3(*d, gp + "/direction")) {
+            if (v->norm() > 1e-9 && std::isfinite(v->norm())) {
+              gust.direction_W = v->normalized();
+            } else {
+              check_.Report(gp + "/direction", "must not be a zero vector");
+            }
+          }
+        }
+      }
+    }
+    if (const Json* x = Checker::Member(value, "turbulence")) {
+      const std::string tp = pointer + "/turbulence";
+      if (check_.Object(*x, tp, kTurbulenceKeys)) {
+        planner::WindTurbulence& turbulence = wind.turbulence.emplace();
+        if (const Json* v = Checker::Member(*x, "sigma_m_s")) {
+          if (auto s =
+                  check_.Vector3In(*v, tp + "/sigma_m_s", 0.0, planner::kMaxWindSpeed, " m/s")) {
+            turbulence.sigma_m_s = *s;
+          }
+        }
+        if (const Json* v = Checker::Member(*x, "length_scale_m")) {
+          if (auto l = check_.Vector3AtMost(*v, tp + "/length_scale_m", Bound::kPositive,
+                                            planner::kMaxTurbulenceLength, " m")) {
+            turbulence.length_scale_m = *l;
+          }
+        }
+        if (const Json* v = Checker::Member(*x, "airspeed_m_s")) {
+          if (auto a = check_.NumberAtMost(*v, tp + "/airspeed_m_s", Bound::kPositive,
+                                           planner::kMaxWindSpeed, " m/s")) {
+            turbulence.airspeed_m_s = *a;
+          }
+        }
+        if (const Json* v = Checker::Member(*x, "seed")) {
+          if (auto seed = check_.Integer(*v, tp + "/seed", 0, kMaxSeed)) {
+            turbulence.seed = static_cast<std::uint32_t>(*seed);
+          }
+        }
+      }
+    }
+  }
+
+  void ParseMismatch(const Json& value) {
+    const std::string pointer = "/simulation/mismatch";
+    if (!check_.Object(value, pointer, kMismatchKeys)) return;
+    planner::ModelMismatch& m = task_.simulation.mismatch;
+    const double lo = planner::kMinMismatchScale, hi = planner::kMaxMismatchScale;
+    NumberMember(value, pointer, "mass_scale", lo, hi, "", &m.mass_scale);
+    NumberMember(value, pointer, "inertia_scale", lo, hi, "", &m.inertia_scale);
+    if (const Json* x = Checker::Member(value, "com_offset_m")) {
+      if (auto v = check_.Vector3In(*x, pointer + "/com_offset_m", -planner::kMaxComOffset,
+                                    planner::kMaxComOffset, " m")) {
+        m.com_offset_B = *v;
+      }
+    }
+    NumberMember(value, pointer, "thrust_scale", lo, hi, "", &m.thrust_scale);
+    NumberMember(value, pointer, "drag_torque_scale", 0.0, hi, "", &m.drag_torque_scale);
+    NumberMember(value, pointer, "motor_time_constant_scale", lo, hi, "",
+                 &m.motor_time_constant_scale);
+    if (Checker::Member(value, "gimbal_rate_scale")) {
+      double scale = 1.0;
+      const std::size_t before = check_.problem_count();
+      NumberMember(value, pointer, "gimbal_rate_scale", lo, hi, "", &scale);
+      if (check_.problem_count() == before) m.gimbal_rate_scale = scale;
     }
   }
 

@@ -122,6 +122,43 @@ std::string TaskToJson(const planner::Task& task) {
                             {"physics_step_s", s.physics_step_s},
                             {"allocation", s.allocation},
                             {"downwash", s.downwash}};
+  // The disturbance and mismatch options only when set: a task without them keeps its canonical
+  // form.
+  if (s.wind_velocity) {
+    const planner::WindVelocity& w = *s.wind_velocity;
+    Json wind{{"mean_m_s", Vector(w.mean_W)}};
+    if (w.gust) {
+      wind["gust"] = Json{{"start_s", w.gust->start_s},
+                          {"duration_s", w.gust->duration_s},
+                          {"amplitude_m_s", w.gust->amplitude_m_s},
+                          {"direction", Vector(w.gust->direction_W)}};
+    }
+    if (w.turbulence) {
+      const planner::WindTurbulence& t = *w.turbulence;
+      wind["turbulence"] = Json{{"sigma_m_s", Vector(t.sigma_m_s)},
+                                {"length_scale_m", Vector(t.length_scale_m)},
+                                {"seed", t.seed}};
+      if (t.airspeed_m_s > 0.0) wind["turbulence"]["airspeed_m_s"] = t.airspeed_m_s;
+    }
+    json["simulation"]["wind_velocity"] = std::move(wind);
+  }
+  if (!(s.mismatch == planner::ModelMismatch{})) {
+    const planner::ModelMismatch& m = s.mismatch;
+    Json mismatch{{"mass_scale", m.mass_scale},
+                  {"inertia_scale", m.inertia_scale},
+                  {"com_offset_m", Vector(m.com_offset_B)},
+                  {"thrust_scale", m.thrust_scale},
+                  {"drag_torque_scale", m.drag_torque_scale},
+                  {"motor_time_constant_scale", m.motor_time_constant_scale}};
+    if (m.gimbal_rate_scale) mismatch["gimbal_rate_scale"] = *m.gimbal_rate_scale;
+    json["simulation"]["mismatch"] = std::move(mismatch);
+  }
+  if (s.degraded_generator) {
+    json["simulation"]["degraded_generator"] =
+        Json{{"index", s.degraded_generator->index},
+             {"thrust_scale", s.degraded_generator->thrust_scale}};
+  }
+  if (s.noise_scale != 1.0) json["simulation"]["noise_scale"] = s.noise_scale;
   // The extensions as ParseTask kept them: JSON text.
   detail::Parsed<Json> extensions = detail::ParseJson<Json>(
       task.extensions_json.empty() ? "{}" : task.extensions_json,

@@ -62,6 +62,38 @@ void SetBodyPose(dBodyID body, const Eigen::Isometry3d& X) {
 
 Eigen::Vector3d ToEigen(const dReal* v) { return {v[0], v[1], v[2]}; }
 
+// Throws std::invalid_argument for mismatch values outside planner::ModelMismatch's bounds.
+void ValidateMismatch(const PhysicsOptions& options) {
+  const planner::ModelMismatch& m = options.mismatch;
+  auto scale_ok = [](double x) {
+    return std::isfinite(x) && x >= planner::kMinMismatchScale && x <= planner::kMaxMismatchScale;
+  };
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("model mismatch: " + what);
+  };
+  const std::string range = " must be in [" + std::to_string(planner::kMinMismatchScale) + ", " +
+                            std::to_string(planner::kMaxMismatchScale) + "]";
+  require(scale_ok(m.mass_scale), "mass_scale" + range);
+  require(scale_ok(m.inertia_scale), "inertia_scale" + range);
+  require(scale_ok(m.thrust_scale), "thrust_scale" + range);
+  require(scale_ok(m.motor_time_constant_scale), "motor_time_constant_scale" + range);
+  require(!m.gimbal_rate_scale || scale_ok(*m.gimbal_rate_scale), "gimbal_rate_scale" + range);
+  require(std::isfinite(m.drag_torque_scale) && m.drag_torque_scale >= 0.0 &&
+              m.drag_torque_scale <= planner::kMaxMismatchScale,
+          "drag_torque_scale must be in [0, " + std::to_string(planner::kMaxMismatchScale) + "]");
+  require(
+      m.com_offset_B.allFinite() && m.com_offset_B.cwiseAbs().maxCoeff() <= planner::kMaxComOffset,
+      "each com_offset component must be within +-" + std::to_string(planner::kMaxComOffset) +
+          " m");
+  if (options.degraded_generator) {
+    const planner::DegradedGenerator& d = *options.degraded_generator;
+    require(d.index >= 0 && d.index < control::kNumGenerators,
+            "the degraded generator's index must be in [0, 3]");
+    require(std::isfinite(d.thrust_scale) && d.thrust_scale >= 0.0 && d.thrust_scale <= 1.0,
+            "the degraded generator's thrust_scale must be in [0, 1]");
+  }
+}
+
 }  // namespace
 
 // Who a geom belongs to, for contact filtering.
@@ -111,6 +143,10 @@ struct GeneratorBody {
   std::array<double, 4> command{};
   std::array<double, 4> thrust{};
   double wake_factor = 1.0;  // Of the last step: the thrust kept in the others' wakes.
+  double inflow_factor = 1.0;  // Of the last step: the wind's axial inflow (wind.h).
+  double thrust_factor = 1.0;  // The mismatch: thrust_scale, times the degraded generator's scale.
+  // Physical gimbal rate limits [rad/s] (mismatch.gimbal_rate_scale), 0: none.
+  double twist_rate_limit = 0.0, tilt_rate_limit = 0.0;
   // In the rotor body's frame (origin at its centre of mass): the thrust axis and each motor's
   // position, fixed at construction (ApplyForces then needs no world transform per motor).
   Eigen::Vector3d z_body = Eigen::Vector3d::UnitZ();
@@ -152,6 +188,13 @@ struct PhysicsWorld::Impl {
   dBodyID frame_body = nullptr;
   Eigen::Vector3d wind_W = Eigen::Vector3d::Zero();
   std::optional<DownwashModel> downwash_model;  // Set when options.downwash.
+  // The wind as a velocity field and the momentum-theory model its inflow uses (v_h): set when
+  // options.wind_velocity.
+  std::optional<WindField> wind_field;
+  std::optional<DownwashModel> inflow_model;
+  Eigen::Vector3d wind_velocity_W = Eigen::Vector3d::Zero();  // Of the last step.
+  Eigen::Vector3d wind_drag_W = Eigen::Vector3d::Zero();      // Of the last step.
+  double yaw_moment_coefficient = 0.0;  // The physics' rotor drag torque per thrust [m].
   std::vector<dBodyID> bodies;
   std::vector<dBodyID> object_bodies;  // The scene objects' bodies (they may sleep).
   std::vector<std::string> body_names;
@@ -296,6 +339,7 @@ struct PhysicsWorld::Impl {
         dMassTranslate(&total, -c.x(), -c.y(), -c.z());
         g.X_RootBody = Eigen::Isometry3d::Identity();
         g.X_RootBody.translation() = c;
+        if (instance_index == 0) ApplyMassMismatch(g.root_link == model.root_link(), &total, &g);
         g.body = dBodyCreate(world);
         dBodySetMass(g.body, &total);
         if (instance_index > 0) {
@@ -384,6 +428,24 @@ struct PhysicsWorld::Impl {
         dJointSetHingeAxis(id, axis_W.x(), axis_W.y(), axis_W.z());
       }
       instance->joints[j] = id;
+    }
+  }
+
+  // The robot body's mass properties against the nominal (planner::ModelMismatch): the mass (its
+  // inertia alike), the inertia about its centre of mass, and for the frame (root) body the shift
+  // of its centre of mass that moves the vehicle's by com_offset_B. `mass` is about the body's
+  // origin.
+  void ApplyMassMismatch(bool frame, dMass* mass, Group* group) const {
+    const planner::ModelMismatch& m = options.mismatch;
+    if (m.mass_scale != 1.0) dMassAdjust(mass, mass->mass * m.mass_scale);
+    if (m.inertia_scale != 1.0) {
+      for (int k = 0; k < 12; ++k) mass->I[k] *= m.inertia_scale;
+    }
+    if (frame && m.com_offset_B.squaredNorm() > 0.0) {
+      // The vehicle's centre of mass moves by δ when the frame body's (mass m_f of the vehicle's
+      // M) moves by δ M / m_f; its inertia about its own centre of mass is kept.
+      const double vehicle_mass = platform->mass() * m.mass_scale;
+      group->X_RootBody.translation() += m.com_offset_B * (vehicle_mass / mass->mass);
     }
   }
 
@@ -591,9 +653,48 @@ struct PhysicsWorld::Impl {
     }
   }
 
+  // The wind's velocity now, its drag on the frame and the quadcopters, and each rotor's inflow
+  // factor (wind.h).
+  void ApplyWind() {
+    wind_velocity_W = wind_field->Velocity();
+    const double rho = inflow_model->parameters().air_density;
+    const WindDragParameters& drag = options.wind_drag;
+    auto add_drag = [&](dBodyID body, double area) {
+      const Eigen::Vector3d v_rel = wind_velocity_W - ToEigen(dBodyGetLinearVel(body));
+      const Eigen::Vector3d f = 0.5 * rho * drag.drag_coefficient * area * v_rel.norm() * v_rel;
+      dBodyAddForce(body, f.x(), f.y(), f.z());
+      wind_drag_W += f;
+      return v_rel;
+    };
+    wind_drag_W.setZero();
+    if (frame_body) add_drag(frame_body, drag.frame_area);
+    for (GeneratorBody& g : generators) {
+      const Eigen::Vector3d v_rel = add_drag(g.rotor, drag.quadcopter_area);
+      dVector3 axis;
+      dBodyVectorToWorld(g.rotor, g.z_body.x(), g.z_body.y(), g.z_body.z(), axis);
+      const double inflow = -v_rel.dot(ToEigen(axis));
+      const double thrust = g.thrust[0] + g.thrust[1] + g.thrust[2] + g.thrust[3];
+      g.inflow_factor = AxialInflowThrustFactor(inflow_model->HoverInducedVelocity(thrust), inflow,
+                                                drag.max_inflow_gain);
+    }
+  }
+
+  // A gimbal turning faster than its physical limit is held at it (a joint motor at the limit's
+  // speed with a large force bound, on only while the limit binds).
+  void LimitGimbalRates(const GeneratorBody& g) const {
+    constexpr double kMaxLimitTorque = 100.0;  // [N·m]: far above anything the rotor can make
+    const double twist_rate = dJointGetUniversalAngle1Rate(g.gimbal);
+    const double tilt_rate = dJointGetUniversalAngle2Rate(g.gimbal);
+    const bool twist_binds = std::abs(twist_rate) > g.twist_rate_limit;
+    const bool tilt_binds = std::abs(tilt_rate) > g.tilt_rate_limit;
+    dJointSetUniversalParam(g.gimbal, dParamVel, std::copysign(g.twist_rate_limit, twist_rate));
+    dJointSetUniversalParam(g.gimbal, dParamFMax, twist_binds ? kMaxLimitTorque : 0.0);
+    dJointSetUniversalParam(g.gimbal, dParamVel2, std::copysign(g.tilt_rate_limit, tilt_rate));
+    dJointSetUniversalParam(g.gimbal, dParamFMax2, tilt_binds ? kMaxLimitTorque : 0.0);
+  }
+
   void ApplyForces() {
     const double h = options.step_s;
-    const control::QuadcopterParameters& quad = platform->quadcopter();
     for (GeneratorBody& g : generators) {
       for (int m = 0; m < 4; ++m) {
         const double target = g.command[m];
@@ -601,6 +702,7 @@ struct PhysicsWorld::Impl {
       }
     }
     if (downwash_model) ApplyDownwash();
+    if (wind_field) ApplyWind();
     for (GeneratorBody& g : generators) {
       // Every motor's thrust along the rotor's z axis at the motor, its drag torque about z: summed
       // in the rotor body's frame, about its centre of mass. In a wake every motor's inflow is the
@@ -608,10 +710,10 @@ struct PhysicsWorld::Impl {
       double total = 0.0;
       Eigen::Vector3d torque = Eigen::Vector3d::Zero();
       for (int m = 0; m < 4; ++m) {
-        const double thrust = g.wake_factor * g.thrust[m];
+        const double thrust = g.wake_factor * g.inflow_factor * g.thrust_factor * g.thrust[m];
         total += thrust;
         torque += thrust * (g.p_body_motor[m].cross(g.z_body) +
-                            MotorSpinSign(m) * quad.yaw_moment_coefficient * g.z_body);
+                            MotorSpinSign(m) * yaw_moment_coefficient * g.z_body);
       }
       const Eigen::Vector3d f = total * g.z_body;
       dBodyAddRelForce(g.rotor, f.x(), f.y(), f.z());
@@ -620,6 +722,7 @@ struct PhysicsWorld::Impl {
         dJointAddUniversalTorques(g.gimbal, -g.twist_damping * dJointGetUniversalAngle1Rate(g.gimbal),
                                   -g.tilt_damping * dJointGetUniversalAngle2Rate(g.gimbal));
       }
+      if (g.twist_rate_limit > 0.0) LimitGimbalRates(g);
     }
     for (int k = 0; k < static_cast<int>(arm_joints.size()); ++k) {
       if (arm_slider[k]) {
@@ -679,6 +782,7 @@ struct PhysicsWorld::Impl {
       return false;
     }
     time += options.step_s;
+    if (wind_field) wind_field->Advance();
     last_contact_force = 0.0;
     last_contact_slot = -1;
     for (int k = 0; k < feedback_used; ++k) {
@@ -721,8 +825,14 @@ PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOpt
     }
     s.downwash_model.emplace(options.downwash_parameters);  // throws for bad parameters
   }
-  s.lag_up = 1.0 - std::exp(-options.step_s / options.motor_time_constant_up_s);
-  s.lag_down = 1.0 - std::exp(-options.step_s / options.motor_time_constant_down_s);
+  ValidateMismatch(options);
+  if (options.wind_velocity) {
+    s.wind_field.emplace(*options.wind_velocity, options.step_s);  // throws for bad values
+    s.inflow_model.emplace(options.downwash_parameters);
+  }
+  const double tau_scale = options.mismatch.motor_time_constant_scale;
+  s.lag_up = 1.0 - std::exp(-options.step_s / (options.motor_time_constant_up_s * tau_scale));
+  s.lag_down = 1.0 - std::exp(-options.step_s / (options.motor_time_constant_down_s * tau_scale));
   const planner::ChainRobot& chain_robot = scene.robot;
   const std::shared_ptr<const Model>& robot_model = chain_robot.model;
   const Eigen::Isometry3d& X_WB_start = scene.start.X_W_base;
@@ -730,6 +840,8 @@ PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOpt
   if (!chain_robot.arm_joints.empty()) platform_options.arm_joints = chain_robot.arm_joints;
   s.platform = control::PlatformModel::FromModel(*robot_model, platform_options);
   const Model& robot = *robot_model;
+  s.yaw_moment_coefficient =
+      s.platform->quadcopter().yaw_moment_coefficient * options.mismatch.drag_torque_scale;
 
   s.world = dWorldCreate();
   dWorldSetGravity(s.world, 0, 0, -options.gravity);
@@ -815,6 +927,14 @@ PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOpt
       dJointSetUniversalAxis2(gb.gimbal, tilt_axis.x(), tilt_axis.y(), tilt_axis.z());
       gb.tilt_damping = tilt.damping;
       gb.twist_damping = twist.damping;
+      gb.thrust_factor = options.mismatch.thrust_scale;
+      if (options.degraded_generator && options.degraded_generator->index == i) {
+        gb.thrust_factor *= options.degraded_generator->thrust_scale;
+      }
+      if (options.mismatch.gimbal_rate_scale) {
+        gb.twist_rate_limit = g.twist.rate * *options.mismatch.gimbal_rate_scale;
+        gb.tilt_rate_limit = g.tilt.rate * *options.mismatch.gimbal_rate_scale;
+      }
     }
   }
   for (int k = 0; k < s.platform->num_arm_joints(); ++k) {
@@ -989,8 +1109,16 @@ std::array<double, 4> PhysicsWorld::MotorThrusts(int generator) const {
 
 double PhysicsWorld::GeneratorThrust(int generator) const {
   const GeneratorBody& g = impl_->generators.at(generator);
-  return g.wake_factor * (g.thrust[0] + g.thrust[1] + g.thrust[2] + g.thrust[3]);
+  return g.wake_factor * g.inflow_factor * g.thrust_factor *
+         (g.thrust[0] + g.thrust[1] + g.thrust[2] + g.thrust[3]);
 }
+
+double PhysicsWorld::GeneratorInflowFactor(int generator) const {
+  return impl_->generators.at(generator).inflow_factor;
+}
+
+Eigen::Vector3d PhysicsWorld::WindVelocity() const { return impl_->wind_velocity_W; }
+Eigen::Vector3d PhysicsWorld::WindDragForce() const { return impl_->wind_drag_W; }
 
 double PhysicsWorld::GeneratorWakeFactor(int generator) const {
   return impl_->generators.at(generator).wake_factor;

@@ -90,6 +90,7 @@ struct StepTrack {
   TrackingErrors errors;
   double max_contact = 0.0, max_grasp = 0.0;
   double wake_exposure_s = 0.0, min_wake_factor = 1.0;
+  double max_wind_speed = 0.0, max_wind_drag = 0.0, min_inflow_factor = 1.0;
   // The step's first and largest robot contacts: what they were between (PhysicsWorld's words) and
   // when [s, simulated]; first_contact_time < 0 while the robot has touched nothing.
   std::string first_contact_pair, max_contact_pair;
@@ -189,6 +190,7 @@ class ClosedLoop {
     result_.noise = task_.simulation.noise;
     result_.delay_s = task_.simulation.delay_s;
     result_.physics_step_s = task_.simulation.physics_step_s;
+    result_.wind_velocity = task_.simulation.wind_velocity.has_value();
     try {
       SetUp();
     } catch (const InvalidPlan& e) {
@@ -224,6 +226,14 @@ class ClosedLoop {
     physics_options.step_s = so.physics_step_s;
     physics_options.wind_W = so.wind_W;
     physics_options.downwash = so.downwash;
+    // Disturbances and mismatch act on the physics only: the controllers below are built from
+    // physics_->platform(), the nominal model.
+    physics_options.wind_velocity = so.wind_velocity;
+    physics_options.mismatch = so.mismatch;
+    physics_options.degraded_generator = so.degraded_generator;
+    if (!std::isfinite(so.noise_scale) || so.noise_scale < 0.0) {
+      throw std::invalid_argument("the noise scale must be finite and >= 0");
+    }
     scene_ = planner::InstantiateScene(task_);
     physics_ = std::make_unique<PhysicsWorld>(scene_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
@@ -491,7 +501,9 @@ class ClosedLoop {
 
   double Noise(double sigma) {
     if (!task_.simulation.noise || sigma <= 0.0) return 0.0;
-    return sigma * normal_(rng_);
+    const double scaled = sigma * task_.simulation.noise_scale;
+    if (scaled <= 0.0) return 0.0;
+    return scaled * normal_(rng_);
   }
   Eigen::Vector3d Noise3(double sigma) { return {Noise(sigma), Noise(sigma), Noise(sigma)}; }
 
@@ -822,6 +834,14 @@ class ClosedLoop {
           if (factor < kInWakeThrustFactor) track.wake_exposure_s += h;
           track.min_wake_factor = std::min(track.min_wake_factor, factor);
         }
+        if (result_.wind_velocity) {
+          track.max_wind_speed = std::max(track.max_wind_speed, physics_->WindVelocity().norm());
+          track.max_wind_drag = std::max(track.max_wind_drag, physics_->WindDragForce().norm());
+          for (int i = 0; i < kNumGenerators; ++i) {
+            track.min_inflow_factor =
+                std::min(track.min_inflow_factor, physics_->GeneratorInflowFactor(i));
+          }
+        }
       }
       if (n % 100 == 0 && context_.cancel && context_.cancel->load()) {
         result_.status = SimulationStatus::kCancelled;
@@ -864,6 +884,9 @@ class ClosedLoop {
       s.max_grasp_force_n = track.max_grasp;
       s.wake_exposure_s = track.wake_exposure_s;
       s.min_wake_thrust_factor = track.min_wake_factor;
+      s.max_wind_speed_m_s = track.max_wind_speed;
+      s.max_wind_drag_n = track.max_wind_drag;
+      s.min_inflow_thrust_factor = track.min_inflow_factor;
       if (!track.checked) {
         s.success = false;
         s.message = result_.status == SimulationStatus::kDiverged ? "not completed: the simulation diverged"

@@ -146,6 +146,52 @@ TEST(TaskParser, BaseTaskIsValidWithEveryDefaultApplied) {
   EXPECT_EQ(task.extensions_json, "{}");
 }
 
+TEST(TaskParser, DisturbanceAndMismatchOptionsAreReadWithTheirDefaults) {
+  {
+    const Task task = ParseValid(test::BaseTask());
+    EXPECT_FALSE(task.simulation.wind_velocity.has_value());
+    EXPECT_TRUE(task.simulation.mismatch == planner::ModelMismatch{});
+    EXPECT_FALSE(task.simulation.degraded_generator.has_value());
+    EXPECT_EQ(task.simulation.noise_scale, 1.0);
+  }
+  Json document = test::BaseTask();
+  document["simulation"]["wind_velocity"] = Json::parse(R"({
+      "mean_m_s": [1, 0.5, 0],
+      "gust": {"start_s": 2, "amplitude_m_s": 3, "direction": [0, 2, 0]},
+      "turbulence": {"sigma_m_s": [0.5, 0.4, 0.3], "seed": 9}})");
+  document["simulation"]["mismatch"] =
+      Json::parse(R"({"mass_scale": 1.2, "com_offset_m": [0.01, 0, -0.02],
+      "gimbal_rate_scale": 0.5, "drag_torque_scale": 0})");
+  document["simulation"]["degraded_generator"] =
+      Json::parse(R"({"index": 3, "thrust_scale": 0.7})");
+  document["simulation"]["noise_scale"] = 2.5;
+  const Task task = ParseValid(document);
+  ASSERT_TRUE(task.simulation.wind_velocity.has_value());
+  const planner::WindVelocity& w = *task.simulation.wind_velocity;
+  EXPECT_EQ(w.mean_W, Eigen::Vector3d(1, 0.5, 0));
+  ASSERT_TRUE(w.gust.has_value());
+  EXPECT_EQ(w.gust->start_s, 2.0);
+  EXPECT_EQ(w.gust->duration_s, 1.0);  // the default
+  EXPECT_EQ(w.gust->amplitude_m_s, 3.0);
+  EXPECT_EQ(w.gust->direction_W, Eigen::Vector3d::UnitY());  // normalised
+  ASSERT_TRUE(w.turbulence.has_value());
+  EXPECT_EQ(w.turbulence->sigma_m_s, Eigen::Vector3d(0.5, 0.4, 0.3));
+  EXPECT_EQ(w.turbulence->length_scale_m, Eigen::Vector3d(23.0, 23.0, 3.05));
+  EXPECT_EQ(w.turbulence->airspeed_m_s, 0.0);  // derived from the mean
+  EXPECT_EQ(w.turbulence->seed, 9u);
+  const planner::ModelMismatch& m = task.simulation.mismatch;
+  EXPECT_EQ(m.mass_scale, 1.2);
+  EXPECT_EQ(m.inertia_scale, 1.0);
+  EXPECT_EQ(m.com_offset_B, Eigen::Vector3d(0.01, 0, -0.02));
+  EXPECT_EQ(m.drag_torque_scale, 0.0);
+  ASSERT_TRUE(m.gimbal_rate_scale.has_value());
+  EXPECT_EQ(*m.gimbal_rate_scale, 0.5);
+  ASSERT_TRUE(task.simulation.degraded_generator.has_value());
+  EXPECT_EQ(task.simulation.degraded_generator->index, 3);
+  EXPECT_EQ(task.simulation.degraded_generator->thrust_scale, 0.7);
+  EXPECT_EQ(task.simulation.noise_scale, 2.5);
+}
+
 TEST(TaskParser, MinimalDocumentUsesTheBuiltinRobotAndNothingElse) {
   const Task task = ParseValid(Json{{"format", "uamp.task/1"}});
   EXPECT_EQ(task.name, "task");

@@ -275,8 +275,94 @@ std::vector<RuleCase> MakeCases() {
   // --- Simulation options.
   c.push_back({"simulation_not_object", Set("/simulation", true),
                {"/simulation: expected an object, got true"}});
-  c.push_back({"simulation_unknown_key", Set("/simulation/gravity", -9.81),
-               {R"(/simulation/gravity: unknown key "gravity" (valid keys: seed, duration_margin_s, noise, delay_s, wind, physics_step_s, allocation, downwash))"}});
+  c.push_back(
+      {"simulation_unknown_key",
+       Set("/simulation/gravity", -9.81),
+       {R"(/simulation/gravity: unknown key "gravity" (valid keys: seed, duration_margin_s, noise, delay_s, wind, physics_step_s, allocation, downwash, wind_velocity, mismatch, degraded_generator, noise_scale))"}});
+  // The wind as a velocity field, the model mismatch, the degraded generator, the noise scale.
+  c.push_back({"wind_velocity_not_object",
+               Set("/simulation/wind_velocity", 3),
+               {"/simulation/wind_velocity: expected an object, got 3"}});
+  c.push_back(
+      {"wind_velocity_unknown_key",
+       Set("/simulation/wind_velocity/speed", 3),
+       {R"(/simulation/wind_velocity/speed: unknown key "speed" (valid keys: mean_m_s, gust, turbulence))"}});
+  c.push_back(
+      {"wind_mean_too_fast",
+       Set("/simulation/wind_velocity/mean_m_s", Json::array({1, -60, 0})),
+       {"/simulation/wind_velocity/mean_m_s/1: must be between -50 m/s and 50 m/s, got -60"}});
+  c.push_back({"gust_duration_zero",
+               Set("/simulation/wind_velocity/gust/duration_s", 0),
+               {"/simulation/wind_velocity/gust/duration_s: must be positive, got 0"}});
+  c.push_back(
+      {"gust_amplitude_negative",
+       Set("/simulation/wind_velocity/gust/amplitude_m_s", -1),
+       {"/simulation/wind_velocity/gust/amplitude_m_s: must be between 0 m/s and 50 m/s, got -1"}});
+  c.push_back(
+      {"gust_start_negative",
+       Set("/simulation/wind_velocity/gust/start_s", -1),
+       {"/simulation/wind_velocity/gust/start_s: must be between 0 s and 86400 s, got -1"}});
+  c.push_back({"gust_direction_zero",
+               Set("/simulation/wind_velocity/gust/direction", Json::array({0, 0, 0})),
+               {"/simulation/wind_velocity/gust/direction: must not be a zero vector"}});
+  c.push_back(
+      {"gust_unknown_key",
+       Set("/simulation/wind_velocity/gust/peak", 1),
+       {R"(/simulation/wind_velocity/gust/peak: unknown key "peak" (valid keys: start_s, duration_s, amplitude_m_s, direction))"}});
+  c.push_back({"turbulence_sigma_negative",
+               Set("/simulation/wind_velocity/turbulence/sigma_m_s", Json::array({1, 1, -1})),
+               {"/simulation/wind_velocity/turbulence/sigma_m_s/2: must be between 0 m/s and 50 "
+                "m/s, got -1"}});
+  c.push_back({"turbulence_length_zero",
+               Set("/simulation/wind_velocity/turbulence/length_scale_m", Json::array({0, 10, 10})),
+               {"/simulation/wind_velocity/turbulence/length_scale_m/0: must be positive, got 0"}});
+  c.push_back({"turbulence_airspeed_zero",
+               Set("/simulation/wind_velocity/turbulence/airspeed_m_s", 0),
+               {"/simulation/wind_velocity/turbulence/airspeed_m_s: must be positive, got 0"}});
+  c.push_back({"turbulence_seed_negative",
+               Set("/simulation/wind_velocity/turbulence/seed", -1),
+               {"/simulation/wind_velocity/turbulence/seed: must be an integer between 0 and "
+                "4294967295, got -1"}});
+  c.push_back(
+      {"mismatch_unknown_key",
+       Set("/simulation/mismatch/mass", 1.2),
+       {R"(/simulation/mismatch/mass: unknown key "mass" (valid keys: mass_scale, inertia_scale, com_offset_m, thrust_scale, drag_torque_scale, motor_time_constant_scale, gimbal_rate_scale))"}});
+  c.push_back({"mismatch_mass_scale_zero",
+               Set("/simulation/mismatch/mass_scale", 0),
+               {"/simulation/mismatch/mass_scale: must be between 0.1 and 10, got 0"}});
+  c.push_back({"mismatch_inertia_scale_large",
+               Set("/simulation/mismatch/inertia_scale", 11),
+               {"/simulation/mismatch/inertia_scale: must be between 0.1 and 10, got 11"}});
+  c.push_back({"mismatch_com_offset_large",
+               Set("/simulation/mismatch/com_offset_m", Json::array({0, 0.2, 0})),
+               {"/simulation/mismatch/com_offset_m/1: must be between -0.1 m and 0.1 m, got 0.2"}});
+  c.push_back({"mismatch_thrust_scale_string",
+               Set("/simulation/mismatch/thrust_scale", "1.1"),
+               {R"(/simulation/mismatch/thrust_scale: expected a number, got "1.1")"}});
+  c.push_back({"mismatch_drag_torque_negative",
+               Set("/simulation/mismatch/drag_torque_scale", -1),
+               {"/simulation/mismatch/drag_torque_scale: must be between 0 and 10, got -1"}});
+  c.push_back(
+      {"mismatch_motor_time_constant_small",
+       Set("/simulation/mismatch/motor_time_constant_scale", 0.01),
+       {"/simulation/mismatch/motor_time_constant_scale: must be between 0.1 and 10, got 0.01"}});
+  c.push_back({"mismatch_gimbal_rate_zero",
+               Set("/simulation/mismatch/gimbal_rate_scale", 0),
+               {"/simulation/mismatch/gimbal_rate_scale: must be between 0.1 and 10, got 0"}});
+  c.push_back(
+      {"degraded_generator_index",
+       Set("/simulation/degraded_generator", Json{{"index", 4}, {"thrust_scale", 0.5}}),
+       {"/simulation/degraded_generator/index: must be an integer between 0 and 3, got 4"}});
+  c.push_back({"degraded_generator_scale",
+               Set("/simulation/degraded_generator", Json{{"index", 1}, {"thrust_scale", 1.5}}),
+               {"/simulation/degraded_generator/thrust_scale: must be between 0 and 1, got 1.5"}});
+  c.push_back(
+      {"degraded_generator_missing_index",
+       Set("/simulation/degraded_generator", Json{{"thrust_scale", 0.5}}),
+       {R"(/simulation/degraded_generator/index: missing required key "index" (the generator, 0..3))"}});
+  c.push_back({"noise_scale_negative",
+               Set("/simulation/noise_scale", -1),
+               {"/simulation/noise_scale: must be between 0 and 100, got -1"}});
   c.push_back({"allocation_unknown", Set("/simulation/allocation", "lsq"),
                {R"(/simulation/allocation: unknown allocation method "lsq" (methods: pseudo_inverse, nullspace, downwash_aware))"}});
   c.push_back({"downwash_not_bool", Set("/simulation/downwash", 1),

@@ -93,6 +93,41 @@ TEST(TaskWriter, CanonicalDocumentParsesBackToTheSameTask) {
   }
 }
 
+TEST(TaskWriter, DisturbanceOptionsAreWrittenOnlyWhenSetAndParseBack) {
+  const TaskContext context = TaskFileContext(test::SourceDir() + "/t.json");
+  Json document{{"format", "uamp.task/1"}};
+  {
+    const TaskParseResult plain = ParseTask(document.dump(), context);
+    ASSERT_TRUE(plain.ok()) << FormatProblems(plain.problems);
+    const Json written = Json::parse(TaskToJson(*plain.task));
+    for (const char* key : {"wind_velocity", "mismatch", "degraded_generator", "noise_scale"}) {
+      EXPECT_FALSE(written["simulation"].contains(key)) << key;
+    }
+  }
+  document["simulation"] = Json::parse(R"({
+      "wind_velocity": {"mean_m_s": [0, 1, 0], "gust": {"amplitude_m_s": 2, "direction": [0, 0, -3]},
+                        "turbulence": {"sigma_m_s": [1, 1, 1], "airspeed_m_s": 4, "seed": 2}},
+      "mismatch": {"inertia_scale": 0.8, "gimbal_rate_scale": 2},
+      "degraded_generator": {"index": 0, "thrust_scale": 0.5},
+      "noise_scale": 0})");
+  const TaskParseResult first = ParseTask(document.dump(), context);
+  ASSERT_TRUE(first.ok()) << FormatProblems(first.problems);
+  const std::string text = TaskToJson(*first.task);
+  const test::JsonSchema schema =
+      test::JsonSchema::FromFile(test::SourceDir() + "/proto/schema/task.schema.json");
+  EXPECT_EQ(schema.Validate(Json::parse(text)), std::vector<std::string>{}) << text;
+  const Json written = Json::parse(text);
+  EXPECT_EQ(written["simulation"]["wind_velocity"]["gust"]["direction"],
+            Json::parse("[0.0, 0.0, -1.0]"));
+  EXPECT_EQ(written["simulation"]["mismatch"]["gimbal_rate_scale"], 2.0);
+  EXPECT_EQ(written["simulation"]["noise_scale"], 0.0);
+  const TaskParseResult second = ParseTask(text, context);
+  ASSERT_TRUE(second.ok()) << FormatProblems(second.problems) << text;
+  EXPECT_EQ(Difference(written, Json::parse(TaskToJson(*second.task)), 1e-15), "");
+  EXPECT_TRUE(second.task->simulation.mismatch == first.task->simulation.mismatch);
+  EXPECT_EQ(second.task->simulation.wind_velocity->turbulence->airspeed_m_s, 4.0);
+}
+
 TEST(TaskWriter, PosesAreWrittenAsXyzAndAPositiveScalarQuaternion) {
   Json document{{"format", "uamp.task/1"},
                 {"start", {{"base", {{"xyz", {1, 2, 3}}, {"rpy", {0, 0, M_PI}}}}}}};

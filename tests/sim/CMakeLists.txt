@@ -3,3 +3,6 @@ target_compile_definitions(sim_physics_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJ
 uamp_add_test(sim_simulate_test SOURCES simulate_test.cpp LIBS uamp::sim LABELS sim)
 target_compile_definitions(sim_simulate_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(sim_downwash_test SOURCES downwash_test.cpp LIBS uamp::sim LABELS sim)
+uamp_add_test(sim_wind_test SOURCES wind_test.cpp LIBS uamp::sim LABELS sim)
+uamp_add_test(sim_disturbance_test SOURCES disturbance_test.cpp LIBS uamp::sim LABELS sim)
+target_compile_definitions(sim_disturbance_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

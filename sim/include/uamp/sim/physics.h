@@ -2,33 +2,42 @@
 
 /// @file
 /// The multibody world of a simulation, in ODE (double precision), built from the planner's models:
-///   - the robot: one rigid body per group of links joined by fixed joints (its frame at the group's
-///     centre of mass); each thrust generator's quadcopter on a universal joint (the passive gimbal:
-///     axis 1 = the twist axis fixed in the quadcopter, axis 2 = the tilt axis fixed in the frame); arm
-///     joints as hinges (or sliders) driven by torques; the gripper's fingers move kinematically with a
-///     rate-limited position servo: their mass is lumped into the gripper body and their collision geoms
-///     slide with the servo (two 5 g slider bodies would add ten constraint rows to every step, and the
-///     grasp itself is a fixed joint, see Grasp());
-///   - every scene object: a static part (the object's root and the links fixed to it, when the object is
-///     not movable or is articulated, e.g. a cabinet's carcass) and dynamic bodies on hinges / sliders
-///     with the URDF limits, damping (explicit torque −d q̇) and Coulomb friction (a joint motor with zero
-///     target velocity and the friction as its force bound); free movable objects are free bodies;
-///   - contacts between the robot and the scene and between objects (never within the robot, never within
+///   - the robot: one rigid body per group of links joined by fixed joints (its frame at the
+///   group's
+///     centre of mass); each thrust generator's quadcopter on a universal joint (the passive
+///     gimbal: axis 1 = the twist axis fixed in the quadcopter, axis 2 = the tilt axis fixed in the
+///     frame); arm joints as hinges (or sliders) driven by torques; the gripper's fingers move
+///     kinematically with a rate-limited position servo: their mass is lumped into the gripper body
+///     and their collision geoms slide with the servo (two 5 g slider bodies would add ten
+///     constraint rows to every step, and the grasp itself is a fixed joint, see Grasp());
+///   - every scene object: a static part (the object's root and the links fixed to it, when the
+///   object is
+///     not movable or is articulated, e.g. a cabinet's carcass) and dynamic bodies on hinges /
+///     sliders with the URDF limits, damping (explicit torque −d q̇) and Coulomb friction (a joint
+///     motor with zero target velocity and the friction as its force bound); free movable objects
+///     are free bodies;
+///   - contacts between the robot and the scene and between objects (never within the robot, never
+///   within
 ///     one object), friction pyramid μ = PhysicsOptions::friction.
 /// Actuation: each of a generator's four motors has a first-order lag towards its commanded thrust
-/// (time constants up / down) and saturates at QuadcopterParameters::motor_max_thrust; every motor's thrust
-/// acts along the quadcopter's z axis at the motor's position, with its drag torque about z (the same
-/// geometry as control/gimbal.h). A constant wind force acts on the frame body.
-/// Frames: W world (z up, gravity −g ẑ); B the robot's root link frame (`base_link`). Units SI, radians.
+/// (time constants up / down) and saturates at QuadcopterParameters::motor_max_thrust; every
+/// motor's thrust acts along the quadcopter's z axis at the motor's position, with its drag torque
+/// about z (the same geometry as control/gimbal.h). A constant wind force acts on the frame body;
+/// the wind as a velocity field (wind.h) drags on the frame and the quadcopters and changes each
+/// rotor's thrust by its inflow. Model mismatch (PhysicsOptions::mismatch, degraded_generator)
+/// changes the simulated vehicle only: platform() is always built from the nominal model, so a
+/// controller built from it keeps its model. Frames: W world (z up, gravity −g ẑ); B the robot's
+/// root link frame (`base_link`). Units SI, radians.
 ///
-/// Gimbal angles: α_i (tilt) and β_i (twist) with R_BA_i Rx(α) Ry(β) the quadcopter's orientation, read
-/// from the universal joint (angle 2 = α, angle 1 = β; measured on this ODE build, see tests/sim).
+/// Gimbal angles: α_i (tilt) and β_i (twist) with R_BA_i Rx(α) Ry(β) the quadcopter's orientation,
+/// read from the universal joint (angle 2 = α, angle 1 = β; measured on this ODE build, see
+/// tests/sim).
 ///
-/// Divergence: Step() checks the state before stepping (finite, speeds and distances bounded) and refuses to
-/// step a diverged world, so ODE's NaN assertion is never reached.
+/// Divergence: Step() checks the state before stepping (finite, speeds and distances bounded) and
+/// refuses to step a diverged world, so ODE's NaN assertion is never reached.
 ///
-/// One PhysicsWorld per thread; not copyable. Construction and Step() never allocate on the heap after the
-/// first few steps (contact joints live in a reused joint group).
+/// One PhysicsWorld per thread; not copyable. Construction and Step() never allocate on the heap
+/// after the first few steps (contact joints live in a reused joint group).
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -38,10 +47,11 @@
 #include <string>
 #include <vector>
 
-#include "uamp/sim/downwash.h"
 #include "uamp/control/platform.h"
 #include "uamp/model/task.h"
 #include "uamp/model_io/scene.h"
+#include "uamp/sim/downwash.h"
+#include "uamp/sim/wind.h"
 
 namespace uamp::sim {
 
@@ -62,6 +72,13 @@ struct PhysicsOptions {
   DownwashParameters downwash_parameters;
   /// [m] The frame hub's cross-section as a disc (the bundled hub: 0.1 m × 0.1 m ≈ π 0.056²).
   double frame_drag_radius = 0.056;
+  /// The wind as a velocity field (wind.h), on top of wind_W; unset: still air.
+  std::optional<planner::WindVelocity> wind_velocity;
+  WindDragParameters wind_drag;
+  /// The simulated vehicle against the nominal model (planner::ModelMismatch documents each
+  /// factor).
+  planner::ModelMismatch mismatch;
+  std::optional<planner::DegradedGenerator> degraded_generator;
   double gripper_gain = 30.0;            ///< Finger servo: velocity = gain · error [1/s], bounded.
   /// Runaway bounds: beyond these the world counts as diverged.
   double max_speed = 50.0;               ///< [m/s] any body.
@@ -131,8 +148,16 @@ class PhysicsWorld {
   double GripperPosition() const;  ///< [m]
   /// Current (lagged) motor thrusts of generator i [N].
   std::array<double, 4> MotorThrusts(int generator) const;
-  /// The thrust generator i makes [N]: Σ of its motors, times GeneratorWakeFactor(i).
+  /// The thrust generator i makes [N]: Σ of its motors, times GeneratorWakeFactor(i), its inflow
+  /// factor, the mismatch's thrust_scale and (when it is the degraded one) the degraded scale.
   double GeneratorThrust(int generator) const;
+  /// The factor by which the wind's axial inflow changed generator i's thrust in the last step
+  /// (wind.h; 1 without options().wind_velocity).
+  double GeneratorInflowFactor(int generator) const;
+  /// The wind's velocity [m/s, W] the last step was computed with (zero without wind_velocity).
+  Eigen::Vector3d WindVelocity() const;
+  /// The wind's total drag [N, W] on the frame and the quadcopters in the last step.
+  Eigen::Vector3d WindDragForce() const;
   /// The factor in [0, 1] by which the other generators' wakes cut generator i's thrust in the last
   /// step (1: in clean air, or options().downwash off).
   double GeneratorWakeFactor(int generator) const;

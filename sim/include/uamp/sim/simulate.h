@@ -135,6 +135,12 @@ struct StepSimulation {
   /// wake (its thrust factor below kInWakeThrustFactor), during the step.
   double wake_exposure_s = 0.0;
   double min_wake_thrust_factor = 1.0;  ///< The lowest thrust factor of any generator in the step.
+  /// The wind as a velocity field during the step (SimulationResult::wind_velocity): its largest
+  /// speed [m/s], the largest drag on the robot [N] and the lowest inflow thrust factor of any
+  /// generator (PhysicsWorld::GeneratorInflowFactor).
+  double max_wind_speed_m_s = 0.0;
+  double max_wind_drag_n = 0.0;
+  double min_inflow_thrust_factor = 1.0;
   /// The checked quantity ("door_hinge", "object_position", ...; empty when none): measured value, target,
   /// |error| and tolerance [m or rad].
   std::string checked;
@@ -174,6 +180,8 @@ struct SimulationResult {
   bool noise = true;
   double delay_s = 0.0;
   double physics_step_s = 0.0;
+  bool wind_velocity =
+      false;  ///< The task's wind_velocity was set (the steps' wind fields mean something).
   std::vector<std::string> warnings;
 };
 

@@ -90,6 +90,15 @@ inline constexpr double kMaxSafetyDistance = 1.0;        ///< [m]
 inline constexpr double kMaxCostWeight = 1e6;            ///< velocity and acceleration weights.
 inline constexpr double kMaxDelay = 1.0;                 ///< [s] simulated sensing delay.
 inline constexpr double kMaxWind = 100.0;                ///< [N] each world-frame component.
+inline constexpr double kMaxWindSpeed = 50.0;            ///< [m/s] each wind velocity component.
+inline constexpr double kMaxGustTime = 86400.0;          ///< [s] a gust's start and duration.
+inline constexpr double kMaxTurbulenceLength = 10000.0;  ///< [m] Dryden length scales.
+inline constexpr double kMinMismatchScale = 0.1;         ///< mass, inertia, thrust scales.
+inline constexpr double kMaxMismatchScale = 10.0;
+inline constexpr double kMaxComOffset = 0.1;  ///< [m] each component.
+inline constexpr double kMaxNoiseScale = 100.0;
+/// The platform's thrust generators (control::kNumGenerators): a degraded generator's index < this.
+inline constexpr int kNumThrustGenerators = 4;
 inline constexpr double kMaxObjectSize = 100.0;          ///< [m] box extents, radii, lengths.
 inline constexpr double kMaxMeshScale = 1000.0;          ///< each component.
 
@@ -245,6 +254,70 @@ struct PlannerOptions {
   std::string mode = "vkc";          ///< One of kPlanningModeNames.
 };
 
+/// A 1-cosine gust (`simulation.wind_velocity.gust`): the wind velocity gains
+///   v_g(t) = (A / 2) (1 − cos(2π (t − t₀) / d)) · n̂   for t₀ ≤ t ≤ t₀ + d, zero otherwise,
+/// peaking at A when t = t₀ + d/2 (the "1-cosine" discrete gust of aircraft loads, up and back).
+struct WindGust {
+  double start_s = 0.0;        ///< t₀ [s], in [0, kMaxGustTime].
+  double duration_s = 1.0;     ///< d [s], in (0, kMaxGustTime].
+  double amplitude_m_s = 0.0;  ///< A [m/s], in [0, kMaxWindSpeed].
+  /// n̂: world axes, normalised when parsed (a zero vector is an error).
+  Eigen::Vector3d direction_W = Eigen::Vector3d::UnitX();
+};
+
+/// Dryden turbulence (`simulation.wind_velocity.turbulence`), MIL-F-8785C's continuous forms
+/// (uamp/sim/wind.h), frozen turbulence swept past the vehicle at `airspeed_m_s`.
+/// Components u, v, w: u along the mean wind's horizontal direction (world x when it has none),
+/// w along world z, v = w × u.
+struct WindTurbulence {
+  /// σ_u, σ_v, σ_w [m/s], each in [0, kMaxWindSpeed].
+  Eigen::Vector3d sigma_m_s = Eigen::Vector3d::Zero();
+  /// L_u, L_v, L_w [m], each in (0, kMaxTurbulenceLength]. Default: MIL-F-8785C's low-altitude
+  /// scales at its lowest altitude, h = 10 ft (L_u = L_v = h / (0.177 + 0.000823 h)^1.2, L_w = h).
+  Eigen::Vector3d length_scale_m = Eigen::Vector3d(23.0, 23.0, 3.05);
+  /// V [m/s] in (0, kMaxWindSpeed]; 0 (the default): the mean wind's speed, at least 1 m/s.
+  double airspeed_m_s = 0.0;
+  std::uint32_t seed = 0;  ///< Seed of the turbulence's white noise (not the sensors').
+};
+
+/// The wind as a velocity field (`simulation.wind_velocity`), uniform over the vehicle: the mean, a
+/// gust and turbulence, summed. It acts through drag on the robot's bodies and through each rotor's
+/// inflow (uamp/sim/wind.h has the model and its parameters).
+struct WindVelocity {
+  /// [m/s], each component within ±kMaxWindSpeed.
+  Eigen::Vector3d mean_W = Eigen::Vector3d::Zero();
+  std::optional<WindGust> gust;
+  std::optional<WindTurbulence> turbulence;
+};
+
+/// The physics' vehicle against the controller's model (`simulation.mismatch`): the controller
+/// keeps its nominal model; only the simulated vehicle changes. 1 (0 offset) everywhere: none.
+struct ModelMismatch {
+  /// Every robot body's mass (frame, quadcopters, arm links), with its inertia scaled alike.
+  double mass_scale = 1.0;  ///< In [kMinMismatchScale, kMaxMismatchScale].
+  /// Every robot body's rotational inertia about its own centre of mass, on top of mass_scale.
+  double inertia_scale = 1.0;  ///< In [kMinMismatchScale, kMaxMismatchScale].
+  /// [m] Shift of the vehicle's centre of mass, B axes (made by moving the frame body's centre of
+  /// mass by com_offset · m_vehicle / m_frame); each component within ±kMaxComOffset.
+  Eigen::Vector3d com_offset_B = Eigen::Vector3d::Zero();
+  /// Every motor's thrust coefficient (its maximum too), in [kMinMismatchScale, kMaxMismatchScale].
+  double thrust_scale = 1.0;
+  double drag_torque_scale = 1.0;  ///< Rotor drag torque per thrust, in [0, kMaxMismatchScale].
+  /// Both motor time constants (rising, falling), in [kMinMismatchScale, kMaxMismatchScale].
+  double motor_time_constant_scale = 1.0;
+  /// When set: the gimbals physically turn at most this times the rate limit the controller
+  /// assumes (control::AngleLimits::rate), enforced at the physics step (a rate may pass the limit
+  /// by one step's change before it is pulled back); unset (the default): no physical rate limit.
+  std::optional<double> gimbal_rate_scale;  ///< In [kMinMismatchScale, kMaxMismatchScale].
+  bool operator==(const ModelMismatch&) const = default;
+};
+
+/// One generator that makes less thrust than commanded (`simulation.degraded_generator`).
+struct DegradedGenerator {
+  int index = 0;              ///< 0..3 (gen1..gen4, the time series' T_1..T_4).
+  double thrust_scale = 1.0;  ///< Its motors' thrust factor, in [0, 1].
+};
+
 struct SimulationOptions {
   std::uint32_t seed = 0;          ///< Seed of the sensor noise.
   double duration_margin_s = 2.0;  ///< [s] simulated after the plan's end, in [0, kMaxDurationMargin].
@@ -258,6 +331,12 @@ struct SimulationOptions {
   /// loses thrust, and the wakes push on the frame. false (the default, as before the wake model):
   /// every generator in still air.
   bool downwash = false;
+  /// The wind as a velocity field, on top of `wind_W`; unset: still air (as before).
+  std::optional<WindVelocity> wind_velocity;
+  ModelMismatch mismatch;
+  std::optional<DegradedGenerator> degraded_generator;
+  /// Factor on every sensor noise's standard deviation, in [0, kMaxNoiseScale] (with `noise` on).
+  double noise_scale = 1.0;
 };
 
 // ---------------------------------------------------------------------------------------------------------
