@@ -264,5 +264,33 @@ TEST(CliSimulate, PlanAndSimulateTheBundledCabinetWritesThreeFiles) {
   EXPECT_EQ(again_text.find("\"timing\""), std::string::npos);
 }
 
+// The cabinet task with a 1-cosine gust over the door-handle grasp (t = 4.9 … 6.9 s, peak at the grasp):
+// 2 m/s still succeeds; 6 m/s blows the hand out of the grasp tolerance (sim/README.md has the sweep).
+TEST(CliSimulate, TheBundledCabinetRidesOutAModerateGustAndNotAStrongOne) {
+  const fs::path dir = ScratchDir();
+  const std::string plan_task = ShellQuote(test::SourceDir() + "/examples/cabinet.json");
+  const Output planned = Uamp("plan " + plan_task + " -o plan.json --no-timing", dir);
+  ASSERT_EQ(planned.exit_code, 0) << planned.out << planned.err;
+  test::Json task = test::Json::parse(test::ReadFile(test::SourceDir() + "/examples/cabinet.json"));
+  for (const double amplitude : {2.0, 6.0}) {
+    task["simulation"]["wind_velocity"] = test::Json::parse(
+        R"({"gust": {"start_s": 4.9, "duration_s": 2.0, "direction": [1, 0, 0], "amplitude_m_s": )" +
+        std::to_string(amplitude) + "}}");
+    std::ofstream(dir / "gust.json") << task.dump(1);
+    const Output run = Uamp("simulate gust.json plan.json -o sim.json --no-timing", dir);
+    const test::Json sim = test::Json::parse(test::ReadFile(dir / "sim.json"));
+    ASSERT_TRUE(sim["steps"][0].contains("wind")) << "amplitude " << amplitude;
+    EXPECT_NEAR(sim["steps"][0]["wind"]["max_speed_m_s"].get<double>(), amplitude, 1e-3);
+    if (amplitude < 3.0) {
+      EXPECT_EQ(run.exit_code, 0) << run.out << run.err;
+      EXPECT_EQ(sim["status"], "success") << sim["message"];
+    } else {
+      EXPECT_EQ(run.exit_code, 1) << run.out << run.err;
+      EXPECT_EQ(sim["status"], "step_failed") << sim["message"];
+      EXPECT_EQ(sim["failed_step"], 0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace uamp::cli
