@@ -8,6 +8,6 @@
 # They share the namespace uamp::planner; the include path names the library
 # (uamp/model/..., uamp/model_io/..., uamp/collision/..., uamp/planner/...).
 # None of them knows JSON, sockets or ODE.
-foreach(library model model_io collision planning)
+foreach(library symbolic model model_io collision planning)
   add_subdirectory(${library})
 endforeach()

@@ -1,7 +1,8 @@
 # The layering of the libraries (planner/README.md): no include from a lower library to a higher
 # one (check_includes.py, which also tests itself on a tree with known violations), and the shared
 # libraries the module tests need (check_linked.py: control's and sim's tests need no OMPL and no
-# NLopt, sim's no FCL either; a test of the model library alone needs no FCL, OMPL, NLopt, urdfdom or Assimp).
+# NLopt, sim's no FCL either; a test of the model library alone, or of the symbolic layer, needs no FCL,
+# OMPL, NLopt, urdfdom or Assimp).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layers.includes
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.py
@@ -21,7 +22,8 @@ set(_linked_checks
   "$<TARGET_FILE:sim_simulate_test>=${_sim_forbidden}"
   "$<TARGET_FILE:planner_kinematics_test>=${_model_only}"
   "$<TARGET_FILE:planner_vkc_test>=${_model_only}"
-  "$<TARGET_FILE:planner_ik_test>=${_model_only}")
+  "$<TARGET_FILE:planner_ik_test>=${_model_only}"
+  "$<TARGET_FILE:symbolic_test>=${_model_only}")
 add_test(NAME layers.linked_libraries
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/check_linked.py ${_linked_checks})
 # The same check must fail on an executable that does link OMPL (the planner's sampling test).

@@ -20,18 +20,19 @@ import sys
 # library: (folder, libraries whose public headers it may include). The include path names the
 # library: "uamp/<name>/header.h" (the bench suite's headers are "uamp/bench/...").
 LAYERS = {
+    "symbolic": ("planner/symbolic", set()),
     "model": ("planner/model", set()),
     "model_io": ("planner/model_io", {"model"}),
     "collision": ("planner/collision", {"model", "model_io"}),
-    "planner": ("planner/planning", {"model", "model_io", "collision"}),
+    "planner": ("planner/planning", {"model", "model_io", "collision", "symbolic"}),
     "control": ("control", {"model"}),
     "sim": ("sim", {"control", "model", "model_io"}),
-    "bench": ("bench/suite", {"planner", "collision", "model_io", "model"}),
-    "proto": ("proto", {"bench", "sim", "control", "planner", "collision", "model_io", "model"}),
-    "report": ("report", {"sim", "control", "planner", "collision", "model_io", "model"}),
-    "server": ("server", {"proto", "bench", "sim", "control", "planner", "collision", "model_io",
+    "bench": ("bench/suite", {"symbolic", "planner", "collision", "model_io", "model"}),
+    "proto": ("proto", {"symbolic", "bench", "sim", "control", "planner", "collision", "model_io", "model"}),
+    "report": ("report", {"symbolic", "sim", "control", "planner", "collision", "model_io", "model"}),
+    "server": ("server", {"symbolic", "proto", "bench", "sim", "control", "planner", "collision", "model_io",
                           "model"}),
-    "cli": ("cli", {"server", "report", "proto", "bench", "sim", "control", "planner", "collision",
+    "cli": ("cli", {"symbolic", "server", "report", "proto", "bench", "sim", "control", "planner", "collision",
                     "model_io", "model"}),
 }
 
