@@ -22,3 +22,4 @@ uamp_add_benchmark(planner_bundled_sampling_benchmark SOURCES bundled_sampling_b
                    LIBS uamp::planner uamp::proto)
 target_compile_definitions(planner_bundled_sampling_benchmark PRIVATE
                            UAMP_BENCH_DATA_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_benchmark(planner_symbolic_benchmark SOURCES symbolic_benchmark.cpp LIBS uamp::symbolic)

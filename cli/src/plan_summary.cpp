@@ -25,6 +25,23 @@ void PrintPlanSummary(const planner::PlanResult& plan, const std::string& task_n
                 plan.planning_time_s, plan.sampling_time_s, plan.optimization_time_s,
                 plan.duration_s);
   out << line;
+  if (plan.goal_planning) {
+    // A goal task: each symbolic plan tried, and the derived step each planned step came from.
+    const planner::GoalPlanning& g = *plan.goal_planning;
+    for (std::size_t k = 0; k < g.attempts.size(); ++k) {
+      const planner::GoalAttempt& a = g.attempts[k];
+      out << "symbolic plan " << k << " (" << a.actions.size() << " actions): "
+          << (a.accepted
+                  ? "accepted"
+                  : "rejected at step " + std::to_string(a.failed_step) + ", " + a.failed_fact)
+          << "\n";
+      if (a.accepted) {
+        for (std::size_t i = 0; i < a.actions.size(); ++i)
+          out << "  " << i << " " << a.actions[i] << "\n";
+      }
+    }
+    if (!g.unreachable.empty()) out << g.unreachable << "\n";
+  }
   for (const std::string& w : plan.warnings) out << "warning: " << w << "\n";
   if (plan.status != planner::PlanStatus::kSuccess) out << plan.message << "\n";
 }

@@ -1,5 +1,3 @@
-#include "uamp/proto/plan.h"
-
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -8,6 +6,8 @@
 #include <vector>
 
 #include "json_value.h"
+#include "task_json.h"
+#include "uamp/proto/plan.h"
 
 namespace uamp::proto {
 
@@ -138,6 +138,27 @@ PlanStatus ReadStatus(const Json& j, const std::string& pointer) {
   Fail(pointer, "unknown status \"" + name + "\"");
 }
 
+Json GoalPlanningJson(const planner::GoalPlanning& g) {
+  auto steps = [](const std::vector<planner::Step>& list) {
+    Json a = Json::array();
+    for (const planner::Step& step : list) a.push_back(detail::StepToJson(step));
+    return a;
+  };
+  Json attempts = Json::array();
+  for (const planner::GoalAttempt& attempt : g.attempts) {
+    attempts.push_back(
+        Json{{"actions", attempt.actions},
+             {"steps", steps(attempt.steps)},
+             {"accepted", attempt.accepted},
+             {"failed_step", attempt.failed_step >= 0 ? Json(attempt.failed_step) : Json(nullptr)},
+             {"failed_fact", attempt.failed_fact},
+             {"reason", attempt.reason}});
+  }
+  return Json{{"search", g.search},         {"initial_facts", g.initial_facts},
+              {"goal_facts", g.goal_facts}, {"unreachable", g.unreachable},
+              {"steps", steps(g.steps)},    {"attempts", attempts}};
+}
+
 }  // namespace
 
 std::string PlanToJson(const PlanResult& plan, const std::string& task_name,
@@ -161,8 +182,10 @@ std::string PlanToJson(const PlanResult& plan, const std::string& task_name,
     j["timing"] = Json{{"planning_s", plan.planning_time_s},
                        {"sampling_s", plan.sampling_time_s},
                        {"optimization_s", plan.optimization_time_s}};
+    if (plan.goal_planning) j["timing"]["symbolic_s"] = plan.goal_planning->symbolic_time_s;
   }
   j["warnings"] = plan.warnings;
+  if (plan.goal_planning) j["goal_planning"] = GoalPlanningJson(*plan.goal_planning);
   Json steps = Json::array();
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     steps.push_back(Step(plan.steps[i], static_cast<int>(i), options.include_timing));
@@ -172,6 +195,89 @@ std::string PlanToJson(const PlanResult& plan, const std::string& task_name,
 }
 
 namespace {
+
+// A step as StepToJson writes it (every field explicit), for a goal plan's derived steps.
+Eigen::Isometry3d ReadPose(const Json& pose, const std::string& p) {
+  const Eigen::VectorXd xyz = ReadVector(Member(pose, "xyz", p), p + "/xyz", 3);
+  const Eigen::VectorXd q = ReadVector(Member(pose, "quat", p), p + "/quat", 4);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.translation() = xyz;
+  X.linear() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized().toRotationMatrix();
+  return X;
+}
+
+planner::PoseTolerance ReadTolerance(const Json& t, const std::string& p) {
+  return {ReadNumber(Member(t, "position", p), p + "/position"),
+          ReadNumber(Member(t, "orientation", p), p + "/orientation")};
+}
+
+planner::Step ReadDerivedStep(const Json& s, const std::string& p) {
+  const std::string action = ReadString(Member(s, "action", p), p + "/action");
+  auto text = [&](const char* key) { return ReadString(Member(s, key, p), p + "/" + key); };
+  auto flag = [&](const char* key) {
+    const Json& v = Member(s, key, p);
+    if (!v.is_boolean()) Fail(p + "/" + key, "expected true or false");
+    return v.get<bool>();
+  };
+  if (action == "goto") {
+    planner::GotoStep step;
+    if (s.contains("base")) step.X_WB = ReadPose(s["base"], p + "/base");
+    if (s.contains("ee")) step.X_WE = ReadPose(s["ee"], p + "/ee");
+    step.tolerance = ReadTolerance(Member(s, "tolerance", p), p + "/tolerance");
+    return step;
+  }
+  if (action == "pick") {
+    planner::PickStep step;
+    step.object = text("object");
+    step.link = text("link");
+    if (s.contains("grasp")) step.X_LE = ReadPose(s["grasp"], p + "/grasp");
+    return step;
+  }
+  if (action == "place") {
+    planner::PlaceStep step;
+    step.object = text("object");
+    step.X_WO = ReadPose(Member(s, "pose", p), p + "/pose");
+    step.tolerance = ReadTolerance(Member(s, "tolerance", p), p + "/tolerance");
+    if (s.contains("into")) {
+      const std::string into = ReadString(s["into"], p + "/into");
+      const std::size_t slash = into.find('/');
+      step.into_object = into.substr(0, slash);
+      if (slash != std::string::npos) step.into_link = into.substr(slash + 1);
+    }
+    step.release = flag("release");
+    step.straight = flag("straight");
+    return step;
+  }
+  if (action == "move_joint") {
+    planner::MoveJointStep step;
+    step.object = text("object");
+    step.joint = text("joint");
+    step.to = ReadNumber(Member(s, "to", p), p + "/to");
+    step.tolerance = ReadNumber(Member(s, "tolerance", p), p + "/tolerance");
+    return step;
+  }
+  if (action == "release") {
+    planner::ReleaseStep step;
+    step.retreat = ReadNumber(Member(s, "retreat", p), p + "/retreat");
+    return step;
+  }
+  Fail(p + "/action", "unknown action \"" + action + "\"");
+}
+
+// What the simulator needs of a goal plan's record: the derived steps.
+void ReadGoalPlanning(const Json& g, PlanResult* plan) {
+  const std::string p = "/goal_planning";
+  planner::GoalPlanning planning;
+  if (g.contains("search")) planning.search = ReadString(g["search"], p + "/search");
+  if (g.contains("unreachable"))
+    planning.unreachable = ReadString(g["unreachable"], p + "/unreachable");
+  const Json& steps = Member(g, "steps", p);
+  if (!steps.is_array()) Fail(p + "/steps", "expected an array of steps");
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    planning.steps.push_back(ReadDerivedStep(steps[i], p + "/steps/" + std::to_string(i)));
+  }
+  plan->goal_planning = std::move(planning);
+}
 
 PlanResult ReadPlan(const Json& j) {
   if (!j.is_object()) Fail("", "a plan document is a JSON object");
@@ -283,6 +389,7 @@ PlanResult ReadPlan(const Json& j) {
     if (step.trajectory) plan.duration_s += step.trajectory->duration();
     plan.steps.push_back(std::move(step));
   }
+  if (j.contains("goal_planning")) ReadGoalPlanning(j["goal_planning"], &plan);
   return plan;
 }
 

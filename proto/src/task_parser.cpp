@@ -2,9 +2,11 @@
 // then paths, models and the step sequence. Every problem is collected; nothing stops at the first.
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "json_checks.h"
@@ -34,19 +36,33 @@ std::string TaskTooDeepMessage() {
   return detail::TooDeepMessage(kMaxTaskDepth) + "; a task document needs far fewer";
 }
 
-constexpr std::string_view kTopKeys[] = {"format", "name",    "robot",      "start",     "scene",
-                                         "steps",  "planner", "simulation", "extensions"};
+constexpr std::string_view kTopKeys[] = {"format",  "name",       "robot",     "start",
+                                         "scene",   "steps",      "goals",     "places",
+                                         "planner", "simulation", "extensions"};
 constexpr std::string_view kRobotKeys[] = {"urdf", "end_effector", "gripper_joint", "base"};
 constexpr std::string_view kRobotBases[] = {"floating"};
 constexpr std::string_view kStartKeys[] = {"base", "joints"};
 constexpr std::string_view kObjectKinds[] = {"urdf", "box", "cylinder", "sphere", "mesh"};
-constexpr std::string_view kAnyObjectKeys[] = {"name", "urdf",  "box",    "cylinder", "sphere",
-                                               "mesh", "pose", "joints", "movable",  "fixed"};
-constexpr std::string_view kUrdfObjectKeys[] = {"name", "urdf", "pose", "joints", "movable", "fixed"};
-constexpr std::string_view kBoxObjectKeys[] = {"name", "box", "pose", "movable", "fixed"};
-constexpr std::string_view kCylinderObjectKeys[] = {"name", "cylinder", "pose", "movable", "fixed"};
-constexpr std::string_view kSphereObjectKeys[] = {"name", "sphere", "pose", "movable", "fixed"};
-constexpr std::string_view kMeshObjectKeys[] = {"name", "mesh", "pose", "movable", "fixed"};
+constexpr std::string_view kAnyObjectKeys[] = {"name",    "urdf",  "box",       "cylinder",
+                                               "sphere",  "mesh",  "pose",      "joints",
+                                               "movable", "fixed", "containers"};
+constexpr std::string_view kUrdfObjectKeys[] = {"name",    "urdf",  "pose",      "joints",
+                                                "movable", "fixed", "containers"};
+constexpr std::string_view kBoxObjectKeys[] = {"name",    "box",   "pose",
+                                               "movable", "fixed", "containers"};
+constexpr std::string_view kCylinderObjectKeys[] = {"name",    "cylinder", "pose",
+                                                    "movable", "fixed",    "containers"};
+constexpr std::string_view kSphereObjectKeys[] = {"name",    "sphere", "pose",
+                                                  "movable", "fixed",  "containers"};
+constexpr std::string_view kMeshObjectKeys[] = {"name",    "mesh",  "pose",
+                                                "movable", "fixed", "containers"};
+constexpr std::string_view kContainerKeys[] = {"joint", "handle",   "grasp", "closed",
+                                               "open",  "capacity", "height"};
+constexpr std::string_view kGoalKinds[] = {"inside", "on", "joint", "held", "at"};
+constexpr std::string_view kAtKeys[] = {"base"};
+constexpr std::string_view kPlaceHintKeys[] = {"pose", "region", "tolerance", "straight"};
+constexpr std::string_view kRegionKeys[] = {"min", "max"};
+constexpr int kMaxCapacity = 1000;
 constexpr std::string_view kBoxKeys[] = {"size"};
 constexpr std::string_view kCylinderKeys[] = {"radius", "length"};
 constexpr std::string_view kSphereKeys[] = {"radius"};
@@ -59,9 +75,18 @@ constexpr std::string_view kPlaceKeys[] = {"action", "object",  "pose",    "tole
 constexpr std::string_view kMoveJointKeys[] = {"action", "object", "joint", "to", "tolerance"};
 constexpr std::string_view kReleaseKeys[] = {"action", "retreat"};
 constexpr std::string_view kToleranceKeys[] = {"position", "orientation"};
-constexpr std::string_view kPlannerKeys[] = {
-    "seed",         "sampler",         "sampling_time_s", "optimizer",           "waypoints",
-    "time_limit_s", "safety_distance", "velocity_weight", "acceleration_weight", "mode"};
+constexpr std::string_view kPlannerKeys[] = {"seed",
+                                             "sampler",
+                                             "sampling_time_s",
+                                             "optimizer",
+                                             "waypoints",
+                                             "time_limit_s",
+                                             "safety_distance",
+                                             "velocity_weight",
+                                             "acceleration_weight",
+                                             "mode",
+                                             "symbolic_search",
+                                             "goal_attempts"};
 constexpr std::string_view kSimulationKeys[] = {"seed",    "duration_margin_s", "noise",
                                                 "delay_s", "wind",              "physics_step_s",
                                                 "allocation", "downwash"};
@@ -69,6 +94,12 @@ constexpr std::string_view kSimulationKeys[] = {"seed",    "duration_margin_s", 
 constexpr std::int64_t kMaxSeed = std::numeric_limits<std::uint32_t>::max();
 
 using JointValues = std::vector<std::pair<std::string, double>>;
+
+// A container annotation as written, checked once the object's model is loaded.
+struct DraftContainer {
+  std::string pointer;
+  planner::ContainerSpec spec;
+};
 
 struct DraftObject {
   std::string pointer;
@@ -79,6 +110,12 @@ struct DraftObject {
   std::string written_path;
   bool path_ok = false;
   JointValues joints;
+  std::vector<DraftContainer> containers;
+};
+
+struct DraftGoal {
+  std::string pointer;  // of the fact's value, e.g. /goals/0/inside
+  std::optional<planner::GoalFact> fact;
 };
 
 struct DraftStep {
@@ -133,6 +170,7 @@ class TaskParser {
     CheckRobotModel();
     CheckObjectModels();
     CheckSteps();
+    CheckGoals();
     if (!problems_->empty()) return std::nullopt;
     return Assemble();
   }
@@ -158,6 +196,15 @@ class TaskParser {
     if (const Json* start = Checker::Member(document, "start")) ParseStart(*start);
     if (const Json* scene = Checker::Member(document, "scene")) ParseScene(*scene);
     if (const Json* steps = Checker::Member(document, "steps")) ParseSteps(*steps);
+    if (const Json* goals = Checker::Member(document, "goals")) {
+      ParseGoals(*goals);
+      if (!steps_.empty()) {
+        check_.Report("/goals",
+                      "a task has \"steps\" or \"goals\", not both: the goals make the steps; "
+                      "remove one");
+      }
+    }
+    if (const Json* places = Checker::Member(document, "places")) ParsePlaces(*places);
     if (const Json* planner = Checker::Member(document, "planner")) ParsePlanner(*planner);
     if (const Json* simulation = Checker::Member(document, "simulation")) ParseSimulation(*simulation);
     if (const Json* extensions = Checker::Member(document, "extensions")) {
@@ -342,8 +389,323 @@ class TaskParser {
     } else if (fixed) {
       object.movable = !*fixed;
     }
+    if (const Json* containers = Checker::Member(value, "containers")) {
+      ParseContainers(*containers, pointer + "/containers", &draft);
+    }
     draft.valid = check_.problem_count() == before;
     return draft;
+  }
+
+  // --- Goals
+  // ----------------------------------------------------------------------------------------
+
+  void ParseContainers(const Json& value, const std::string& pointer, DraftObject* draft) {
+    if (!value.is_object()) {
+      check_.Report(
+          pointer,
+          R"(expected an object of link name → container ({"shelf": {"joint": ...}}), got )" +
+              Describe(value));
+      return;
+    }
+    for (auto it = value.begin(); it != value.end(); ++it) {
+      const std::string p = PointerAppend(pointer, it.key());
+      DraftContainer c;
+      c.pointer = p;
+      c.spec.link = it.key();
+      const Json& spec = it.value();
+      if (!check_.Object(spec, p, kContainerKeys, "a container (an object, {} for every default)"))
+        continue;
+      if (const Json* x = Checker::Member(spec, "joint")) {
+        if (auto t = check_.String(*x, p + "/joint")) c.spec.joint = *t;
+      }
+      if (const Json* x = Checker::Member(spec, "handle")) {
+        if (auto t = check_.String(*x, p + "/handle")) c.spec.handle = *t;
+      }
+      if (const Json* x = Checker::Member(spec, "grasp"))
+        c.spec.X_HE = check_.Pose(*x, p + "/grasp");
+      if (const Json* x = Checker::Member(spec, "closed"))
+        c.spec.closed = check_.Number(*x, p + "/closed");
+      if (const Json* x = Checker::Member(spec, "open"))
+        c.spec.open = check_.Number(*x, p + "/open");
+      if (const Json* x = Checker::Member(spec, "capacity")) {
+        if (auto n = check_.Integer(*x, p + "/capacity", 0, kMaxCapacity))
+          c.spec.capacity = static_cast<int>(*n);
+      }
+      if (const Json* x = Checker::Member(spec, "height")) {
+        if (auto h = check_.NumberAtMost(*x, p + "/height", Bound::kPositive,
+                                         planner::kMaxObjectSize, " m")) {
+          c.spec.height = *h;
+        }
+      }
+      draft->containers.push_back(std::move(c));
+    }
+  }
+
+  void ParseGoals(const Json& goals) {
+    if (!goals.is_array()) {
+      check_.Report(
+          "/goals",
+          R"(expected an array of goal facts ([{"inside": ["toy", "cabinet/shelf"]}, ...]), got )" +
+              Describe(goals));
+      return;
+    }
+    if (goals.empty()) {
+      check_.Report("/goals", "expected at least one goal fact (inside, on, joint, held or at)");
+      return;
+    }
+    for (std::size_t i = 0; i < goals.size(); ++i)
+      goals_.push_back(ParseGoal(goals[i], PointerAppend("/goals", i)));
+  }
+
+  // ["a", "b"]: two strings, or nullopt with the problem reported.
+  std::optional<std::pair<std::string, std::string>> StringPair(const Json& value,
+                                                                const std::string& pointer,
+                                                                std::string_view what) {
+    if (!value.is_array() || value.size() != 2 || !value[0].is_string() || !value[1].is_string()) {
+      check_.Report(pointer, "expected " + std::string(what) + ", got " + Describe(value));
+      return std::nullopt;
+    }
+    return std::make_pair(value[0].get<std::string>(), value[1].get<std::string>());
+  }
+
+  DraftGoal ParseGoal(const Json& value, const std::string& pointer) {
+    DraftGoal draft;
+    draft.pointer = pointer;
+    std::vector<std::string> kinds;
+    if (value.is_object()) {
+      for (const std::string_view kind : kGoalKinds) {
+        if (Checker::Member(value, kind) != nullptr) kinds.emplace_back(kind);
+      }
+    }
+    const std::string expected =
+        "a goal fact: an object with exactly one of \"inside\", \"on\", \"joint\", \"held\", "
+        "\"at\"";
+    if (!value.is_object()) {
+      check_.Report(pointer, "expected " + expected + ", got " + Describe(value));
+      return draft;
+    }
+    check_.Object(value, pointer, kGoalKinds, "a goal fact");  // unknown keys, each named
+    if (kinds.size() > 1) {
+      check_.Report(pointer, "expected " + expected + ", got " + std::to_string(kinds.size()) +
+                                 " of them; write one fact per goal");
+    } else if (value.empty()) {
+      check_.Report(pointer, "expected " + expected + ", got an empty object");
+    }
+    if (kinds.size() != 1 || value.size() != 1) return draft;
+    const std::string& kind = kinds[0];
+    const std::string p = pointer + "/" + kind;
+    draft.pointer = p;
+    const Json& v = *Checker::Member(value, kind);
+    planner::GoalFact fact;
+    if (kind == "inside" || kind == "on") {
+      fact.kind =
+          kind == "inside" ? planner::GoalFact::Kind::kInside : planner::GoalFact::Kind::kOn;
+      const auto pair = StringPair(
+          v, p, kind == "inside" ? R"(["object", "container/link"])" : R"(["object", "support"])");
+      if (!pair) return draft;
+      fact.object = pair->first;
+      const std::size_t slash = pair->second.find('/');
+      fact.target_object = pair->second.substr(0, slash);
+      if (slash != std::string::npos) fact.target_link = pair->second.substr(slash + 1);
+      if (fact.target_object.empty() || (slash != std::string::npos && fact.target_link.empty())) {
+        check_.Report(p + "/1",
+                      R"(expected "object/link" (or just "object" for its root link), got )" +
+                          Quote(pair->second));
+        return draft;
+      }
+    } else if (kind == "joint") {
+      fact.kind = planner::GoalFact::Kind::kJoint;
+      if (!v.is_array() || v.size() != 2 || !v[0].is_string()) {
+        check_.Report(p, R"(expected ["object/joint", value], got )" + Describe(v));
+        return draft;
+      }
+      const std::string name = v[0].get<std::string>();
+      const std::size_t slash = name.find('/');
+      if (slash == std::string::npos || slash == 0 || slash + 1 == name.size()) {
+        check_.Report(p + "/0", R"(expected "object/joint", got )" + Quote(name));
+        return draft;
+      }
+      fact.object = name.substr(0, slash);
+      fact.joint = name.substr(slash + 1);
+      const auto x = check_.Number(v[1], p + "/1");
+      if (!x) return draft;
+      fact.value = *x;
+    } else if (kind == "held") {
+      fact.kind = planner::GoalFact::Kind::kHeld;
+      const auto name = check_.String(v, p);
+      if (!name) return draft;
+      fact.object = *name;
+    } else {
+      fact.kind = planner::GoalFact::Kind::kAt;
+      if (!check_.Object(v, p, kAtKeys, R"(an object {"base": pose})")) return draft;
+      const Json* base = check_.Required(v, p, "base", " (the base pose to end at)");
+      if (base == nullptr) return draft;
+      const auto X = check_.Pose(*base, p + "/base");
+      if (!X) return draft;
+      fact.X_WB = *X;
+    }
+    draft.fact = fact;
+    return draft;
+  }
+
+  void ParsePlaces(const Json& places) {
+    if (!places.is_object()) {
+      check_.Report("/places",
+                    R"(expected an object of object name → place ({"toy": {"pose": ...}}), got )" +
+                        Describe(places));
+      return;
+    }
+    for (auto it = places.begin(); it != places.end(); ++it) {
+      const std::string p = PointerAppend("/places", it.key());
+      const Json& v = it.value();
+      if (!check_.Object(
+              v, p, kPlaceHintKeys,
+              R"(a place ({"pose": ...} or {"region": {"min": [...], "max": [...]}}))")) {
+        continue;
+      }
+      const std::size_t before = check_.problem_count();
+      planner::PlaceHint hint;
+      hint.object = it.key();
+      const Json* pose = Checker::Member(v, "pose");
+      const Json* region = Checker::Member(v, "region");
+      if ((pose == nullptr) == (region == nullptr)) {
+        check_.Report(p, R"(a place has exactly one of "pose" and "region")");
+        continue;
+      }
+      if (pose != nullptr) hint.X_WO = check_.Pose(*pose, p + "/pose");
+      if (region != nullptr && check_.Object(*region, p + "/region", kRegionKeys, "a region")) {
+        const Json* lo =
+            check_.Required(*region, p + "/region", "min", " (the lowest corner [x, y, z])");
+        const Json* hi =
+            check_.Required(*region, p + "/region", "max", " (the highest corner [x, y, z])");
+        if (lo != nullptr) hint.region_min_W = check_.Vector3(*lo, p + "/region/min");
+        if (hi != nullptr) hint.region_max_W = check_.Vector3(*hi, p + "/region/max");
+        if (hint.region_min_W && hint.region_max_W &&
+            !(hint.region_min_W->array() <= hint.region_max_W->array()).all()) {
+          check_.Report(p + "/region", "\"min\" must be at most \"max\" in every component");
+        }
+      }
+      if (auto tolerance = ParsePoseTolerance(v, p)) hint.tolerance = *tolerance;
+      if (const Json* x = Checker::Member(v, "straight")) {
+        if (auto flag = check_.Bool(*x, p + "/straight")) hint.straight = *flag;
+      }
+      if (check_.problem_count() == before) places_.emplace_back(p, hint);
+    }
+  }
+
+  // After the models are loaded: names, links, joints and limits of the goals, places and
+  // containers.
+  void CheckGoals() {
+    for (DraftObject& draft : objects_) {
+      if (!draft.valid) continue;
+      for (DraftContainer& c : draft.containers) CheckContainer(draft, &c);
+    }
+    std::map<std::string, std::string> placed;  // object -> pointer of its inside/on goal
+    std::string held_pointer;
+    for (DraftGoal& goal : goals_) {
+      if (!goal.fact) continue;
+      planner::GoalFact& fact = *goal.fact;
+      bool known = false;
+      switch (fact.kind) {
+        case planner::GoalFact::Kind::kInside:
+        case planner::GoalFact::Kind::kOn: {
+          const DraftObject* object = FindObject(fact.object, goal.pointer + "/0", &known);
+          if (object != nullptr) CheckFree(*object, goal.pointer + "/0");
+          if (const DraftObject* target =
+                  FindObject(fact.target_object, goal.pointer + "/1", &known)) {
+            if (fact.target_object == fact.object) {
+              check_.Report(goal.pointer + "/1", "an object cannot be inside or on itself");
+            } else if (fact.target_link.empty()) {
+              fact.target_link = RootLinkName(*target);
+            } else {
+              CheckLink(*target, fact.target_link, goal.pointer + "/1");
+            }
+          }
+          const auto [it, inserted] = placed.emplace(fact.object, goal.pointer);
+          if (!inserted) {
+            check_.Report(goal.pointer, Quote(fact.object) + " already has a place in the goal (" +
+                                            it->second + "); an object can be in one place only");
+          }
+          break;
+        }
+        case planner::GoalFact::Kind::kHeld:
+          if (const DraftObject* object = FindObject(fact.object, goal.pointer, &known))
+            CheckFree(*object, goal.pointer);
+          if (!held_pointer.empty()) {
+            check_.Report(goal.pointer, "only one thing can be held (also " + held_pointer + ")");
+          }
+          held_pointer = goal.pointer;
+          break;
+        case planner::GoalFact::Kind::kJoint:
+          if (const DraftObject* object = FindObject(fact.object, goal.pointer + "/0", &known)) {
+            if (object->object.kind != ObjectKind::kUrdf) {
+              check_.Report(goal.pointer + "/0", Quote(fact.object) + " is a " +
+                                                     planner::ObjectKindName(object->object.kind) +
+                                                     " and has no joints");
+            } else if (const Model* model = object->object.model.get()) {
+              if (const Joint* joint = SettableJoint(*model, "object " + Quote(fact.object),
+                                                     fact.joint, goal.pointer + "/0")) {
+                CheckLimits(*joint, fact.value, goal.pointer + "/1");
+              }
+            }
+          }
+          break;
+        case planner::GoalFact::Kind::kAt:
+          break;
+      }
+    }
+    for (auto& [pointer, hint] : places_) {
+      bool known = false;
+      FindObject(hint.object, pointer, &known);
+      if (known && placed.count(hint.object) == 0) {
+        check_.Report(pointer, "no \"inside\" or \"on\" goal places " + Quote(hint.object) +
+                                   ", so this place is never used");
+      }
+    }
+  }
+
+  // A goal's object must be a movable object without joints (it is carried).
+  void CheckFree(const DraftObject& object, const std::string& pointer) {
+    const Model* model = object.object.model.get();
+    if (!object.object.movable) {
+      check_.Report(pointer, Quote(object.object.name) +
+                                 " is fixed and cannot be carried (movable objects: " +
+                                 JoinNames(ObjectNames(true)) + ")");
+    } else if (model != nullptr && model->num_positions() > 0) {
+      check_.Report(
+          pointer, Quote(object.object.name) +
+                       " has joints; goals carry objects without joints (operate its joints with a "
+                       "\"joint\" goal)");
+    }
+  }
+
+  void CheckContainer(const DraftObject& draft, DraftContainer* c) {
+    if (!CheckLink(draft, c->spec.link, c->pointer)) return;
+    const Model* model = draft.object.model.get();
+    if (model == nullptr) return;
+    const Joint* joint = nullptr;
+    if (!c->spec.joint.empty()) {
+      joint = SettableJoint(*model, "object " + Quote(draft.object.name), c->spec.joint,
+                            c->pointer + "/joint");
+    } else if (model->num_positions() == 1) {
+      joint = &model->joint(model->position_joint(0));
+    } else if (model->num_positions() > 1 &&
+               (!c->spec.handle.empty() || c->spec.closed || c->spec.open)) {
+      check_.Report(c->pointer, "object " + Quote(draft.object.name) + " has several joints (" +
+                                    JoinNames(SettableJointNames(*model)) +
+                                    "): name the one that closes it in \"joint\"");
+    }
+    if (!c->spec.handle.empty()) CheckLink(draft, c->spec.handle, c->pointer + "/handle");
+    if (joint != nullptr) {
+      if (c->spec.closed) CheckLimits(*joint, *c->spec.closed, c->pointer + "/closed");
+      if (c->spec.open) CheckLimits(*joint, *c->spec.open, c->pointer + "/open");
+      if (c->spec.closed && c->spec.open &&
+          std::abs(*c->spec.open - *c->spec.closed) <= planner::kDefaultJointTolerance) {
+        check_.Report(c->pointer + "/open",
+                      "the open value must differ from the closed one by more than " +
+                          FormatNumber(planner::kDefaultJointTolerance));
+      }
+    }
   }
 
   void ParseShape(const Json& value, const std::string& pointer, DraftObject* draft) {
@@ -583,6 +945,17 @@ class TaskParser {
     if (const Json* x = Checker::Member(value, "mode")) {
       if (auto mode = check_.Enum(*x, "/planner/mode", planner::kPlanningModeNames, "mode", "modes")) {
         options.mode = *mode;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "symbolic_search")) {
+      if (auto name = check_.Enum(*x, "/planner/symbolic_search", planner::kSymbolicSearchNames,
+                                  "symbolic search", "searches")) {
+        options.symbolic_search = *name;
+      }
+    }
+    if (const Json* x = Checker::Member(value, "goal_attempts")) {
+      if (auto n = check_.Integer(*x, "/planner/goal_attempts", 1, planner::kMaxGoalAttempts)) {
+        options.goal_attempts = static_cast<int>(*n);
       }
     }
   }
@@ -1039,9 +1412,13 @@ class TaskParser {
     for (const auto& [name, value] : start_joints_) task.start.joints[name] = value;
     for (DraftObject& draft : objects_) {
       for (const auto& [name, value] : draft.joints) draft.object.joints[name] = value;
+      for (DraftContainer& c : draft.containers)
+        draft.object.containers.push_back(std::move(c.spec));
       task.scene.push_back(std::move(draft.object));
     }
     for (DraftStep& draft : steps_) task.steps.push_back(std::move(*draft.step));
+    for (DraftGoal& draft : goals_) task.goals.push_back(std::move(*draft.fact));
+    for (auto& [pointer, hint] : places_) task.places.push_back(std::move(hint));
     return task;
   }
 
@@ -1064,6 +1441,8 @@ class TaskParser {
   std::vector<DraftObject> objects_;
   bool scene_readable_ = true;
   std::vector<DraftStep> steps_;
+  std::vector<DraftGoal> goals_;
+  std::vector<std::pair<std::string, planner::PlaceHint>> places_;  // pointer, hint
   Held held_;
 };
 

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "json_checks.h"
+#include "task_json.h"
 #include "uamp/proto/task.h"
 
 namespace uamp::proto {
@@ -29,6 +30,22 @@ Json JointValues(const std::map<std::string, double>& joints) {
   return values;
 }
 
+Json Containers(const std::vector<planner::ContainerSpec>& containers) {
+  Json json = Json::object();
+  for (const planner::ContainerSpec& c : containers) {
+    Json spec = Json::object();
+    if (!c.joint.empty()) spec["joint"] = c.joint;
+    if (!c.handle.empty()) spec["handle"] = c.handle;
+    if (c.X_HE) spec["grasp"] = Pose(*c.X_HE);
+    if (c.closed) spec["closed"] = *c.closed;
+    if (c.open) spec["open"] = *c.open;
+    spec["capacity"] = c.capacity;
+    spec["height"] = c.height;
+    json[c.link] = spec;
+  }
+  return json;
+}
+
 Json Object(const planner::SceneObject& object) {
   Json json{{"name", object.name}};
   switch (object.kind) {
@@ -51,6 +68,7 @@ Json Object(const planner::SceneObject& object) {
   json["pose"] = Pose(object.X_WO);
   if (object.kind == planner::ObjectKind::kUrdf) json["joints"] = JointValues(object.joints);
   json["movable"] = object.movable;
+  if (!object.containers.empty()) json["containers"] = Containers(object.containers);
   return json;
 }
 
@@ -84,7 +102,26 @@ struct StepWriter {
   }
 };
 
+Json Goal(const planner::GoalFact& goal) {
+  switch (goal.kind) {
+    case planner::GoalFact::Kind::kInside:
+      return Json{
+          {"inside", Json::array({goal.object, goal.target_object + "/" + goal.target_link})}};
+    case planner::GoalFact::Kind::kOn:
+      return Json{{"on", Json::array({goal.object, goal.target_object})}};
+    case planner::GoalFact::Kind::kJoint:
+      return Json{{"joint", Json::array({goal.object + "/" + goal.joint, goal.value})}};
+    case planner::GoalFact::Kind::kHeld:
+      return Json{{"held", goal.object}};
+    case planner::GoalFact::Kind::kAt:
+      return Json{{"at", Json{{"base", Pose(goal.X_WB)}}}};
+  }
+  return Json::object();
+}
+
 }  // namespace
+
+Json detail::StepToJson(const planner::Step& step) { return std::visit(StepWriter{}, step); }
 
 std::string TaskToJson(const planner::Task& task) {
   Json json{{"format", kTaskFormat}, {"name", task.name}};
@@ -102,6 +139,20 @@ std::string TaskToJson(const planner::Task& task) {
   for (const planner::SceneObject& object : task.scene) json["scene"].push_back(Object(object));
   json["steps"] = Json::array();
   for (const planner::Step& step : task.steps) json["steps"].push_back(std::visit(StepWriter{}, step));
+  if (!task.goals.empty()) {
+    json["goals"] = Json::array();
+    for (const planner::GoalFact& goal : task.goals) json["goals"].push_back(Goal(goal));
+    Json places = Json::object();
+    for (const planner::PlaceHint& hint : task.places) {
+      Json place{{"tolerance", Tolerance(hint.tolerance)}, {"straight", hint.straight}};
+      if (hint.X_WO) place["pose"] = Pose(*hint.X_WO);
+      if (hint.region_min_W)
+        place["region"] =
+            Json{{"min", Vector(*hint.region_min_W)}, {"max", Vector(*hint.region_max_W)}};
+      places[hint.object] = place;
+    }
+    json["places"] = places;
+  }
   const planner::PlannerOptions& p = task.planner;
   json["planner"] = Json{{"seed", p.seed},
                          {"sampler", p.sampler},
@@ -113,6 +164,10 @@ std::string TaskToJson(const planner::Task& task) {
                          {"velocity_weight", p.velocity_weight},
                          {"acceleration_weight", p.acceleration_weight},
                          {"mode", p.mode}};
+  if (!task.goals.empty()) {
+    json["planner"]["symbolic_search"] = p.symbolic_search;
+    json["planner"]["goal_attempts"] = p.goal_attempts;
+  }
   const planner::SimulationOptions& s = task.simulation;
   json["simulation"] = Json{{"seed", s.seed},
                             {"duration_margin_s", s.duration_margin_s},

@@ -186,6 +186,11 @@ Json StepsJson(const planner::PlanResult& plan) {
       events.push_back(Json{{"kind", planner::StepEventName(e.kind)}, {"t", R4(t0 + e.time_s)}});
     }
     const planner::StepMetrics& m = step.metrics;
+    Json derived_from;
+    if (plan.goal_planning && !plan.goal_planning->attempts.empty() &&
+        s < plan.goal_planning->attempts.back().actions.size()) {
+      derived_from = plan.goal_planning->attempts.back().actions[s];
+    }
     steps.push_back(
         Json{{"index", s},
              {"action", step.action},
@@ -201,6 +206,7 @@ Json StepsJson(const planner::PlanResult& plan) {
                {"min_clearance_m", R5(m.min_clearance_m)},
                {"max_chain_error", R5(m.max_chain_error)},
                {"goal_error", R5(m.goal_error)}}}});
+    if (!derived_from.is_null()) steps.back()["derived_from"] = std::move(derived_from);
     t0 += duration;
   }
   return steps;
@@ -357,8 +363,10 @@ std::string HtmlEscape(const std::string& text) {
 
 }  // namespace
 
-std::string RenderReport(const planner::Task& task, const planner::PlanResult& plan,
+std::string RenderReport(const planner::Task& written_task, const planner::PlanResult& plan,
                          const sim::SimulationResult* simulation, const ReportOptions& options) {
+  // A goal task is shown with the steps its plan derived.
+  const planner::Task task = planner::WithDerivedSteps(written_task, plan);
   if (options.max_timeseries_values < 1000) {
     throw std::invalid_argument("max_timeseries_values must be at least 1000, not " +
                                 std::to_string(options.max_timeseries_values));
@@ -403,6 +411,19 @@ std::string RenderReport(const planner::Task& task, const planner::PlanResult& p
             {"planned", PlannedJson(frames, scene, task, options.replay_rate_hz)},
             {"sim", std::move(sim)},
             {"sim_notice", notice}};
+  if (plan.goal_planning) {
+    Json attempts = Json::array();
+    for (const planner::GoalAttempt& a : plan.goal_planning->attempts) {
+      attempts.push_back(Json{{"actions", a.actions},
+                              {"accepted", a.accepted},
+                              {"failed_step", a.failed_step},
+                              {"failed_fact", a.failed_fact},
+                              {"reason", a.reason}});
+    }
+    data["goal_planning"] = Json{{"goal_facts", plan.goal_planning->goal_facts},
+                                 {"unreachable", plan.goal_planning->unreachable},
+                                 {"attempts", std::move(attempts)}};
+  }
 
   Template page(assets::kPageHtml);
   page.Substitute("@TITLE@", HtmlEscape("uamp report: " + task.name));

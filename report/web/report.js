@@ -77,7 +77,7 @@
   // Step starts on the page's clock.
   const stepMarks = steps.map((st, k) => ({
     t: simSeries ? (k in simStepStart ? simStepStart[k] : null) : st.t0,
-    label: k + ' ' + st.action, status: st.status, k: k,
+    label: k + ' ' + st.action + (st.derived_from ? ' ' + st.derived_from : ''), status: st.status, k: k,
   })).filter((m) => m.t !== null && m.t >= t0 && m.t <= t1);
   function stepAt(t) {
     if (simSeries && simSeries.has('step')) return simSeries.data[rowAt(simSeries, t)][simSeries.index.step];
@@ -336,7 +336,8 @@
     clock.textContent = (now - t0).toFixed(2) + ' s';
     const k = stepAt(now);
     const st = steps[k];
-    stepLabel.textContent = st ? 'step ' + k + ': ' + st.action + (st.held ? ' (holding ' + st.held + ')' : '') +
+    stepLabel.textContent = st ? 'step ' + k + ': ' + st.action + (st.derived_from ? ' — ' + st.derived_from : '') +
+      (st.held ? ' (holding ' + st.held + ')' : '') +
       ' — plan ' + st.status + simStepText(k) : '';
     scrub.value = String(Math.round(1000 * (now - t0) / Math.max(1e-9, t1 - t0)));
     plots.forEach((p) => p.cursor(now));
@@ -553,7 +554,8 @@
       const r = tab.insertRow();
       const sim = D.sim && D.sim.steps ? D.sim.steps[k] : null;
       r.appendChild(text('td', String(k), 'num'));
-      r.appendChild(text('td', st.action + (st.held ? ' (' + st.held + ')' : '')));
+      r.appendChild(text('td', st.action + (st.derived_from ? ' — ' + st.derived_from : '') +
+        (st.held ? ' (' + st.held + ')' : '')));
       r.appendChild(text('td', st.status, st.status === 'success' ? 'ok' : 'bad'));
       r.appendChild(text('td', (st.t1 - st.t0).toFixed(2), 'num'));
       r.appendChild(text('td', st.status === 'success' ? (1000 * st.metrics.min_clearance_m).toFixed(1) : '', 'num'));
@@ -561,6 +563,24 @@
       r.appendChild(text('td', ok === null ? '—' : ok ? 'success' : 'failed', ok === null ? '' : ok ? 'ok' : 'bad'));
       r.appendChild(text('td', sim ? simFigures(sim) : ''));
       r.appendChild(text('td', st.message || (sim && sim.message) || ''));
+    });
+    document.getElementById('tables').appendChild(tab);
+  }
+  // A goal task: the goal facts and each symbolic plan tried, with why it was rejected.
+  if (D.goal_planning) {
+    const g = D.goal_planning;
+    const p = document.createElement('p');
+    p.textContent = 'goal: ' + g.goal_facts.join(', ') + (g.unreachable ? ' — ' + g.unreachable : '');
+    document.getElementById('tables').appendChild(p);
+    const tab = document.createElement('table');
+    const head = tab.insertRow();
+    ['symbolic plan', 'outcome', 'failed fact', 'reason'].forEach((h) => head.appendChild(text('th', h)));
+    g.attempts.forEach((a, k) => {
+      const r = tab.insertRow();
+      r.appendChild(text('td', k + ': ' + a.actions.join(' → ')));
+      r.appendChild(text('td', a.accepted ? 'accepted' : 'rejected at step ' + a.failed_step, a.accepted ? 'ok' : 'bad'));
+      r.appendChild(text('td', a.failed_fact));
+      r.appendChild(text('td', a.reason));
     });
     document.getElementById('tables').appendChild(tab);
   }

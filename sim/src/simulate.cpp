@@ -948,7 +948,9 @@ class ClosedLoop {
 SimulationResult Simulate(const planner::Task& task, const planner::PlanResult& plan,
                           const SimulationContext& context) {
   try {
-    ClosedLoop loop(task, plan, context);
+    // A goal task flies the steps its plan derived.
+    const planner::Task flown = planner::WithDerivedSteps(task, plan);
+    ClosedLoop loop(flown, plan, context);
     return loop.Run();
   } catch (const std::exception& e) {
     SimulationResult result;

@@ -28,3 +28,12 @@ uamp_add_test(cli_full_disk_test SOURCES full_disk_test.cpp LIBS Eigen3::Eigen L
 target_compile_definitions(cli_full_disk_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
 add_dependencies(cli_full_disk_test uamp)
+
+# The bundled goal tasks through the CLI: planned, flown in closed loop, the report written (exit 0
+# only when the plan and every simulated step succeeded).
+foreach(goal_task cabinet_goal drawer_goal bulb_goal)
+  add_test(NAME cli_plan_and_simulate_${goal_task}
+           COMMAND $<TARGET_FILE:uamp> plan-and-simulate ${PROJECT_SOURCE_DIR}/examples/${goal_task}.json
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/${goal_task})
+  set_tests_properties(cli_plan_and_simulate_${goal_task} PROPERTIES LABELS "cli;slow" TIMEOUT 900)
+endforeach()

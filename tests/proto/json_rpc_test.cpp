@@ -38,7 +38,7 @@ std::string Repeated(const std::string& key) {
 
 std::string Unknown(const std::string& key) {
   return "unknown key \"" + key +
-         "\" (valid keys: format, name, robot, start, scene, steps, planner, simulation, extensions)";
+         "\" (valid keys: format, name, robot, start, scene, steps, goals, places, planner, simulation, extensions)";
 }
 
 RpcRequest ReadOne(std::string line) {

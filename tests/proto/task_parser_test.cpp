@@ -329,7 +329,7 @@ TEST(TaskParser, KeysWithSlashOrTildeAreEscapedInPointers) {
   Json document{{"format", "uamp.task/1"}, {"a/b~c", 1}};
   EXPECT_EQ(Lines(Parse(document)),
             std::vector<std::string>{
-                R"(/a~1b~0c: unknown key "a/b~c" (valid keys: format, name, robot, start, scene, steps, planner, simulation, extensions))"});
+                R"(/a~1b~0c: unknown key "a/b~c" (valid keys: format, name, robot, start, scene, steps, goals, places, planner, simulation, extensions))"});
 }
 
 TEST(TaskParser, ReadsTaskFilesAndReportsUnreadableOnes) {

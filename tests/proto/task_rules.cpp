@@ -28,7 +28,7 @@ Edit All(std::vector<Edit> edits) {
 }
 
 const char* const kTopKeys =
-    "(valid keys: format, name, robot, start, scene, steps, planner, simulation, extensions)";
+    "(valid keys: format, name, robot, start, scene, steps, goals, places, planner, simulation, extensions)";
 const char* const kPoseWhat =
     R"(a pose object ({"xyz": [x, y, z], "rpy": [roll, pitch, yaw]} or "quat": [x, y, z, w]))";
 const char* const kSamplers =
@@ -117,7 +117,7 @@ std::vector<RuleCase> MakeCases() {
   c.push_back({"object_two_shapes", Set("/scene/3/box", Json{{"size", {1, 1, 1}}}),
                {R"(/scene/3: an object has exactly one shape, but this one has "box", "cylinder"; keep one)"}});
   c.push_back({"object_key_of_other_kind", Set("/scene/3/joints", Json::object()),
-               {R"(/scene/3/joints: unknown key "joints" for a cylinder object (valid keys: name, cylinder, pose, movable, fixed))"}});
+               {R"(/scene/3/joints: unknown key "joints" for a cylinder object (valid keys: name, cylinder, pose, movable, fixed, containers))"}});
   c.push_back({"box_size_missing", Set("/scene/0/box", Json::object()),
                {R"(/scene/0/box/size: missing required key "size" (full extents [x, y, z] in metres))"}});
   c.push_back({"box_size_not_positive", Set("/scene/0/box/size/2", 0),
@@ -234,7 +234,7 @@ std::vector<RuleCase> MakeCases() {
   c.push_back({"planner_not_object", Set("/planner", "RRTConnect"),
                {R"(/planner: expected an object, got "RRTConnect")"}});
   c.push_back({"planner_unknown_key", Set("/planner/planner", "RRT"),
-               {R"(/planner/planner: unknown key "planner" (valid keys: seed, sampler, sampling_time_s, optimizer, waypoints, time_limit_s, safety_distance, velocity_weight, acceleration_weight, mode))"}});
+               {R"(/planner/planner: unknown key "planner" (valid keys: seed, sampler, sampling_time_s, optimizer, waypoints, time_limit_s, safety_distance, velocity_weight, acceleration_weight, mode, symbolic_search, goal_attempts))"}});
   c.push_back({"seed_not_integer", Set("/planner/seed", 1.5), {"/planner/seed: expected an integer, got 1.5"}});
   c.push_back({"seed_not_number", Set("/planner/seed", "1"), {R"(/planner/seed: expected an integer, got "1")"}});
   c.push_back({"seed_negative", Set("/planner/seed", -1),

@@ -10,10 +10,11 @@
 #include "uamp/collision/checker.h"
 #include "uamp/collision/collision.h"
 #include "uamp/model/math.h"
+#include "uamp/model/world.h"
+#include "uamp/model_io/scene.h"
+#include "uamp/planner/goal_planner.h"
 #include "uamp/planner/optimization.h"
 #include "uamp/planner/sampling.h"
-#include "uamp/model_io/scene.h"
-#include "uamp/model/world.h"
 
 namespace uamp::planner {
 
@@ -1052,6 +1053,7 @@ class TaskPlanner {
 }  // namespace
 
 PlanResult PlanTask(const Task& task, const PlanningContext& context) {
+  if (!task.goals.empty()) return PlanGoalTask(task, context);
   TaskPlanner planner(task, context);
   return planner.Run();
 }

@@ -15,7 +15,8 @@
 ///               "joints": [names], "trajectory": {"times": [...], "positions": [[...]],
 ///               "velocities": [[...]]} | null,
 ///               "events": [{"kind", "time_s", "object"?, "link"?}],
-///               "target": {...} | null, "metrics": {...}, "timing": {...}}]}
+///               "target": {...} | null, "metrics": {...}, "timing": {...}}],
+///    "goal_planning": {...}}  (a task with goals only: the derived steps and the attempts)
 /// Wall-clock figures live only in the "timing" objects, so two plans of the same task and seed
 /// are identical once those are removed (PlanToJson can leave them out).
 ///

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "uamp/model/task.h"
 #include "uamp/model/trajectory.h"
 
 namespace uamp::planner {
@@ -99,6 +100,33 @@ struct StepPlan {
   std::string target_container;  ///< "object/link" the placed object must end inside, or "".
 };
 
+/// One symbolic plan of a goal task, turned into steps and motion-planned.
+struct GoalAttempt {
+  std::vector<std::string> actions;  ///< The symbolic plan, e.g. "place(toy, cabinet/shelf)".
+  std::vector<Step> steps;           ///< The steps derived from it, one per action.
+  bool accepted = false;             ///< Every step was motion-planned.
+  int failed_step = -1;              ///< The step that failed, or -1.
+  /// Why it was rejected: the step, its status and the planner's message; empty if accepted.
+  std::string reason;
+  /// The fact the failure is recorded against, which the next attempts avoid, e.g.
+  /// "in(toy, cabinet/shelf) at [0.9, 0, 0.552]" or "cabinet/door_hinge open at 1.6".
+  std::string failed_fact;
+};
+
+/// How a goal task's steps were found (goal_planner.h).
+struct GoalPlanning {
+  std::string search;                      ///< "greedy" or "breadth_first".
+  std::vector<std::string> initial_facts;  ///< Derived from the scene.
+  std::vector<std::string> goal_facts;
+  std::vector<GoalAttempt> attempts;  ///< In the order tried.
+  /// The derived steps of the accepted attempt, else of the last one tried; PlanResult::steps
+  /// plans these.
+  std::vector<Step> steps;
+  double symbolic_time_s = 0.0;  ///< Spent in the symbolic search, all attempts.
+  /// Set when no symbolic plan was found: the search's message naming the unmet facts.
+  std::string unreachable;
+};
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kSuccess;
   std::string message;
@@ -109,6 +137,19 @@ struct PlanResult {
   double sampling_time_s = 0.0;
   double optimization_time_s = 0.0;
   double duration_s = 0.0;  ///< Sum of the steps' trajectory durations.
+  /// Set for a task with goals: the derived steps (which `steps` above plan) and the attempts.
+  std::optional<GoalPlanning> goal_planning;
 };
+
+/// `task` with the steps a goal task's plan derived (GoalPlanning::steps) in place of its goals;
+/// `task` itself when the plan has none. The simulator and the report read steps from this.
+inline Task WithDerivedSteps(const Task& task, const PlanResult& plan) {
+  Task out = task;
+  if (plan.goal_planning && task.steps.empty()) {
+    out.steps = plan.goal_planning->steps;
+    out.goals.clear();
+  }
+  return out;
+}
 
 }  // namespace uamp::planner

@@ -144,6 +144,31 @@ inline const char* ObjectKindName(ObjectKind kind) {
   return "unknown";
 }
 
+/// A link of a scene object that other objects can be put inside (a shelf, a drawer, a socket), as
+/// a task with goals knows it (goal_planner.h). Every field but `link` may be left to its default,
+/// derived from the object's model: see ContainerSpec's fields.
+struct ContainerSpec {
+  std::string link;  ///< A link of the object.
+  /// The joint that closes it ("door_hinge"); empty: the object's only non-fixed, non-mimic joint
+  /// if it has exactly one, else none (always reachable).
+  std::string joint;
+  /// The link grasped to move `joint`; empty: the first link moved by the joint whose name contains
+  /// "handle", else the joint's child link.
+  std::string handle;
+  /// X_LE of the handle's grasp (as PickStep::X_LE); unset: the declared grasp frame.
+  std::optional<Eigen::Isometry3d> X_HE;
+  /// [rad or m] the joint value at which it is closed; unset: the joint's lower limit.
+  std::optional<double> closed;
+  /// [rad or m] the value from which on (away from `closed`) it counts as open, and the first
+  /// opening value tried; unset: it counts as open from half-way between `closed` and the far
+  /// limit.
+  std::optional<double> open;
+  int capacity = 0;  ///< Objects it holds at once, >= 0; 0: unlimited.
+  /// [m] height above the link's top surface (its collision geometry's bounding box, in the link
+  /// frame) within which an object counts as inside.
+  double height = 0.3;
+};
+
 /// One object of the scene. A primitive or mesh object is a single rigid link whose name is the object's
 /// name and whose frame is the object frame O (a cylinder's axis is O's z axis, a primitive is centred on
 /// O's origin). A URDF object's frame O is its root link's frame.
@@ -166,6 +191,8 @@ struct SceneObject {
   bool movable = false;
   /// kUrdf: the imported model (finalized); null for primitives and meshes.
   std::shared_ptr<const Model> model;
+  /// Links declared as containers (ContainerSpec; the task's goals use them). Empty for most.
+  std::vector<ContainerSpec> containers;
 };
 
 // ---------------------------------------------------------------------------------------------------------
@@ -227,6 +254,38 @@ inline const char* StepActionName(const Step& step) {
 }
 
 // ---------------------------------------------------------------------------------------------------------
+// Goals: an alternative to steps. The task states facts; the goal planner (goal_planner.h) finds
+// the steps. Object and link names are checked by the task parser.
+
+/// One fact of the goal conjunction.
+struct GoalFact {
+  enum class Kind { kInside, kOn, kJoint, kHeld, kAt };
+  Kind kind = Kind::kInside;
+  std::string object;  ///< kInside, kOn, kHeld: the free object; kJoint: the articulated object.
+  /// kInside: the container "object/link"; kOn: the supporting object (its root link).
+  std::string target_object;
+  std::string target_link;  ///< kInside, kOn: never empty in a valid Task.
+  std::string joint;        ///< kJoint: a non-fixed, non-mimic joint of `object`.
+  double value = 0.0;       ///< kJoint [rad or m], within the joint's limits.
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< kAt: the base pose.
+};
+
+/// Where a free object goes when the goal puts it inside or on something: a pose, or a region of
+/// positions of its root (world-frame box) sampled by the goal planner; unset both: sampled on the
+/// target's top surface.
+struct PlaceHint {
+  std::string object;
+  std::optional<Eigen::Isometry3d> X_WO;
+  std::optional<Eigen::Vector3d> region_min_W;  ///< Set iff region_max_W is; componentwise <=.
+  std::optional<Eigen::Vector3d> region_max_W;
+  PoseTolerance tolerance;
+  bool straight = false;  ///< As PlaceStep::straight.
+};
+
+inline constexpr std::array<std::string_view, 2> kSymbolicSearchNames = {"greedy", "breadth_first"};
+inline constexpr int kMaxGoalAttempts = 100;
+
+// ---------------------------------------------------------------------------------------------------------
 // Options.
 
 struct PlannerOptions {
@@ -243,6 +302,11 @@ struct PlannerOptions {
   double velocity_weight = 5.0;      ///< Weight of Σ‖x_{t+1} − x_t‖², >= 0.
   double acceleration_weight = 5.0;  ///< Weight of Σ‖x_{t+1} − 2x_t + x_{t−1}‖², >= 0.
   std::string mode = "vkc";          ///< One of kPlanningModeNames.
+  /// Goal tasks: the symbolic search (one of kSymbolicSearchNames) and how many symbolic plans
+  /// (with their place poses and opening values) may be motion-planned before giving up, in [1,
+  /// kMaxGoalAttempts].
+  std::string symbolic_search = "greedy";
+  int goal_attempts = 8;
 };
 
 struct SimulationOptions {
@@ -269,6 +333,9 @@ struct Task {
   StartState start;
   std::vector<SceneObject> scene;
   std::vector<Step> steps;
+  /// Goal facts (a conjunction), an alternative to `steps`: at most one of the two is non-empty.
+  std::vector<GoalFact> goals;
+  std::vector<PlaceHint> places;  ///< At most one per object.
   PlannerOptions planner;
   SimulationOptions simulation;
   /// Findings of loading the document that do not stop planning (a missing visual mesh), as

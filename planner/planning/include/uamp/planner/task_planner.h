@@ -66,8 +66,9 @@ struct PlanningContext {
   std::function<void(int step, const WorldState& world)> on_step_start;
 };
 
-/// Plans every step of a validated task. Never throws for planning outcomes; a task that cannot be
-/// set up (a model that fails to load) gives status kInvalidTask with the reason.
+/// Plans every step of a validated task; a task with goals (Task::goals) is planned by PlanGoalTask
+/// (goal_planner.h), which derives its steps. Never throws for planning outcomes; a task that
+/// cannot be set up (a model that fails to load) gives status kInvalidTask with the reason.
 PlanResult PlanTask(const Task& task, const PlanningContext& context = {});
 
 /// Plans step `step` of a validated task alone, from `world` (the state PlanTask reported for it

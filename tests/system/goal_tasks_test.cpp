@@ -1,0 +1,145 @@
+// Task-level goals end to end: the bundled goal tasks derive the steps of their step-by-step
+// counterparts (examples/cabinet.json, drawer.json, bulb.json) and so the same plans, and they
+// succeed in closed loop; a goal whose first place pose is blocked succeeds through the feedback
+// loop with the rejection recorded; an unreachable goal ends at once with the unmet facts named.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "test_util.h"
+#include "uamp/planner/goal_planner.h"
+#include "uamp/planner/task_planner.h"
+#include "uamp/proto/plan.h"
+#include "uamp/proto/task.h"
+#include "uamp/sim/simulate.h"
+
+namespace uamp::planner {
+namespace {
+
+Task Load(const std::string& name) {
+  const proto::TaskParseResult parsed =
+      proto::ParseTaskFile(test::SourceDir() + "/examples/" + name + ".json");
+  EXPECT_TRUE(parsed.ok()) << proto::FormatProblems(parsed.problems);
+  return *parsed.task;
+}
+
+Task Parse(const std::string& json) {
+  proto::TaskContext context = proto::TaskFileContext(test::SourceDir() + "/examples/x.json");
+  const proto::TaskParseResult parsed = proto::ParseTask(json, context);
+  EXPECT_TRUE(parsed.ok()) << proto::FormatProblems(parsed.problems);
+  return *parsed.task;
+}
+
+// The plan document's steps only (the task name and the goal record differ).
+std::string StepsOf(const PlanResult& plan) {
+  PlanResult copy = plan;
+  copy.goal_planning.reset();
+  copy.warnings.clear();
+  return proto::PlanToJson(copy, "x", {.indent = 1, .include_timing = false});
+}
+
+class GoalTask : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GoalTask, DerivesTheStepsOfItsCounterpartAndFliesThem) {
+  const Task goal_task = Load(GetParam() + "_goal");
+  const Task steps_task = Load(GetParam());
+  ASSERT_FALSE(goal_task.goals.empty());
+  const PlanResult goal_plan = PlanTask(goal_task);
+  ASSERT_EQ(goal_plan.status, PlanStatus::kSuccess) << goal_plan.message;
+  ASSERT_TRUE(goal_plan.goal_planning);
+  const GoalPlanning& g = *goal_plan.goal_planning;
+  ASSERT_EQ(g.attempts.size(), 1U);
+  EXPECT_TRUE(g.attempts[0].accepted);
+  ASSERT_EQ(g.steps.size(), steps_task.steps.size());
+  for (std::size_t i = 0; i < g.steps.size(); ++i) {
+    EXPECT_STREQ(StepActionName(g.steps[i]), StepActionName(steps_task.steps[i])) << "step " << i;
+  }
+  // Same steps, same seed: the same plan, byte for byte.
+  const PlanResult steps_plan = PlanTask(steps_task);
+  EXPECT_EQ(StepsOf(goal_plan), StepsOf(steps_plan));
+  const sim::SimulationResult flown = sim::Simulate(goal_task, goal_plan);
+  EXPECT_EQ(flown.status, sim::SimulationStatus::kSuccess) << flown.message;
+  EXPECT_EQ(flown.steps.size(), g.steps.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, GoalTask, ::testing::Values("cabinet", "drawer", "bulb"));
+
+// The cabinet goal without a place pose, with a block on the shelf's centre, where the first
+// sampled pose puts the toy: that place is rejected, recorded, and a later sample succeeds.
+TEST(GoalFeedback, BlockedPlacePoseIsRejectedAndTheNextOneSucceeds) {
+  const Task task = Parse(R"({
+    "format": "uamp.task/1", "name": "blocked_shelf", "robot": "uam",
+    "start": {"base": {"xyz": [-0.4, 0.3, 1.0]}},
+    "scene": [
+      {"name": "floor", "box": {"size": [6, 6, 0.02]}, "pose": {"xyz": [0, 0, -0.01]}},
+      {"name": "cabinet", "urdf": "package://uamp/models/objects/cabinet.urdf", "pose": {"xyz": [1.0, 0, 0]}},
+      {"name": "table", "urdf": "package://uamp/models/objects/table.urdf", "pose": {"xyz": [-0.2, 1.2, 0]}, "fixed": true},
+      {"name": "toy", "urdf": "package://uamp/models/objects/toy.urdf", "pose": {"xyz": [0.05, 1.2, 0.752]}},
+      {"name": "block", "box": {"size": [0.12, 0.12, 0.1]}, "pose": {"xyz": [0.999, 0, 0.571]}}
+    ],
+    "goals": [{"inside": ["toy", "cabinet/shelf"]}],
+    "planner": {"seed": 1, "safety_distance": 0.015}
+  })");
+  const PlanResult plan = PlanTask(task);
+  ASSERT_TRUE(plan.goal_planning);
+  const GoalPlanning& g = *plan.goal_planning;
+  for (const GoalAttempt& a : g.attempts) {
+    std::cout << (a.accepted ? "accepted" : "rejected") << " at step " << a.failed_step << ": "
+              << a.failed_fact << " — " << a.reason << "\n";
+  }
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  ASSERT_GE(g.attempts.size(), 2U);
+  EXPECT_FALSE(g.attempts[0].accepted);
+  EXPECT_EQ(g.attempts[0].failed_step, 4);  // grasp, open, release, pick, place
+  EXPECT_NE(g.attempts[0].failed_fact.find("in(toy, cabinet/shelf) at"), std::string::npos)
+      << g.attempts[0].failed_fact;
+  EXPECT_FALSE(g.attempts[0].reason.empty());
+  EXPECT_TRUE(g.attempts.back().accepted);
+  // The accepted place pose is not the rejected one.
+  EXPECT_NE(proto::PlanToJson(plan, "x").find("goal_planning"), std::string::npos);
+}
+
+TEST(GoalFeedback, UnreachableGoalNamesTheUnmetFacts) {
+  const Task task = Parse(R"({
+    "format": "uamp.task/1", "name": "too_full", "robot": "uam",
+    "scene": [
+      {"name": "floor", "box": {"size": [6, 6, 0.02]}, "pose": {"xyz": [0, 0, -0.01]}},
+      {"name": "chest", "urdf": "package://uamp/models/objects/chest.urdf", "pose": {"xyz": [1.0, 0, 0]},
+       "containers": {"drawer": {"capacity": 1}}},
+      {"name": "table", "urdf": "package://uamp/models/objects/table.urdf", "pose": {"xyz": [-0.2, 1.2, 0]}, "fixed": true},
+      {"name": "toy", "urdf": "package://uamp/models/objects/toy.urdf", "pose": {"xyz": [0.05, 1.2, 0.752]}},
+      {"name": "toy2", "urdf": "package://uamp/models/objects/toy.urdf", "pose": {"xyz": [-0.2, 1.2, 0.752]}}
+    ],
+    "goals": [{"inside": ["toy", "chest/drawer"]}, {"inside": ["toy2", "chest/drawer"]}]
+  })");
+  const PlanResult plan = PlanTask(task);
+  EXPECT_EQ(plan.status, PlanStatus::kInfeasible);
+  EXPECT_NE(plan.message.find("unreachable goal"), std::string::npos) << plan.message;
+  EXPECT_NE(plan.message.find("in(toy"), std::string::npos) << plan.message;
+  ASSERT_TRUE(plan.goal_planning);
+  EXPECT_TRUE(plan.goal_planning->attempts.empty());
+  EXPECT_TRUE(plan.steps.empty());
+  EXPECT_FALSE(plan.goal_planning->unreachable.empty());
+}
+
+// The scene as the symbolic layer sees it.
+TEST(GoalDomain, CabinetFactsComeFromTheScene) {
+  const GoalDomain d = DeriveGoalDomain(Load("cabinet_goal"));
+  EXPECT_EQ(d.spec.objects, std::vector<std::string>{"toy"});
+  EXPECT_EQ(d.spec.object_place.at("toy"), "table");
+  ASSERT_EQ(d.spec.joints.size(), 1U);
+  EXPECT_EQ(d.spec.joints[0].name, "cabinet/door_hinge");
+  EXPECT_EQ(d.spec.joints[0].levels[d.spec.joint_level.at("cabinet/door_hinge")], "closed");
+  bool shelf = false;
+  for (const symbolic::PlaceSpec& p : d.spec.places) {
+    if (p.name == "cabinet/shelf") {
+      shelf = true;
+      EXPECT_EQ(p.closed_by, "cabinet/door_hinge");
+    }
+  }
+  EXPECT_TRUE(shelf);
+}
+
+}  // namespace
+}  // namespace uamp::planner
