@@ -37,3 +37,12 @@ foreach(goal_task cabinet_goal drawer_goal bulb_goal)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/${goal_task})
   set_tests_properties(cli_plan_and_simulate_${goal_task} PROPERTIES LABELS "cli;slow" TIMEOUT 900)
 endforeach()
+# ... and derive the steps of their step-by-step counterparts: identical plan documents' steps.
+if(Python3_Interpreter_FOUND)
+  foreach(goal_task cabinet drawer bulb)
+    add_test(NAME cli_goal_plan_equals_steps_${goal_task}
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/goal_plan_check.py
+                     $<TARGET_FILE:uamp> ${PROJECT_SOURCE_DIR} ${goal_task})
+    set_tests_properties(cli_goal_plan_equals_steps_${goal_task} PROPERTIES LABELS "cli;slow" TIMEOUT 900)
+  endforeach()
+endif()

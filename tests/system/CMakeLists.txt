@@ -16,6 +16,6 @@ uamp_add_test(system_sim_tasks_test SOURCES sim_tasks_test.cpp LIBS uamp::sim ua
 target_compile_definitions(system_sim_tasks_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Task-level goals: the bundled goal tasks planned and flown, the feedback loop, unreachable goals
 # (slow: each plans a bundled task twice).
-uamp_add_test(system_goal_tasks_test SOURCES goal_tasks_test.cpp LIBS uamp::sim uamp::planner uamp::proto
-              LABELS "system;slow")
+uamp_add_test(system_goal_tasks_test SOURCES goal_tasks_test.cpp
+              LIBS uamp::sim uamp::planner uamp::proto uamp::dep::json LABELS "system;slow")
 target_compile_definitions(system_goal_tasks_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

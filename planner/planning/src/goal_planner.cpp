@@ -820,8 +820,17 @@ PlanResult PlanGoalTask(const Task& task, const PlanningContext& context) {
                        result.status != PlanStatus::kCancelled &&
                        result.status != PlanStatus::kInvalidTask;
     if (!retry) break;
-    if (const std::optional<std::string> forbid =
-            bindings.Next(ground, found.plan, result.failed_step)) {
+    // A step that cannot start was left in a bad state by the one before it: that one's values
+    // (its place pose, the opening) are changed, or it is forbidden.
+    const int blamed = result.status == PlanStatus::kInvalidStart && result.failed_step > 0
+                           ? result.failed_step - 1
+                           : result.failed_step;
+    if (blamed != result.failed_step && blamed < static_cast<int>(facts.size())) {
+      planning.attempts.back().failed_fact = facts[blamed] + " (leaves step " +
+                                             std::to_string(result.failed_step) +
+                                             " no valid start)";
+    }
+    if (const std::optional<std::string> forbid = bindings.Next(ground, found.plan, blamed)) {
       const auto it = ground.by_name.find(*forbid);
       if (it != ground.by_name.end()) {
         search.forbidden_actions.insert(search.forbidden_actions.end(), it->second.begin(),
