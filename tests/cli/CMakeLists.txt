@@ -31,7 +31,7 @@ add_dependencies(cli_full_disk_test uamp)
 
 # The bundled goal tasks through the CLI: planned, flown in closed loop, the report written (exit 0
 # only when the plan and every simulated step succeeded).
-foreach(goal_task cabinet_goal drawer_goal bulb_goal)
+foreach(goal_task cabinet_goal drawer_goal bulb_goal household_goal)
   add_test(NAME cli_plan_and_simulate_${goal_task}
            COMMAND $<TARGET_FILE:uamp> plan-and-simulate ${PROJECT_SOURCE_DIR}/examples/${goal_task}.json
                    --out ${CMAKE_CURRENT_BINARY_DIR}/${goal_task})
