@@ -84,6 +84,18 @@ Eigen::AlignedBox3d LinkBox_L(const Link& link) {
   return box;
 }
 
+// The world bounding box of every link's collision geometry of `object` in `world`.
+Eigen::AlignedBox3d ObjectBox_W(const WorldState& world, int object) {
+  const Model& model = *world.objects[object].model;
+  KinematicsData kin = MakeKinematicsData(model);
+  CalcObjectLinkPoses(world, object, &kin);
+  Eigen::AlignedBox3d box;
+  for (int l = 0; l < model.num_links(); ++l) {
+    box.extend(Transformed(LinkBox_L(model.link(l)), kin.X_WL[l]));
+  }
+  return box;
+}
+
 // A place of the symbolic domain and how steps reach it.
 struct PlaceInfo {
   std::string name;
@@ -351,7 +363,7 @@ class Deriver {
     for (std::size_t i = 0; i < task_.scene.size(); ++i) {
       if (static_cast<int>(i) == object || IsFree(task_.scene[i], ModelOf(static_cast<int>(i))))
         continue;
-      const Eigen::AlignedBox3d box = ObjectBox_W(static_cast<int>(i));
+      const Eigen::AlignedBox3d box = ObjectBox_W(d_.start, static_cast<int>(i));
       if (box.isEmpty()) continue;
       const double top = box.max().z();
       if (p_WO.x() >= box.min().x() && p_WO.x() <= box.max().x() && p_WO.y() >= box.min().y() &&
@@ -385,14 +397,6 @@ class Deriver {
     }
     const Eigen::AlignedBox3d box = LinkBox_L(link);
     return box.isEmpty() ? 0.0 : box.max().z();
-  }
-
-  Eigen::AlignedBox3d ObjectBox_W(int object) const {
-    Eigen::AlignedBox3d box;
-    const Model& model = ModelOf(object);
-    for (int l = 0; l < model.num_links(); ++l)
-      box.extend(Transformed(LinkBox_L(model.link(l)), kin_[object].X_WL[l]));
-    return box;
   }
 
  private:
@@ -654,6 +658,14 @@ class Bindings {
                              lo.y() + u(rng) * (hi.y() - lo.y()));
       return xy;
     };
+    // A footprint position on a box (its xy extent less the object's and a margin): sample k.
+    auto sample_on = [&](const Eigen::AlignedBox3d& box) {
+      const Eigen::Vector2d margin = half_xy + Eigen::Vector2d::Constant(kFootprintMargin);
+      Eigen::Vector2d lo = box.min().head<2>() + margin;
+      Eigen::Vector2d hi = box.max().head<2>() - margin;
+      if ((hi - lo).minCoeff() < 0) lo = hi = 0.5 * (box.min().head<2>() + box.max().head<2>());
+      return sample_in(lo, hi, k);
+    };
     if (hint != nullptr) {
       step.tolerance = hint->tolerance;
       step.straight = hint->straight;
@@ -682,39 +694,21 @@ class Bindings {
       }
       KinematicsData kin = MakeKinematicsData(ModelOf(place.object));
       CalcObjectLinkPoses(world, place.object, &kin);
-      const Eigen::AlignedBox3d box = LinkBox_L(ModelOf(place.object).link(place.link));
-      Eigen::Vector2d lo =
-          box.min().head<2>() + half_xy + Eigen::Vector2d::Constant(kFootprintMargin);
-      Eigen::Vector2d hi =
-          box.max().head<2>() - half_xy - Eigen::Vector2d::Constant(kFootprintMargin);
-      if ((hi - lo).minCoeff() < 0) lo = hi = 0.5 * (box.min().head<2>() + box.max().head<2>());
-      const Eigen::Vector2d xy = sample_in(lo, hi, k);
+      const Eigen::Vector2d xy = sample_on(LinkBox_L(ModelOf(place.object).link(place.link)));
       const Eigen::Vector3d p_LO(xy.x(), xy.y(),
                                  Deriver::RestHeight_L(ModelOf(place.object).link(place.link)));
       step.X_WO = Eigen::Isometry3d(R_WO);
       step.X_WO.translation() = kin.X_WL[place.link] * p_LO + Eigen::Vector3d(0, 0, rest);
       return step;
     }
-    // On top of a surface object (its world bounding box).
-    Eigen::AlignedBox3d box;
-    {
-      KinematicsData kin = MakeKinematicsData(ModelOf(place.object));
-      CalcObjectLinkPoses(d_->start, place.object, &kin);
-      const Model& surface = ModelOf(place.object);
-      for (int l = 0; l < surface.num_links(); ++l)
-        box.extend(Transformed(LinkBox_L(surface.link(l)), kin.X_WL[l]));
-    }
     if (place.name.rfind("start(", 0) == 0) {
       // Back to where it started.
       step.X_WO = X_WO_start;
       return step;
     }
-    Eigen::Vector2d lo =
-        box.min().head<2>() + half_xy + Eigen::Vector2d::Constant(kFootprintMargin);
-    Eigen::Vector2d hi =
-        box.max().head<2>() - half_xy - Eigen::Vector2d::Constant(kFootprintMargin);
-    if ((hi - lo).minCoeff() < 0) lo = hi = 0.5 * (box.min().head<2>() + box.max().head<2>());
-    const Eigen::Vector2d xy = sample_in(lo, hi, k);
+    // On top of a surface object (its world bounding box).
+    const Eigen::AlignedBox3d box = ObjectBox_W(d_->start, place.object);
+    const Eigen::Vector2d xy = sample_on(box);
     step.X_WO = Eigen::Isometry3d(R_WO);
     step.X_WO.translation() = Eigen::Vector3d(xy.x(), xy.y(), box.max().z() + rest);
     return step;
