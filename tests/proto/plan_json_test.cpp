@@ -67,6 +67,35 @@ TEST(PlanJson, ABundledPlanIsSchemaValidAndReadsBackToTheSameDocument) {
   EXPECT_EQ(original.dump(), again.dump());
 }
 
+// A goal task's plan (the bundled cabinet goal, planned: its record of the derived steps and the
+// attempt) is schema-valid, and its derived steps read back to the same steps: a task with them as
+// its steps writes the same document (TaskToJson), so `simulate` flies what was planned.
+TEST(PlanJson, AGoalPlanRecordsItsDerivedStepsAndReadsThemBack) {
+  const TaskParseResult parsed = ParseTaskFile(test::SourceDir() + "/examples/bulb_goal.json");
+  ASSERT_TRUE(parsed.ok()) << FormatProblems(parsed.problems);
+  const planner::PlanResult plan = planner::PlanTask(*parsed.task);
+  ASSERT_EQ(plan.status, planner::PlanStatus::kSuccess) << plan.message;
+  const std::string text = PlanToJson(plan, "bulb_goal");
+  const Json j = Json::parse(text);
+  const std::vector<std::string> errors = Schema().Validate(j);
+  EXPECT_TRUE(errors.empty()) << Joined(errors);
+  ASSERT_TRUE(j.contains("goal_planning"));
+  EXPECT_EQ(j["goal_planning"]["attempts"].size(), 1u);
+  EXPECT_EQ(j["goal_planning"]["attempts"][0]["accepted"], true);
+  EXPECT_TRUE(j["timing"].contains("symbolic_s"));
+  const planner::PlanResult back = PlanFromJson(text);
+  ASSERT_TRUE(back.goal_planning);
+  planner::Task a = *parsed.task, b = *parsed.task;
+  a.goals.clear();
+  b.goals.clear();
+  a.steps = plan.goal_planning->steps;
+  b.steps = back.goal_planning->steps;
+  EXPECT_EQ(TaskToJson(a), TaskToJson(b));
+  EXPECT_EQ(planner::WithDerivedSteps(*parsed.task, back).steps.size(), 3u);
+  // A step task's plan has no such record.
+  EXPECT_FALSE(Json::parse(CabinetPlan()).contains("goal_planning"));
+}
+
 TEST(PlanJson, TheReaderRejectsWhatTheSchemaRejects) {
   struct Case {
     std::string name;
