@@ -66,6 +66,24 @@ TEST_P(GoalTask, DerivesTheStepsOfItsCounterpartAndFliesThem) {
 
 INSTANTIATE_TEST_SUITE_P(Examples, GoalTask, ::testing::Values("cabinet", "drawer", "bulb"));
 
+// A PartNet-Mobility asset with three lines of annotation (which joint, its handle link, the
+// grasp): the door goal derives the steps of tests/system/partnet_door.json.
+TEST(GoalTask, PartNetDoorWithAFewLinesOfAnnotation) {
+  auto load = [](const std::string& name) {
+    const proto::TaskParseResult parsed =
+        proto::ParseTaskFile(test::SourceDir() + "/tests/system/" + name + ".json");
+    EXPECT_TRUE(parsed.ok()) << proto::FormatProblems(parsed.problems);
+    return *parsed.task;
+  };
+  const Task goal_task = load("partnet_door_goal");
+  const Task steps_task = load("partnet_door");
+  const PlanResult plan = PlanTask(goal_task);
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  ASSERT_TRUE(plan.goal_planning);
+  EXPECT_EQ(StepsJson(steps_task, plan.goal_planning->steps),
+            StepsJson(steps_task, steps_task.steps));
+}
+
 // The cabinet goal without a place pose, with a block on the shelf's centre, where the first
 // sampled pose puts the toy: that place is rejected, recorded, and a later sample succeeds.
 TEST(GoalFeedback, BlockedPlacePoseIsRejectedAndTheNextOneSucceeds) {
