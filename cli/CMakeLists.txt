@@ -11,6 +11,7 @@ add_executable(uamp
   src/sim_summary.cpp
   src/simulate_command.cpp
   src/plan_and_simulate_command.cpp
+  src/robustness_command.cpp
   src/progress.cpp
   src/output_file.cpp
   src/serve_command.cpp

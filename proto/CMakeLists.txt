@@ -15,5 +15,7 @@ uamp_add_module(proto
     src/benchmark_report.cpp
     src/sim_json.cpp
     src/bench_run.cpp
+    src/robustness.cpp
+    src/robustness_report.cpp
   PUBLIC_DEPS uamp::bench_suite uamp::sim uamp::model_io uamp::model
   PRIVATE_DEPS uamp::dep::json)

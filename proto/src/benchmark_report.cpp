@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include "svg_text.h"
 
 namespace uamp::proto {
 
@@ -281,16 +282,7 @@ struct Bar {
   double whisker = std::nan("");
 };
 
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '&') out += "&amp;";
-    else if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else out += c;
-  }
-  return out;
-}
+std::string Escape(const std::string& text) { return detail::SvgEscape(text); }
 
 std::string BarChart(const std::string& title, const std::string& unit,
                      const std::vector<std::string>& series, const std::vector<Bar>& bars) {

@@ -33,14 +33,32 @@ std::string Join(const std::vector<std::string>& names) {
 
 bool IsTaskMethod(const std::string& method) {
   return method == "task.validate" || method == "plan" || method == "simulate" ||
-         method == "plan_and_simulate";
+         method == "plan_and_simulate" || method == "robustness";
 }
 
 // Keys each task method accepts in its params object; the first is required.
 std::vector<std::string> ParamKeys(const std::string& method) {
   if (method == "task.validate") return {"task"};
   if (method == "simulate") return {"task", "plan", "timeout_s"};
+  if (method == "robustness") return {"task", "plan", "trials", "params", "seed", "timeout_s"};
   return {"task", "timeout_s"};  // plan, plan_and_simulate
+}
+
+// The keys of ParamKeys a method requires.
+bool RequiredKey(const std::string& method, const std::string& key) {
+  if (key == "task") return true;
+  if (key == "plan") return method == "simulate";
+  return method == "robustness" && key == "trials";
+}
+
+// A number with an integral value in [lower, upper]; nullopt otherwise.
+std::optional<std::int64_t> IntegerIn(const SortedJson& value, std::int64_t lower, std::int64_t upper) {
+  if (!value.is_number()) return std::nullopt;
+  const double v = value.get<double>();
+  if (!(v >= static_cast<double>(lower) && v <= static_cast<double>(upper)) || std::floor(v) != v) {
+    return std::nullopt;
+  }
+  return static_cast<std::int64_t>(v);
 }
 
 // A member of a request as a value of its own, with the repeated keys below it.
@@ -65,7 +83,7 @@ std::optional<RpcError> ReadTaskParams(const std::string& method, SortedJson* pa
     }
   }
   for (const std::string& key : keys) {
-    if (key != "timeout_s" && !params->contains(key)) {
+    if (RequiredKey(method, key) && !params->contains(key)) {
       return InvalidParams("/" + key, "missing required key \"" + key + "\"");
     }
   }
@@ -75,6 +93,22 @@ std::optional<RpcError> ReadTaskParams(const std::string& method, SortedJson* pa
       return InvalidParams("/timeout_s", "timeout_s must be a number of seconds > 0");
     }
     out->timeout_s = t.get<double>();
+  }
+  if (method == "robustness") {
+    const std::optional<std::int64_t> trials = IntegerIn(params->at("trials"), 1, kMaxRobustnessRequestTrials);
+    if (!trials) {
+      return InvalidParams("/trials", "trials must be an integer from 1 to " +
+                                          std::to_string(kMaxRobustnessRequestTrials));
+    }
+    out->trials = static_cast<int>(*trials);
+    if (params->contains("seed")) {
+      const std::optional<std::int64_t> seed = IntegerIn(params->at("seed"), 0, 4294967295LL);
+      if (!seed) return InvalidParams("/seed", "seed must be an integer from 0 to 4294967295");
+      out->seed = static_cast<std::uint32_t>(*seed);
+    }
+    if (params->contains("params")) {
+      out->robustness_params = Take(&params->at("params"), repeated, "/params/params");
+    }
   }
   out->task = Take(&params->at("task"), repeated, "/params/task");
   if (params->contains("plan")) out->plan = Take(&params->at("plan"), repeated, "/params/plan");

@@ -1,6 +1,7 @@
 #include "methods.h"
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 #include "uamp/model/task.h"
@@ -10,6 +11,7 @@
 #include "uamp/proto/paths.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/problem.h"
+#include "uamp/proto/robustness.h"
 #include "uamp/proto/sim_json.h"
 #include "uamp/server/bench_run.h"
 #include "uamp/sim/simulate.h"
@@ -26,12 +28,12 @@ constexpr std::size_t kMaxBenchSuites = 4;
 
 bool IsPoolMethod(const std::string& method) {
   return method == "task.validate" || method == "plan" || method == "simulate" ||
-         method == "plan_and_simulate" || method == "bench.run";
+         method == "plan_and_simulate" || method == "bench.run" || method == "robustness";
 }
 
 std::vector<std::string> MethodNames() {
   return {"ping",     "server.info",       "task.validate", "plan",
-          "simulate", "plan_and_simulate", "bench.run",     "cancel"};
+          "simulate", "plan_and_simulate", "bench.run",     "robustness", "cancel"};
 }
 
 Methods::Methods(const ServerOptions& options)
@@ -51,6 +53,7 @@ Reply Methods::Run(const std::string& method, const proto::TaskMethodParams& par
     if (method == "simulate") return Simulate(params, cancel);
     if (method == "plan_and_simulate") return PlanAndSimulate(params, cancel);
     if (method == "bench.run") return BenchRun(params, cancel);
+    if (method == "robustness") return Robustness(params, cancel);
     return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
   } catch (const std::exception& e) {
     return Reply::Error(error::kInternalError, std::string("internal error: ") + e.what());
@@ -226,6 +229,87 @@ Reply Methods::BenchRun(const proto::TaskMethodParams& params,
         proto::BenchRunResultJson(name, RunBenchmarkTaskJob(suite->results, suite->tasks, job)));
   }
   return Reply::Raw(proto::BenchRunResultJson(name, RunBenchmarkStepJob(suite->results, job)));
+}
+
+Reply Methods::Robustness(const proto::TaskMethodParams& params,
+                          const std::atomic<bool>& cancel) const {
+  Reply problems;
+  const std::optional<planner::Task> task = ParseTaskParam(params, &problems);
+  if (!task) return problems;
+  proto::RobustnessParams robustness;
+  if (params.robustness_params) {
+    proto::RobustnessParamsResult parsed = proto::ParseRobustnessParams(*params.robustness_params);
+    if (!parsed.ok()) {
+      std::vector<proto::Problem> under;
+      for (const proto::Problem& p : parsed.problems) under.push_back({"/params" + p.pointer, p.message});
+      return ErrorReply({error::kInvalidParams,
+                         "invalid params: the parameter document has a problem: " + proto::FormatProblem(under[0]),
+                         under});
+    }
+    robustness = std::move(*parsed.params);
+  }
+  planner::PlanResult plan;
+  if (params.plan) {
+    try {
+      plan = proto::PlanFromJson(*params.plan);
+    } catch (const std::invalid_argument& e) {
+      return ErrorReply(InvalidParamsOf(e, "/plan", "not a plan document: "));
+    }
+  } else if (!PlanText(*task, cancel, &plan)) {
+    return Reply::Error(error::kCancelled, "cancelled");
+  }
+  // Every trial's task is checked before any runs: a sampled value the task rejects is a problem of
+  // the parameter (its pointer under /params).
+  const proto::JsonParseResult canonical = proto::ParseJsonText(proto::TaskToJson(*task));
+  if (!canonical.ok()) return Reply::Error(error::kInternalError, "the canonical task does not parse");
+  std::vector<proto::TrialDocument> documents;
+  std::vector<planner::Task> tasks;
+  for (int k = 0; k < params.trials; ++k) {
+    if (cancel.load()) return Reply::Error(error::kCancelled, "cancelled");
+    proto::TrialDocument trial =
+        proto::MakeTrialDocument(params.task, *canonical.value, robustness, params.seed, k);
+    std::vector<proto::Problem> trial_problems = trial.problems;
+    std::optional<planner::Task> trial_task;
+    if (trial_problems.empty()) {
+      proto::TaskParseResult parsed = proto::ParseTask(trial.task_json, context_);
+      trial_problems = proto::TrialProblems(trial, robustness, parsed.problems);
+      trial_task = std::move(parsed.task);
+    }
+    if (!trial_problems.empty()) {
+      std::vector<proto::Problem> under;
+      for (const proto::Problem& p : trial_problems) {
+        const bool in_document = !p.pointer.empty() && p.pointer[0] == '/';
+        under.push_back({in_document ? "/params" + p.pointer : p.pointer, p.message});
+      }
+      return ErrorReply({error::kInvalidParams, "invalid params: " + proto::FormatProblem(under[0]), under});
+    }
+    documents.push_back(std::move(trial));
+    tasks.push_back(std::move(*trial_task));
+  }
+  // The trials run one after another on this worker; a cancel (or the timeout) stops between and
+  // inside simulations.
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<proto::TrialOutcome> outcomes;
+  for (int k = 0; k < params.trials; ++k) {
+    sim::SimulationContext context;
+    context.cancel = &cancel;
+    const sim::SimulationResult result = sim::Simulate(tasks[k], plan, context);
+    if (cancel.load() || result.status == sim::SimulationStatus::kCancelled) {
+      return Reply::Error(error::kCancelled, "cancelled");
+    }
+    outcomes.push_back(proto::TrialOutcomeFromSimulation(tasks[k], documents[k], result));
+  }
+  proto::RobustnessRun run;
+  run.task_name = task->name;
+  run.seed = params.seed;
+  run.trials = params.trials;
+  run.params = robustness;
+  run.plan_status = planner::PlanStatusName(plan.status);
+  for (const planner::StepPlan& step : plan.steps) run.step_actions.push_back(step.action);
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.jobs = 1;
+  run.indent = -1;
+  return Reply::Raw(OneLine(proto::RobustnessToJson(run, outcomes)));
 }
 
 json Methods::Info(int running, int queued) const {

@@ -49,6 +49,7 @@ class Methods {
   Reply Simulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   Reply PlanAndSimulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   Reply BenchRun(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
+  Reply Robustness(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   // The parsed task, or the -32602 reply listing its problems (pointers under /task).
   std::optional<planner::Task> ParseTaskParam(const proto::TaskMethodParams& params,
                                               Reply* problems) const;

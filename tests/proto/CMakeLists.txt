@@ -29,3 +29,6 @@ uamp_add_test(proto_sim_json_test SOURCES sim_json_test.cpp
 target_compile_definitions(proto_sim_json_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 uamp_add_test(proto_json_rpc_test SOURCES json_rpc_test.cpp LIBS uamp::proto LABELS proto)
 target_compile_definitions(proto_json_rpc_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+uamp_add_test(proto_robustness_test SOURCES robustness_test.cpp
+              LIBS uamp::proto uamp_test_task_rules uamp::dep::json LABELS proto)
+target_compile_definitions(proto_robustness_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -22,13 +22,16 @@
 ///    with params other than empty ones; `cancel` without exactly {"id": ...}; `task.validate`,
 ///    `plan`, `simulate`, `plan_and_simulate` whose params are not an object, have a key the method
 ///    does not take (task.validate: task; simulate: task, plan, timeout_s; plan and
-///    plan_and_simulate: task, timeout_s), lack `task` (or simulate's `plan`), or have a
-///    `timeout_s` that is not a number > 0; `bench.run` whose params are not an object or have a
+///    plan_and_simulate: task, timeout_s; robustness: task, plan, trials, params, seed,
+///    timeout_s), lack `task` (or simulate's `plan`, robustness's `trials`), have a `timeout_s`
+///    that is not a number > 0, or (robustness) `trials` that is not an integer 1 …
+///    kMaxRobustnessRequestTrials or a `seed` that is not an integer 0 … 4294967295; `bench.run` whose params are not an object or have a
 ///    `timeout_s` that is not a number > 0 (the rest of its params is read on a worker).
 /// Where a check looks at the members of an object in turn (unknown members, unknown params), it
 /// takes them in key order, and the task and plan documents of a request are read in key order.
 /// A method outside the contract passes with its name only (the server answers it -32601).
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -64,13 +67,21 @@ struct RpcError {
   std::optional<JsonSyntaxError> syntax_error;
 };
 
-/// The params of `task.validate`, `plan`, `simulate` and `plan_and_simulate`.
+/// The most trials one `robustness` request may ask for (the server's timeout bounds it too).
+inline constexpr int kMaxRobustnessRequestTrials = 100000;
+
+/// The params of `task.validate`, `plan`, `simulate`, `plan_and_simulate` and `robustness`.
 struct TaskMethodParams {
   JsonValue task;                   ///< params.task, not checked yet: ParseTask reads it.
   std::optional<JsonValue> plan;    ///< simulate: params.plan, not checked yet: PlanFromJson reads it.
   std::optional<double> timeout_s;  ///< When given: finite and > 0 [s].
   /// bench.run: the params object, not checked yet: BenchRunParamsFromJson (bench_run.h) reads it.
   std::optional<JsonValue> bench;
+  /// robustness: params.trials (1 … kMaxRobustnessRequestTrials), params.seed (default 0) and
+  /// params.params, the parameter document, not checked yet (ParseRobustnessParams, robustness.h).
+  int trials = 0;
+  std::uint32_t seed = 0;
+  std::optional<JsonValue> robustness_params;
 };
 
 /// One request of a line, after the checks of its envelope and of its method's params.
