@@ -327,6 +327,7 @@ json Methods::Info(int running, int queued) const {
           {"task_format", proto::kTaskFormat},
           {"plan_format", proto::kPlanFormat},
           {"simulation_format", proto::kSimulationFormat},
+          {"robustness_format", proto::kRobustnessFormat},
           {"methods", MethodNames()},
           {"robots", robots},
           {"samplers", samplers},

@@ -28,3 +28,13 @@ uamp_add_test(cli_full_disk_test SOURCES full_disk_test.cpp LIBS Eigen3::Eigen L
 target_compile_definitions(cli_full_disk_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            UAMP_EXECUTABLE="$<TARGET_FILE:uamp>")
 add_dependencies(cli_full_disk_test uamp)
+
+# `uamp robustness` end to end on the bundled cabinet task: zero disturbance gives 100 % and each
+# trial the numbers of `uamp simulate` with its seed; --jobs 1 and 2 write the same document; bad
+# parameters exit 2 with their pointers.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME cli_robustness_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/robustness_check.py
+                   $<TARGET_FILE:uamp> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_robustness_test PROPERTIES LABELS cli TIMEOUT 1200)
+endif()

@@ -59,7 +59,7 @@ TEST(Server, PingAndServerInfo) {
   EXPECT_EQ(r["limits"]["max_line_bytes"], 64 * 1024);
   EXPECT_EQ(r["load"], json({{"running", 0}, {"queued", 0}}));
   EXPECT_EQ(r["simulation_format"], "uamp.sim/1");
-  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "bench.run", "cancel"}) {
+  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "bench.run", "robustness", "cancel"}) {
     EXPECT_NE(std::find(r["methods"].begin(), r["methods"].end(), m), r["methods"].end()) << m;
   }
 }
@@ -178,6 +178,76 @@ TEST(Server, SimulateAndPlanAndSimulate) {
   const json missing = client.Call("simulate", {{"task", task}}, 4);
   ASSERT_TRUE(IsError(missing, error::kInvalidParams, 4));
   EXPECT_EQ(missing["error"]["data"]["problems"][0]["pointer"], "/plan") << missing;
+}
+
+// robustness: trials of one plan, each the simulation `simulate` gives with the trial's seed; a
+// parameter's problems under /params; cancel stops it.
+TEST(Server, Robustness) {
+  TestServer server(Options());
+  RpcClient client(server.port());
+  json task = test::SmallTask();
+  task["simulation"] = {{"duration_margin_s", 0.5}};
+  const json plan = client.Call("plan", {{"task", task}}, 1, 600.0);
+  ASSERT_TRUE(IsResult(plan, 1));
+  const json r = client.Call("robustness", {{"task", task}, {"plan", plan["result"]}, {"trials", 3}, {"seed", 9}}, 2, 600.0);
+  ASSERT_TRUE(IsResult(r, 2));
+  const json& doc = r["result"];
+  EXPECT_EQ(doc["format"], "uamp.robustness/1");
+  EXPECT_EQ(doc["trials"], 3);
+  EXPECT_EQ(doc["success"]["successes"], 3) << doc.dump().substr(0, 2000);
+  ASSERT_EQ(doc["trial_outcomes"].size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    const json& trial = doc["trial_outcomes"][k];
+    json seeded = task;
+    seeded["simulation"]["seed"] = trial["seed"];
+    EXPECT_EQ(trial["sampled"]["/simulation/seed"], trial["seed"]);
+    const json sim = client.Call("simulate", {{"task", seeded}, {"plan", plan["result"]}}, 10 + k, 600.0);
+    ASSERT_TRUE(IsResult(sim, 10 + k));
+    EXPECT_EQ(trial["status"], sim["result"]["status"]);
+    EXPECT_EQ(trial["simulated_s"], sim["result"]["totals"]["simulated_s"]);
+    ASSERT_EQ(trial["steps"].size(), sim["result"]["steps"].size());
+    EXPECT_EQ(trial["steps"][0]["message"], sim["result"]["steps"][0]["message"]);
+    // The same 100 Hz samples: the same largest position error.
+    EXPECT_NEAR(trial["errors"]["position_max_m"].get<double>(),
+                sim["result"]["tracking"]["position_max_m"].get<double>(), 1e-12);
+  }
+  // Without a plan the server plans first; a parameter's problem points into params.params.
+  const json params = {{"format", "uamp.robustness-params/1"},
+                       {"parameters", {{"/simulation/delay_s", {{"uniform", {0.01, 0.03}}}}}}};
+  const json varied = client.Call("robustness", {{"task", task}, {"trials", 2}, {"params", params}}, 3, 600.0);
+  ASSERT_TRUE(IsResult(varied, 3));
+  for (const json& trial : varied["result"]["trial_outcomes"]) {
+    EXPECT_GE(trial["sampled"]["/simulation/delay_s"].get<double>(), 0.01);
+    EXPECT_LT(trial["sampled"]["/simulation/delay_s"].get<double>(), 0.03);
+  }
+  const json unknown = client.Call(
+      "robustness",
+      {{"task", task}, {"plan", plan["result"]}, {"trials", 2}, {"params", {{"format", "uamp.robustness-params/1"}, {"parameters", {{"/simulation/gust", {{"fixed", 1}}}}}}}},
+      4);
+  ASSERT_TRUE(IsError(unknown, error::kInvalidParams, 4));
+  EXPECT_EQ(unknown["error"]["data"]["problems"][0]["pointer"], "/params/parameters/~1simulation~1gust") << unknown;
+  const json bad = client.Call(
+      "robustness",
+      {{"task", task}, {"plan", plan["result"]}, {"trials", 2}, {"params", {{"format", "uamp.robustness-params/1"}, {"parameters", {{"/simulation/delay_s", {{"uniform", {2, 1}}}}}}}}},
+      5);
+  ASSERT_TRUE(IsError(bad, error::kInvalidParams, 5));
+  EXPECT_EQ(bad["error"]["data"]["problems"][0]["pointer"], "/params/parameters/~1simulation~1delay_s/uniform") << bad;
+  const json no_trials = client.Call("robustness", {{"task", task}, {"trials", 0}}, 6);
+  ASSERT_TRUE(IsError(no_trials, error::kInvalidParams, 6));
+  EXPECT_EQ(no_trials["error"]["data"]["problems"][0]["pointer"], "/trials") << no_trials;
+  const json bad_seed = client.Call("robustness", {{"task", task}, {"trials", 1}, {"seed", -1}}, 7);
+  ASSERT_TRUE(IsError(bad_seed, error::kInvalidParams, 7));
+  // Cancel stops a long run.
+  client.Send(test::Request("robustness", {{"task", task}, {"plan", plan["result"]}, {"trials", 100000}}, "long"));
+  WaitUntilRunning(server.port(), 1);
+  client.Send(test::Request("cancel", {{"id", "long"}}, "c"));
+  std::map<std::string, json> answers;
+  for (int i = 0; i < 2; ++i) {
+    const json a = client.Receive(120.0);
+    answers[a["id"].get<std::string>()] = a;
+  }
+  EXPECT_TRUE(IsError(answers["long"], error::kCancelled, "long"));
+  EXPECT_EQ(answers["c"]["result"]["cancelled"], true);
 }
 
 TEST(Server, CancelMidSimulationAnswersWithinOneSecond) {
