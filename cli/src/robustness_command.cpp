@@ -365,6 +365,7 @@ class RobustnessCommand : public Command {
     const int jobs = std::min(jobs_, n);
     // Workers are forked before the progress line's thread exists.
     struct Worker {
+      int index = 0;  // Simulates trials index, index + jobs, ...
       pid_t pid = -1;
       int fd = -1;
       std::string buffer;
@@ -397,7 +398,7 @@ class RobustnessCommand : public Command {
           _exit(0);
         }
         ::close(fds[1]);
-        workers.push_back({pid, fds[0], {}});
+        workers.push_back({j, pid, fds[0], {}});
       }
     }
     Progress progress("robustness");
@@ -469,16 +470,17 @@ class RobustnessCommand : public Command {
                       std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")"
                 : "the worker process exited with status " +
                       std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-        const int j = static_cast<int>(&w - workers.data());
-        for (int k = j; k < n; k += static_cast<int>(workers.size())) {
+        for (int k = w.index; k < n; k += jobs) {
           if (!outcomes[k]) record(proto::CrashedTrial(documents[k], why));
         }
       }
     }
     std::vector<proto::TrialOutcome> ordered;
     for (std::optional<proto::TrialOutcome>& o : outcomes) {
+      // A trial of a worker that could not be started (pipe or fork failed).
       ordered.push_back(o ? std::move(*o)
-                          : proto::CrashedTrial(documents[ordered.size()], "not run"));
+                          : proto::CrashedTrial(documents[ordered.size()],
+                                                "its worker process could not be started"));
     }
     return ordered;
   }
