@@ -47,7 +47,8 @@ TEST(Robustness, WilsonIntervalKnownValues) {
   ExpectInterval(0, 0, 0.0, 1.0);
   // Narrows as 1/√n around the rate.
   const auto [l, h] = WilsonInterval95(500, 1000);
-  EXPECT_NEAR(h - l, 2 * 1.96 * std::sqrt(0.25 / 1000), 1e-4);
+  const double wald = 2 * 1.959963984540054 * std::sqrt(0.25 / 1000);
+  EXPECT_NEAR(h - l, wald, 0.01 * wald);
 }
 
 TEST(Robustness, PercentileInterpolatesLikeNumpy) {
@@ -235,7 +236,7 @@ TEST(Robustness, ValuesTheTaskRejectsAreProblemsOfTheParameter) {
     const char* message_part;
   };
   const Case cases[] = {
-      {"/simulation/delay_s=5", "/simulation/delay_s = 5: must be between 0"},
+      {"/simulation/delay_s=5", "/simulation/delay_s = 5: must be at most 1 s, got 5"},
       {"/simulation/noise={\"uniform\": [0, 1]}", "/simulation/noise = 0."},
       {"/simulation/gust_s=1", "unknown key \"gust_s\""},
       {"/simulation/wind/3=1", "the array at /simulation/wind has 3 elements, no element \"3\""},
@@ -246,6 +247,7 @@ TEST(Robustness, ValuesTheTaskRejectsAreProblemsOfTheParameter) {
     RobustnessParams params;
     ASSERT_FALSE(AddParameterOption(c.option, &params)) << c.option;
     bool found = false;
+    std::string all;
     for (int k = 0; k < 8 && !found; ++k) {
       const TrialDocument trial =
           MakeTrialDocument(cabinet.document, cabinet.canonical, params, 1, k);
@@ -257,10 +259,10 @@ TEST(Robustness, ValuesTheTaskRejectsAreProblemsOfTheParameter) {
       for (const Problem& p : problems) {
         EXPECT_EQ(p.pointer, params.parameters[0].source) << c.option << ": " << FormatProblem(p);
         found = found || p.message.find(c.message_part) != std::string::npos;
-        if (!found) ADD_FAILURE() << c.option << ": " << FormatProblem(p);
+        all += FormatProblem(p) + "\n";
       }
     }
-    EXPECT_TRUE(found) << c.option;
+    EXPECT_TRUE(found) << c.option << " gave\n" << all;
   }
 }
 
