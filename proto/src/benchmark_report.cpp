@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
 #include "svg_text.h"
 
 namespace uamp::proto {

@@ -52,7 +52,8 @@ bool RequiredKey(const std::string& method, const std::string& key) {
 }
 
 // A number with an integral value in [lower, upper]; nullopt otherwise.
-std::optional<std::int64_t> IntegerIn(const SortedJson& value, std::int64_t lower, std::int64_t upper) {
+std::optional<std::int64_t> IntegerIn(const SortedJson& value, std::int64_t lower,
+                                      std::int64_t upper) {
   if (!value.is_number()) return std::nullopt;
   const double v = value.get<double>();
   if (!(v >= static_cast<double>(lower) && v <= static_cast<double>(upper)) || std::floor(v) != v) {
@@ -95,7 +96,8 @@ std::optional<RpcError> ReadTaskParams(const std::string& method, SortedJson* pa
     out->timeout_s = t.get<double>();
   }
   if (method == "robustness") {
-    const std::optional<std::int64_t> trials = IntegerIn(params->at("trials"), 1, kMaxRobustnessRequestTrials);
+    const std::optional<std::int64_t> trials =
+        IntegerIn(params->at("trials"), 1, kMaxRobustnessRequestTrials);
     if (!trials) {
       return InvalidParams("/trials", "trials must be an integer from 1 to " +
                                           std::to_string(kMaxRobustnessRequestTrials));

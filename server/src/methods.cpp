@@ -32,8 +32,8 @@ bool IsPoolMethod(const std::string& method) {
 }
 
 std::vector<std::string> MethodNames() {
-  return {"ping",     "server.info",       "task.validate", "plan",
-          "simulate", "plan_and_simulate", "bench.run",     "robustness", "cancel"};
+  return {"ping",      "server.info", "task.validate", "plan", "simulate", "plan_and_simulate",
+          "bench.run", "robustness",  "cancel"};
 }
 
 Methods::Methods(const ServerOptions& options)
@@ -241,9 +241,11 @@ Reply Methods::Robustness(const proto::TaskMethodParams& params,
     proto::RobustnessParamsResult parsed = proto::ParseRobustnessParams(*params.robustness_params);
     if (!parsed.ok()) {
       std::vector<proto::Problem> under;
-      for (const proto::Problem& p : parsed.problems) under.push_back({"/params" + p.pointer, p.message});
+      for (const proto::Problem& p : parsed.problems)
+        under.push_back({"/params" + p.pointer, p.message});
       return ErrorReply({error::kInvalidParams,
-                         "invalid params: the parameter document has a problem: " + proto::FormatProblem(under[0]),
+                         "invalid params: the parameter document has a problem: " +
+                             proto::FormatProblem(under[0]),
                          under});
     }
     robustness = std::move(*parsed.params);
@@ -261,7 +263,8 @@ Reply Methods::Robustness(const proto::TaskMethodParams& params,
   // Every trial's task is checked before any runs: a sampled value the task rejects is a problem of
   // the parameter (its pointer under /params).
   const proto::JsonParseResult canonical = proto::ParseJsonText(proto::TaskToJson(*task));
-  if (!canonical.ok()) return Reply::Error(error::kInternalError, "the canonical task does not parse");
+  if (!canonical.ok())
+    return Reply::Error(error::kInternalError, "the canonical task does not parse");
   std::vector<proto::TrialDocument> documents;
   std::vector<planner::Task> tasks;
   for (int k = 0; k < params.trials; ++k) {
@@ -281,7 +284,8 @@ Reply Methods::Robustness(const proto::TaskMethodParams& params,
         const bool in_document = !p.pointer.empty() && p.pointer[0] == '/';
         under.push_back({in_document ? "/params" + p.pointer : p.pointer, p.message});
       }
-      return ErrorReply({error::kInvalidParams, "invalid params: " + proto::FormatProblem(under[0]), under});
+      return ErrorReply(
+          {error::kInvalidParams, "invalid params: " + proto::FormatProblem(under[0]), under});
     }
     documents.push_back(std::move(trial));
     tasks.push_back(std::move(*trial_task));

@@ -59,7 +59,8 @@ TEST(Server, PingAndServerInfo) {
   EXPECT_EQ(r["limits"]["max_line_bytes"], 64 * 1024);
   EXPECT_EQ(r["load"], json({{"running", 0}, {"queued", 0}}));
   EXPECT_EQ(r["simulation_format"], "uamp.sim/1");
-  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate", "plan_and_simulate", "bench.run", "robustness", "cancel"}) {
+  for (const char* m : {"ping", "server.info", "task.validate", "plan", "simulate",
+                        "plan_and_simulate", "bench.run", "robustness", "cancel"}) {
     EXPECT_NE(std::find(r["methods"].begin(), r["methods"].end(), m), r["methods"].end()) << m;
   }
 }
@@ -189,7 +190,9 @@ TEST(Server, Robustness) {
   task["simulation"] = {{"duration_margin_s", 0.5}};
   const json plan = client.Call("plan", {{"task", task}}, 1, 600.0);
   ASSERT_TRUE(IsResult(plan, 1));
-  const json r = client.Call("robustness", {{"task", task}, {"plan", plan["result"]}, {"trials", 3}, {"seed", 9}}, 2, 600.0);
+  const json r =
+      client.Call("robustness",
+                  {{"task", task}, {"plan", plan["result"]}, {"trials", 3}, {"seed", 9}}, 2, 600.0);
   ASSERT_TRUE(IsResult(r, 2));
   const json& doc = r["result"];
   EXPECT_EQ(doc["format"], "uamp.robustness/1");
@@ -201,7 +204,8 @@ TEST(Server, Robustness) {
     json seeded = task;
     seeded["simulation"]["seed"] = trial["seed"];
     EXPECT_EQ(trial["sampled"]["/simulation/seed"], trial["seed"]);
-    const json sim = client.Call("simulate", {{"task", seeded}, {"plan", plan["result"]}}, 10 + k, 600.0);
+    const json sim =
+        client.Call("simulate", {{"task", seeded}, {"plan", plan["result"]}}, 10 + k, 600.0);
     ASSERT_TRUE(IsResult(sim, 10 + k));
     EXPECT_EQ(trial["status"], sim["result"]["status"]);
     EXPECT_EQ(trial["simulated_s"], sim["result"]["totals"]["simulated_s"]);
@@ -214,31 +218,46 @@ TEST(Server, Robustness) {
   // Without a plan the server plans first; a parameter's problem points into params.params.
   const json params = {{"format", "uamp.robustness-params/1"},
                        {"parameters", {{"/simulation/delay_s", {{"uniform", {0.01, 0.03}}}}}}};
-  const json varied = client.Call("robustness", {{"task", task}, {"trials", 2}, {"params", params}}, 3, 600.0);
+  const json varied =
+      client.Call("robustness", {{"task", task}, {"trials", 2}, {"params", params}}, 3, 600.0);
   ASSERT_TRUE(IsResult(varied, 3));
   for (const json& trial : varied["result"]["trial_outcomes"]) {
     EXPECT_GE(trial["sampled"]["/simulation/delay_s"].get<double>(), 0.01);
     EXPECT_LT(trial["sampled"]["/simulation/delay_s"].get<double>(), 0.03);
   }
-  const json unknown = client.Call(
-      "robustness",
-      {{"task", task}, {"plan", plan["result"]}, {"trials", 2}, {"params", {{"format", "uamp.robustness-params/1"}, {"parameters", {{"/simulation/gust", {{"fixed", 1}}}}}}}},
-      4);
+  const json unknown = client.Call("robustness",
+                                   {{"task", task},
+                                    {"plan", plan["result"]},
+                                    {"trials", 2},
+                                    {"params",
+                                     {{"format", "uamp.robustness-params/1"},
+                                      {"parameters", {{"/simulation/gust", {{"fixed", 1}}}}}}}},
+                                   4);
   ASSERT_TRUE(IsError(unknown, error::kInvalidParams, 4));
-  EXPECT_EQ(unknown["error"]["data"]["problems"][0]["pointer"], "/params/parameters/~1simulation~1gust") << unknown;
-  const json bad = client.Call(
-      "robustness",
-      {{"task", task}, {"plan", plan["result"]}, {"trials", 2}, {"params", {{"format", "uamp.robustness-params/1"}, {"parameters", {{"/simulation/delay_s", {{"uniform", {2, 1}}}}}}}}},
-      5);
+  EXPECT_EQ(unknown["error"]["data"]["problems"][0]["pointer"],
+            "/params/parameters/~1simulation~1gust")
+      << unknown;
+  const json bad =
+      client.Call("robustness",
+                  {{"task", task},
+                   {"plan", plan["result"]},
+                   {"trials", 2},
+                   {"params",
+                    {{"format", "uamp.robustness-params/1"},
+                     {"parameters", {{"/simulation/delay_s", {{"uniform", {2, 1}}}}}}}}},
+                  5);
   ASSERT_TRUE(IsError(bad, error::kInvalidParams, 5));
-  EXPECT_EQ(bad["error"]["data"]["problems"][0]["pointer"], "/params/parameters/~1simulation~1delay_s/uniform") << bad;
+  EXPECT_EQ(bad["error"]["data"]["problems"][0]["pointer"],
+            "/params/parameters/~1simulation~1delay_s/uniform")
+      << bad;
   const json no_trials = client.Call("robustness", {{"task", task}, {"trials", 0}}, 6);
   ASSERT_TRUE(IsError(no_trials, error::kInvalidParams, 6));
   EXPECT_EQ(no_trials["error"]["data"]["problems"][0]["pointer"], "/trials") << no_trials;
   const json bad_seed = client.Call("robustness", {{"task", task}, {"trials", 1}, {"seed", -1}}, 7);
   ASSERT_TRUE(IsError(bad_seed, error::kInvalidParams, 7));
   // Cancel stops a long run.
-  client.Send(test::Request("robustness", {{"task", task}, {"plan", plan["result"]}, {"trials", 100000}}, "long"));
+  client.Send(test::Request(
+      "robustness", {{"task", task}, {"plan", plan["result"]}, {"trials", 100000}}, "long"));
   WaitUntilRunning(server.port(), 1);
   client.Send(test::Request("cancel", {{"id", "long"}}, "c"));
   std::map<std::string, json> answers;

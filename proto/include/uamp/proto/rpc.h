@@ -25,8 +25,9 @@
 ///    plan_and_simulate: task, timeout_s; robustness: task, plan, trials, params, seed,
 ///    timeout_s), lack `task` (or simulate's `plan`, robustness's `trials`), have a `timeout_s`
 ///    that is not a number > 0, or (robustness) `trials` that is not an integer 1 …
-///    kMaxRobustnessRequestTrials or a `seed` that is not an integer 0 … 4294967295; `bench.run` whose params are not an object or have a
-///    `timeout_s` that is not a number > 0 (the rest of its params is read on a worker).
+///    kMaxRobustnessRequestTrials or a `seed` that is not an integer 0 … 4294967295; `bench.run`
+///    whose params are not an object or have a `timeout_s` that is not a number > 0 (the rest of
+///    its params is read on a worker).
 /// Where a check looks at the members of an object in turn (unknown members, unknown params), it
 /// takes them in key order, and the task and plan documents of a request are read in key order.
 /// A method outside the contract passes with its name only (the server answers it -32601).
