@@ -36,8 +36,9 @@ namespace uamp::proto {
 
 inline constexpr const char* kRobustnessParamsFormat = "uamp.robustness-params/1";
 inline constexpr const char* kRobustnessFormat = "uamp.robustness/1";
-/// The most trials one run may have (a server request's bound too).
-inline constexpr int kMaxRobustnessTrials = 1000000;
+/// The most trials one run of `uamp robustness` may have (every trial's task is built before any
+/// runs, so they are kept in memory).
+inline constexpr int kMaxRobustnessTrials = 100000;
 /// How many of the worst trials the summary lists.
 inline constexpr int kWorstTrials = 10;
 
