@@ -136,7 +136,7 @@ class RobustnessCommand : public Command {
         "written,\n"
         "1 when the plan failed or a trial's worker process died (the files are still written),\n"
         "2 on bad input (a task, plan or parameter with a problem, a sampled value the task "
-        "rejects).");
+        "rejects,\na plan that does not fit the task).");
     return sub;
   }
 
@@ -217,6 +217,14 @@ class RobustnessCommand : public Command {
     const std::vector<proto::TrialOutcome> outcomes = RunTrials(tasks, documents, *plan);
     const double wall_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // A plan that does not fit the task is bad input, as for `uamp simulate`.
+    for (const proto::TrialOutcome& t : outcomes) {
+      if (t.failure == "invalid") {
+        std::cerr << kName << ": trial " << t.trial << ": " << t.status << ": " << t.message
+                  << "\n";
+        return kExitBadInput;
+      }
+    }
 
     proto::RobustnessRun run;
     run.task_name = task->name;
@@ -333,6 +341,10 @@ class RobustnessCommand : public Command {
                   const planner::PlanResult& plan) const {
     sim::SimulationResult result;
     const proto::TrialOutcome outcome = Simulate(task, document, plan, &result);
+    if (outcome.failure == "invalid") {
+      std::cerr << kName << ": " << outcome.status << ": " << outcome.message << "\n";
+      return kExitBadInput;
+    }
     const std::filesystem::path dir(out_dir_);
     const std::string stem = "trial-" + std::to_string(document.trial);
     proto::SimulationJsonOptions options;
@@ -402,6 +414,7 @@ class RobustnessCommand : public Command {
       }
     }
     Progress progress("robustness");
+    progress.Set("trial 0/" + std::to_string(n));
     const auto start = std::chrono::steady_clock::now();
     auto record = [&](proto::TrialOutcome outcome) {
       const int index = outcome.trial - documents.front().trial;

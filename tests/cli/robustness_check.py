@@ -164,6 +164,10 @@ def main():
         check("--param /simulation/delay_s: the distribution is not JSON" in result.stderr, result.stderr)
         result = run([uamp, "robustness", str(task_path), "--trials", "2", "--trial", "2"], expect=2)
         check("--trial 2 is not one of the 2 trials" in result.stderr, result.stderr)
+        # A plan of another task is bad input, as for `uamp simulate`.
+        result = run([uamp, "robustness", str(source / "examples/drawer.json"), "--plan", str(out / "plan.json"),
+                      "--trials", "2", "--out", str(tmp / "misfit")], expect=2)
+        check(": invalid_" in result.stderr, f"a plan that does not fit: {result.stderr}")
         help_text = run([uamp, "robustness", "--help"]).stdout
         for option in ("--plan", "--trials", "--jobs", "--params", "--param", "--seed", "--out", "--trial"):
             check(option in help_text, f"--help lists {option}")
