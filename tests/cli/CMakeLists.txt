@@ -45,4 +45,11 @@ if(Python3_Interpreter_FOUND)
                      $<TARGET_FILE:uamp> ${PROJECT_SOURCE_DIR} ${goal_task})
     set_tests_properties(cli_goal_plan_equals_steps_${goal_task} PROPERTIES LABELS "cli;slow" TIMEOUT 900)
   endforeach()
+  # `uamp robustness` end to end on the bundled cabinet task: zero disturbance gives 100 % and each
+  # trial the numbers of `uamp simulate` with its seed; --jobs 1 and 2 write the same document; bad
+  # parameters exit 2 with their pointers.
+  add_test(NAME cli_robustness_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/robustness_check.py
+                   $<TARGET_FILE:uamp> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_robustness_test PROPERTIES LABELS cli TIMEOUT 1200)
 endif()
