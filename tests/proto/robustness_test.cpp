@@ -398,10 +398,39 @@ TEST(Robustness, SummaryDocumentsFollowTheSchema) {
   }
 }
 
+// The disturbance and mismatch options (wind velocity, gust, turbulence, mismatch) as parameters:
+// every sampled trial document is a valid task, with the values at their pointers.
+TEST(Robustness, DisturbanceParametersMakeValidTrialTasks) {
+  const Example& cabinet = Cabinet();
+  const RobustnessParamsResult params = ParseRobustnessParams(test::ReadFile(
+      test::SourceDir() + "/proto/examples/robustness/cabinet-disturbed-params.json"));
+  ASSERT_TRUE(params.ok());
+  for (int k = 0; k < 100; ++k) {
+    const TrialDocument trial =
+        MakeTrialDocument(cabinet.document, cabinet.canonical, *params.params, 3, k);
+    ASSERT_TRUE(trial.problems.empty()) << "trial " << k << ": " << FormatProblems(trial.problems);
+    const TaskParseResult parsed = ParseTask(trial.task_json, cabinet.context);
+    ASSERT_TRUE(parsed.ok()) << "trial " << k << ": " << FormatProblems(parsed.problems);
+    const Json doc = Json::parse(trial.task_json);
+    const Json& wind = doc["simulation"]["wind_velocity"];
+    EXPECT_GE(wind["gust"]["amplitude_m_s"].get<double>(), 0.0);
+    EXPECT_LT(wind["gust"]["amplitude_m_s"].get<double>(), 2.0);
+    EXPECT_EQ(wind["turbulence"]["sigma_m_s"].size(), 3u);
+    const double mass_scale = doc["simulation"]["mismatch"]["mass_scale"].get<double>();
+    EXPECT_GE(mass_scale, 0.9);
+    EXPECT_LE(mass_scale, 1.1);
+    EXPECT_EQ(parsed.task->simulation.mismatch.mass_scale, mass_scale);
+  }
+}
+
 TEST(Robustness, ParameterExamplesFollowTheSchemaAndParse) {
-  const std::string path = test::SourceDir() + "/proto/examples/robustness/cabinet-params.json";
-  EXPECT_EQ(ParamsSchema().Validate(Json::parse(test::ReadFile(path))), std::vector<std::string>{});
-  EXPECT_TRUE(ParseRobustnessParams(test::ReadFile(path)).ok());
+  for (const char* name : {"cabinet-params.json", "cabinet-disturbed-params.json"}) {
+    const std::string path = test::SourceDir() + "/proto/examples/robustness/" + name;
+    EXPECT_EQ(ParamsSchema().Validate(Json::parse(test::ReadFile(path))),
+              std::vector<std::string>{})
+        << name;
+    EXPECT_TRUE(ParseRobustnessParams(test::ReadFile(path)).ok()) << name;
+  }
   // What the reader rejects for its structure, the schema rejects too.
   for (
       const char* bad :
