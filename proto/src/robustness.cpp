@@ -97,7 +97,10 @@ std::optional<Distribution> ReadDistribution(const Json& value, const std::strin
   }
   Distribution d;
   d.json = value.dump();
-  const auto& [kind, body] = *value.items().begin();
+  // The key and value through the object's own iterator: a structured binding to
+  // *value.items().begin() would bind to a temporary that dies with the statement.
+  const std::string kind = value.begin().key();
+  const Json& body = value.begin().value();
   const std::string at = PointerAppend(pointer, kind);
   if (kind == "fixed") {
     d.kind = Distribution::Kind::kFixed;
