@@ -7,6 +7,8 @@ uamp_add_module(model
     src/kinematics.cpp
     src/vkc.cpp
     src/world.cpp
+    src/workspace.cpp
+    src/task_transform.cpp
     src/ik.cpp
     src/trajectory.cpp
     src/plan.cpp

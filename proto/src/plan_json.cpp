@@ -45,6 +45,7 @@ Json Metrics(const planner::StepMetrics& m) {
               {"goal_error", Number(m.goal_error)},
               {"waypoints", m.waypoints},
               {"retries", m.retries},
+              {"approach_candidates", m.approach_candidates},
               {"optimizer", m.optimizer},
               {"optimizer_outcome", m.optimizer_outcome}};
 }

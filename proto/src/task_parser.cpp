@@ -2,12 +2,14 @@
 // then paths, models and the step sequence. Every problem is collected; nothing stops at the first.
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "json_checks.h"
+#include "uamp/model/workspace.h"
 #include "uamp/model_io/mesh.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/task.h"
@@ -61,7 +63,9 @@ constexpr std::string_view kReleaseKeys[] = {"action", "retreat"};
 constexpr std::string_view kToleranceKeys[] = {"position", "orientation"};
 constexpr std::string_view kPlannerKeys[] = {
     "seed",         "sampler",         "sampling_time_s", "optimizer",           "waypoints",
-    "time_limit_s", "safety_distance", "velocity_weight", "acceleration_weight", "mode"};
+    "time_limit_s", "safety_distance", "velocity_weight", "acceleration_weight", "mode",
+    "workspace"};
+constexpr std::string_view kWorkspaceKeys[] = {"min", "max"};
 constexpr std::string_view kSimulationKeys[] = {"seed",    "duration_margin_s", "noise",
                                                 "delay_s", "wind",              "physics_step_s",
                                                 "allocation", "downwash"};
@@ -134,7 +138,10 @@ class TaskParser {
     CheckObjectModels();
     CheckSteps();
     if (!problems_->empty()) return std::nullopt;
-    return Assemble();
+    Task task = Assemble();
+    CheckWorkspace(task);
+    if (!problems_->empty()) return std::nullopt;
+    return task;
   }
 
  private:
@@ -584,6 +591,88 @@ class TaskParser {
       if (auto mode = check_.Enum(*x, "/planner/mode", planner::kPlanningModeNames, "mode", "modes")) {
         options.mode = *mode;
       }
+    }
+    if (const Json* x = Checker::Member(value, "workspace")) ParseWorkspace(*x);
+  }
+
+  // planner.workspace: {"min": [x, y, z], "max": [x, y, z]}, min < max on every axis.
+  void ParseWorkspace(const Json& value) {
+    const std::string p = "/planner/workspace";
+    if (!check_.Object(value, p, kWorkspaceKeys, R"(a box ({"min": [x, y, z], "max": [x, y, z]}))"))
+      return;
+    std::optional<Eigen::Vector3d> corner[2];
+    const char* kCorners[] = {"min", "max"};
+    for (int c = 0; c < 2; ++c) {
+      const Json* v =
+          check_.Required(value, p, kCorners[c], " (a corner [x, y, z] of the box, metres)");
+      if (v == nullptr) continue;
+      const std::string pc = p + "/" + kCorners[c];
+      if (auto xyz = check_.Vector3(*v, pc)) {
+        bool ok = true;
+        for (int i = 0; i < 3; ++i) {
+          if (std::abs((*xyz)[i]) > planner::kMaxWorkspaceCoordinate) {
+            check_.Report(PointerAppend(pc, static_cast<std::size_t>(i)),
+                          "expected a coordinate within ±" +
+                              FormatNumber(planner::kMaxWorkspaceCoordinate) + " m, got " +
+                              FormatNumber((*xyz)[i]));
+            ok = false;
+          }
+        }
+        if (ok) corner[c] = *xyz;
+      }
+    }
+    if (!corner[0] || !corner[1]) return;
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) {
+      if (!((*corner[0])[i] < (*corner[1])[i])) {
+        check_.Report(PointerAppend(p + "/max", static_cast<std::size_t>(i)),
+                      "expected max above min on every axis, got max " +
+                          FormatNumber((*corner[1])[i]) + " <= min " +
+                          FormatNumber((*corner[0])[i]) + " on " + std::string(1, "xyz"[i]));
+        ok = false;
+      }
+    }
+    if (ok) task_.planner.workspace = planner::WorkspaceBox{*corner[0], *corner[1]};
+  }
+
+  // An explicit workspace contains the start, every object's origin and every goal position.
+  void CheckWorkspace(const Task& task) {
+    if (!task.planner.workspace) return;
+    const planner::WorkspaceBox& box = *task.planner.workspace;
+    using Source = planner::WorkspacePoint::Source;
+    for (const planner::WorkspacePoint& point : planner::WorkspacePoints(task)) {
+      if (box.Contains(point.p_W)) continue;
+      std::string pointer, what;
+      const std::size_t i = static_cast<std::size_t>(std::max(point.index, 0));
+      switch (point.source) {
+        case Source::kStart:
+          pointer = "/start/base";
+          what = "the start base position";
+          break;
+        case Source::kObject:
+          pointer = PointerAppend("/scene", i) + "/pose";
+          what = "object " + Quote(task.scene[i].name);
+          break;
+        case Source::kGotoBase:
+          pointer = PointerAppend("/steps", i) + "/base";
+          what = "the base goal";
+          break;
+        case Source::kGotoEndEffector:
+          pointer = PointerAppend("/steps", i) + "/ee";
+          what = "the end-effector goal";
+          break;
+        case Source::kPlaceTarget:
+          pointer = PointerAppend("/steps", i) + "/pose";
+          what = "the place target";
+          break;
+      }
+      auto vec = [](const Eigen::Vector3d& v) {
+        return "[" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) +
+               "]";
+      };
+      check_.Report(pointer, what + " at " + vec(point.p_W) +
+                                 " is outside planner.workspace (min " + vec(box.min_W) + ", max " +
+                                 vec(box.max_W) + "); widen the workspace or move it inside");
     }
   }
 

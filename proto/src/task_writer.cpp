@@ -113,6 +113,10 @@ std::string TaskToJson(const planner::Task& task) {
                          {"velocity_weight", p.velocity_weight},
                          {"acceleration_weight", p.acceleration_weight},
                          {"mode", p.mode}};
+  if (p.workspace) {
+    json["planner"]["workspace"] =
+        Json{{"min", Vector(p.workspace->min_W)}, {"max", Vector(p.workspace->max_W)}};
+  }
   const planner::SimulationOptions& s = task.simulation;
   json["simulation"] = Json{{"seed", s.seed},
                             {"duration_margin_s", s.duration_margin_s},

@@ -585,6 +585,16 @@ class ClosedLoop {
     }
   }
 
+  // Whether "<object>/<joint>" names a continuous joint of a scene object's model.
+  bool IsContinuousJoint(const std::string& object_joint) const {
+    const std::size_t slash = object_joint.find('/');
+    if (slash == std::string::npos) return false;
+    const planner::SceneObject* object = task_.FindObject(object_joint.substr(0, slash));
+    if (object == nullptr || !object->model) return false;
+    const std::optional<int> joint = object->model->FindJoint(object_joint.substr(slash + 1));
+    return joint && object->model->joint(*joint).type == planner::JointType::kContinuous;
+  }
+
   double OrientationTolerance(int k) const {
     if (const auto* place = std::get_if<planner::PlaceStep>(&task_.steps[k])) {
       return place->tolerance.orientation;
@@ -636,6 +646,10 @@ class ClosedLoop {
       } else {
         s.measured = *value;
         s.error = std::abs(*value - sp.target_joint_value);
+        if (IsContinuousJoint(sp.target_joint)) {
+          // An angle: a whole turn away is on target.
+          s.error = std::abs(std::remainder(*value - sp.target_joint_value, 2.0 * M_PI));
+        }
         success = s.error <= sp.target_tolerance;
         message = sp.target_joint + " = " + Num(*value) + " (target " + Num(sp.target_joint_value) +
                   ", error " + Num(s.error) + ", tolerance " + Num(sp.target_tolerance) + ")";

@@ -14,3 +14,17 @@ add_dependencies(system_planner_seeds_test uamp)
 uamp_add_test(system_sim_tasks_test SOURCES sim_tasks_test.cpp LIBS uamp::sim uamp::planner uamp::proto
               LABELS "system;slow")
 target_compile_definitions(system_sim_tasks_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The bundled tasks moved by (±1 km, ±1 km, 0) and turned about z (exactly ±π among the turns),
+# planned and flown against the originals: a transformed task must have the original's step
+# outcomes (slow: each run plans and flies a whole task; the full sweep over seeds is
+# `uamp_invariance_bench --seeds 10 --transforms full`, bench/RESULTS.md "Invariance").
+add_executable(uamp_invariance_bench invariance_bench.cpp)
+target_link_libraries(uamp_invariance_bench PRIVATE uamp::sim uamp::planner uamp::proto uamp::warnings)
+target_compile_definitions(uamp_invariance_bench PRIVATE UAMP_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+foreach(task cabinet drawer bulb)
+  add_test(NAME system_invariance_${task} COMMAND uamp_invariance_bench --tasks ${task} --check)
+  set_tests_properties(system_invariance_${task} PROPERTIES LABELS "system;slow"
+                       ENVIRONMENT "UAMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
+uamp_add_test(system_frame_test SOURCES frame_test.cpp LIBS uamp::proto uamp::planner LABELS system)
+target_compile_definitions(system_frame_test PRIVATE UAMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -343,10 +343,13 @@ int Vkc::ObjectLink(int attachment, int object_link) const {
 
 Eigen::VectorXd Vkc::ToConfiguration(const Eigen::Isometry3d& X_W_base,
                                      const Eigen::Ref<const Eigen::VectorXd>& robot_q,
-                                     const std::vector<Eigen::VectorXd>& object_q) const {
+                                     const std::vector<Eigen::VectorXd>& object_q,
+                                     const Eigen::Vector3d& base_angles_near) const {
   UAMP_DEMAND(object_q.size() == object_link_index_.size(), "one joint vector per attachment");
   Eigen::VectorXd x(num_positions());
-  const Eigen::Matrix<double, 6, 1> base = BaseConfigurationFromPose(X_W_base);
+  Eigen::Matrix<double, 6, 1> near = Eigen::Matrix<double, 6, 1>::Zero();
+  near.tail<3>() = base_angles_near;
+  const Eigen::Matrix<double, 6, 1> base = BaseConfigurationFromPose(X_W_base, near);
   for (int i = 0; i < num_positions(); ++i) {
     const VkcVariable& v = variables_[i];
     switch (v.source) {

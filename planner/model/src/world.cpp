@@ -67,14 +67,15 @@ Vkc BuildVkc(const WorldState& world, const ChainRobot& robot, const ChainOption
     attachments.push_back(std::move(a));
   }
   // While something is held the gripper keeps its grip.
-  return Vkc::Build(robot, world.robot_q, attachments, options.base_limits,
+  return Vkc::Build(robot, world.robot_q, attachments,
+                    options.base_limits ? *options.base_limits : world.base_limits,
                     !world.held.empty(), options.frozen_robot_joints);
 }
 
 Eigen::VectorXd CurrentConfiguration(const WorldState& world, const Vkc& vkc) {
   std::vector<Eigen::VectorXd> object_q;
   for (const HeldObject& h : world.held) object_q.push_back(world.objects.at(h.object).q);
-  return vkc.ToConfiguration(world.X_W_base, world.robot_q, object_q);
+  return vkc.ToConfiguration(world.X_W_base, world.robot_q, object_q, world.base_angles);
 }
 
 void ApplyConfiguration(const Vkc& vkc, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -85,6 +86,7 @@ void ApplyConfiguration(const Vkc& vkc, const Eigen::Ref<const Eigen::VectorXd>&
   KinematicsData data = MakeKinematicsData(vkc.model());
   CalcForwardKinematics(vkc.model(), Eigen::Isometry3d::Identity(), x, &data);
   world->X_W_base = data.X_WL[vkc.base_link()];
+  for (int b = 0; b < 3; ++b) world->base_angles[b] = x[vkc.base_variables()[3 + b]];
   for (std::size_t k = 0; k < world->held.size(); ++k) {
     ObjectState& o = world->objects.at(world->held[k].object);
     o.q = object_q[k];

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "uamp/model/workspace.h"
 #include "uamp/model_io/scene_object_model.h"
 #include "uamp/model_io/urdf.h"
 
@@ -72,6 +73,8 @@ SceneInstance InstantiateScene(const Task& task) {
     state.movable = object.movable;
     world.objects.push_back(std::move(state));
   }
+  world.base_angles = CanonicalBaseAngles(world.X_W_base);
+  world.base_limits = TaskBaseLimits(TaskWorkspace(task, world.objects), world.base_angles);
   return scene;
 }
 

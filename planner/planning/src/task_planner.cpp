@@ -421,8 +421,7 @@ class TaskPlanner {
     Segment arm = std::move(segment);
     arm.decoupled_phase = true;
     const Eigen::VectorXd here = CurrentConfiguration(world_, BuildVkc(world_, robot_, arm.chain));
-    arm.chain.base_limits.lower = here.head<6>();
-    arm.chain.base_limits.upper = here.head<6>();
+    arm.chain.base_limits = BaseLimits{here.head<6>(), here.head<6>()};
     // The arm goes to the sampled goal configuration's arm values (a pose target could not be met
     // exactly with the base frozen a hair off that configuration's base pose).
     arm.goal.pose_targets.clear();
@@ -729,12 +728,52 @@ class TaskPlanner {
     PlanSegment(segment, step);
   }
 
+  // What a failed approach candidate must undo: the world, the step and the per-step counters.
+  struct Snapshot {
+    WorldState world;
+    StepPlan step;
+    int segment_index = 0;
+    int segments_done = 0;
+    double clearance_sum = 0.0;
+    int clearance_count = 0;
+    double obstacle_min = 0.0;
+    double obstacle_sum = 0.0;
+    int obstacle_count = 0;
+  };
+  Snapshot Save(const StepPlan& step) const {
+    return Snapshot{world_,           step,          segment_index_, segments_done_, clearance_sum_,
+                    clearance_count_, obstacle_min_, obstacle_sum_,  obstacle_count_};
+  }
+  // Restores `snapshot` but keeps the work the failed attempt cost in the step's metrics.
+  void Restore(const Snapshot& snapshot, StepPlan* step) {
+    const StepMetrics spent = step->metrics;
+    world_ = snapshot.world;
+    *step = snapshot.step;
+    step->metrics.sampling_time_s = spent.sampling_time_s;
+    step->metrics.optimization_time_s = spent.optimization_time_s;
+    step->metrics.sampled_segments = spent.sampled_segments;
+    step->metrics.valid_motions = spent.valid_motions;
+    step->metrics.invalid_motions = spent.invalid_motions;
+    step->metrics.retries = spent.retries;
+    segment_index_ = snapshot.segment_index;
+    segments_done_ = snapshot.segments_done;
+    clearance_sum_ = snapshot.clearance_sum;
+    clearance_count_ = snapshot.clearance_count;
+    obstacle_min_ = snapshot.obstacle_min;
+    obstacle_sum_ = snapshot.obstacle_sum;
+    obstacle_count_ = snapshot.obstacle_count;
+  }
+
   // A free segment to a pre-pose and a straight segment from there to the final pose, planned
   // backwards: final configurations are sampled first (closest to the current one first) and the
   // straight line is traced from each back to the pre-pose, until one reaches a pre-pose
   // configuration that the free segment may end at. The free segment then goes to exactly that
   // configuration, so the straight segment cannot be blocked by the arm posture the free segment
   // happened to end in. `to_pre`'s variable targets (the open gripper) hold along the line.
+  // A candidate whose traced line is blocked between its waypoints, or whose free segment or
+  // traced segment then fails, is set aside and the next final configuration tried: up to
+  // kApproachBatches batches of kApproachBatchSize IK solutions, each batch with its own seed
+  // (metrics.approach_candidates counts the candidates planned to).
   void PlanApproach(Segment to_pre, Segment straight, StepPlan* step) {
     CheckTime();
     auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, straight.chain));
@@ -744,40 +783,84 @@ class TaskPlanner {
     StepGoal final_goal = straight.goal;
     for (const auto& target : to_pre.goal.variable_targets) final_goal.variable_targets.push_back(target);
     StepGoal back_goal = to_pre.goal;
-    const Clock::time_point t0 = Clock::now();
-    std::string why_none;
-    const std::vector<Eigen::VectorXd> finals = SampleGoalConfigurations(
-        *final_checker, start, final_goal, 8, 400, SegmentSeed(0) ^ 0x5bd1e995u, &why_none);
-    std::string last_problem = why_none.empty() ? "no final configuration was found" : why_none;
-    std::vector<Eigen::VectorXd> traced;
-    for (const Eigen::VectorXd& x_final : finals) {
-      try {
-        std::vector<Eigen::VectorXd> back = StraightPathPreferRigid(*final_checker, x_final, back_goal);
-        if (!pre_checker->IsValid(back.back())) {
-          last_problem = "the pre-pose configuration is invalid: " + pre_checker->Explain(back.back());
+    std::vector<Eigen::VectorXd> seen;
+    std::optional<StepFailure> last_failure;
+    for (int batch = 0; batch < kApproachBatches; ++batch) {
+      const Clock::time_point t0 = Clock::now();
+      std::string why_none;
+      const std::uint32_t seed =
+          batch == 0 ? SegmentSeed(0) ^ 0x5bd1e995u : SegmentSeed(batch) ^ 0x27d4eb2fu;
+      std::vector<Eigen::VectorXd> finals = SampleGoalConfigurations(
+          *final_checker, start, final_goal, kApproachBatchSize, 400, seed, &why_none);
+      step->metrics.sampling_time_s += SecondsSince(t0);
+      for (const Eigen::VectorXd& x_final : finals) {
+        // A later batch may find the same solutions again.
+        bool known = false;
+        for (const Eigen::VectorXd& s : seen)
+          known = known || (s - x_final).cwiseAbs().maxCoeff() < 0.05;
+        if (known) continue;
+        seen.push_back(x_final);
+        CheckTime();
+        const Clock::time_point t1 = Clock::now();
+        std::vector<Eigen::VectorXd> traced;
+        try {
+          std::vector<Eigen::VectorXd> back =
+              StraightPathPreferRigid(*final_checker, x_final, back_goal);
+          if (!pre_checker->IsValid(back.back())) continue;
+          traced.assign(back.rbegin(), back.rend());
+        } catch (const StepFailure&) {
           continue;
         }
-        traced.assign(back.rbegin(), back.rend());
-        break;
-      } catch (const StepFailure& failure) {
-        last_problem = failure.message;
+        Eigen::VectorXd where;
+        const bool blocked = FirstInvalidSegment(*final_checker, traced, 0.005, &where) >= 0;
+        step->metrics.sampling_time_s += SecondsSince(t1);
+        if (blocked) {
+          last_failure = StepFailure{PlanStatus::kCollision, "the traced segment is blocked: " +
+                                                                 final_checker->Explain(where)};
+          continue;
+        }
+        ++step->metrics.approach_candidates;
+        const Snapshot snapshot = Save(*step);
+        try {
+          Segment pre = to_pre;
+          const Eigen::VectorXd& x_pre = traced.front();
+          pre.goal.variable_targets.clear();
+          for (int v = 0; v < vkc->num_positions(); ++v)
+            pre.goal.variable_targets.push_back({v, x_pre[v]});
+          pre.goal.variable_tolerance = 1e-3;
+          PlanSegment(std::move(pre), step);
+          Segment line = straight;
+          line.traced = std::move(traced);
+          PlanSegment(std::move(line), step);
+          return;
+        } catch (const StepFailure& failure) {
+          if (failure.status == PlanStatus::kCancelled || failure.status == PlanStatus::kTimeout) {
+            throw;
+          }
+          Restore(snapshot, step);
+          last_failure = failure;
+        }
       }
     }
-    step->metrics.sampling_time_s += SecondsSince(t0);
-    if (traced.empty()) {
-      // No traced line: plan forwards as before (the straight segment may still succeed).
-      PlanSegment(std::move(to_pre), step);
-      PlanSegment(std::move(straight), step);
-      return;
+    if (step->metrics.approach_candidates == 0) {
+      // No usable traced line: plan forwards (the straight segment may still succeed from where
+      // the free segment ends).
+      try {
+        PlanSegment(std::move(to_pre), step);
+        PlanSegment(std::move(straight), step);
+        return;
+      } catch (const StepFailure& failure) {
+        if (!last_failure || failure.status == PlanStatus::kCancelled ||
+            failure.status == PlanStatus::kTimeout) {
+          throw;
+        }
+        throw StepFailure{failure.status, failure.message + " (no traced approach was free: " +
+                                              last_failure->message + ")"};
+      }
     }
-    (void)last_problem;
-    const Eigen::VectorXd& x_pre = traced.front();
-    to_pre.goal.variable_targets.clear();
-    for (int v = 0; v < vkc->num_positions(); ++v) to_pre.goal.variable_targets.push_back({v, x_pre[v]});
-    to_pre.goal.variable_tolerance = 1e-3;
-    PlanSegment(std::move(to_pre), step);
-    straight.traced = std::move(traced);
-    PlanSegment(std::move(straight), step);
+    throw StepFailure{last_failure->status, last_failure->message + " (" +
+                                                std::to_string(step->metrics.approach_candidates) +
+                                                " approach candidates tried)"};
   }
 
   // The hand against every link of `object` (static or held). Empty when the object has no
@@ -950,7 +1033,14 @@ class TaskPlanner {
       throw StepFailure{PlanStatus::kInvalidTask, "joint '" + m.joint + "' of '" + m.object +
                                                       "' is not moved by the held link"};
     }
-    segment.goal.variable_targets = {{variable, chain.variables()[variable].sign * m.to}};
+    double to = chain.variables()[variable].sign * m.to;
+    if (chain.model().joint(chain.model().position_joint(variable)).type ==
+        JointType::kContinuous) {
+      // A continuous joint's target is an angle: reach it the short way from where the joint is.
+      const double now = CurrentConfiguration(world_, chain)[variable];
+      to = now + std::remainder(to - now, 2.0 * M_PI);
+    }
+    segment.goal.variable_targets = {{variable, to}};
     // The object's base rests on what it stands on (a cabinet on the floor) by design.
     segment.allowed = TouchingPairs(chain, CurrentConfiguration(world_, chain));
     segment.goal.variable_tolerance = m.tolerance;

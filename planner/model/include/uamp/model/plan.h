@@ -76,6 +76,10 @@ struct StepMetrics {
   double goal_error = 0.0;           ///< Largest goal error at the end [m or rad].
   int waypoints = 0;
   int retries = 0;                   ///< Attempts beyond the first.
+  /// Pick and place: the final configurations of the approach (IK solutions of the grasp or
+  /// placement pose) whose straight approach was traced and planned to, the one used included;
+  /// 0 for a step without an approach (PlanApproach, task_planner.cpp).
+  int approach_candidates = 0;
   std::string optimizer;             ///< The algorithm used, or "none".
   std::string optimizer_outcome;     ///< "optimized", "seed kept: …", or "".
 };

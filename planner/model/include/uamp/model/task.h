@@ -92,6 +92,12 @@ inline constexpr double kMaxDelay = 1.0;                 ///< [s] simulated sens
 inline constexpr double kMaxWind = 100.0;                ///< [N] each world-frame component.
 inline constexpr double kMaxObjectSize = 100.0;          ///< [m] box extents, radii, lengths.
 inline constexpr double kMaxMeshScale = 1000.0;          ///< each component.
+/// [m] The largest |coordinate| of a workspace box (planner.workspace): ±100 km, where double
+/// arithmetic still resolves a micrometre.
+inline constexpr double kMaxWorkspaceCoordinate = 1e5;
+/// [m] How far beyond the scene's extent, the start and the goals the derived workspace reaches
+/// (TaskWorkspace, workspace.h): room to fly around every object with the arm stretched out.
+inline constexpr double kWorkspaceMargin = 5.0;
 
 /// Tolerance of a pose goal: the goal is reached when the position error is at most `position` and the
 /// rotation angle between the reached and the target orientation is at most `orientation`.
@@ -229,6 +235,16 @@ inline const char* StepActionName(const Step& step) {
 // ---------------------------------------------------------------------------------------------------------
 // Options.
 
+/// An axis-aligned box of the world [m]: where the vehicle's base frame may go (planner.workspace).
+struct WorkspaceBox {
+  Eigen::Vector3d min_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_W = Eigen::Vector3d::Zero();
+  /// Whether p_W lies in the box (faces included).
+  bool Contains(const Eigen::Vector3d& p_W) const {
+    return (p_W.array() >= min_W.array()).all() && (p_W.array() <= max_W.array()).all();
+  }
+};
+
 struct PlannerOptions {
   std::uint32_t seed = 0;  ///< Same seed + same input = same result.
   std::string sampler = std::string(kDefaultSampler);      ///< One of kSamplerNames.
@@ -243,6 +259,10 @@ struct PlannerOptions {
   double velocity_weight = 5.0;      ///< Weight of Σ‖x_{t+1} − x_t‖², >= 0.
   double acceleration_weight = 5.0;  ///< Weight of Σ‖x_{t+1} − 2x_t + x_{t−1}‖², >= 0.
   std::string mode = "vkc";          ///< One of kPlanningModeNames.
+  /// The box the base frame stays in (the translation bounds of the virtual base). Unset: derived
+  /// from the scene (TaskWorkspace, workspace.h). When set it contains the start, every object's
+  /// origin and every goal position (the task parser checks), min_W < max_W on every axis.
+  std::optional<WorkspaceBox> workspace;
 };
 
 struct SimulationOptions {

@@ -57,7 +57,9 @@ struct BaseLimits {
   Eigen::Matrix<double, 6, 1> lower;
   Eigen::Matrix<double, 6, 1> upper;
   /// ±10 m translation; roll and yaw ±2π (so the vehicle can flip and turn without hitting a
-  /// bound); pitch ±1.4 rad (80°), clear of the Euler singularity at ±π/2.
+  /// bound); pitch ±1.4 rad (80°), clear of the Euler singularity at ±π/2. A task's chains use
+  /// TaskBaseLimits (workspace.h) instead: the task's workspace and angle ranges centred on its
+  /// start.
   static BaseLimits Default();
 };
 
@@ -145,10 +147,12 @@ class Vkc {
   const std::vector<int>& object_variables() const { return object_variables_; }
 
   /// The VKC configuration of a world state: base pose, robot joint values (robot q order) and
-  /// every attachment's object joint values (each in its own q order).
-  Eigen::VectorXd ToConfiguration(const Eigen::Isometry3d& X_W_base,
-                                  const Eigen::Ref<const Eigen::VectorXd>& robot_q,
-                                  const std::vector<Eigen::VectorXd>& object_q) const;
+  /// every attachment's object joint values (each in its own q order). The base's roll and yaw
+  /// are unwrapped nearest to `base_angles_near` [roll, pitch, yaw] (BaseConfigurationFromPose).
+  Eigen::VectorXd ToConfiguration(
+      const Eigen::Isometry3d& X_W_base, const Eigen::Ref<const Eigen::VectorXd>& robot_q,
+      const std::vector<Eigen::VectorXd>& object_q,
+      const Eigen::Vector3d& base_angles_near = Eigen::Vector3d::Zero()) const;
   /// Writes the robot's and the objects' joint values that `x` sets (others are left as they are).
   void FromConfiguration(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::VectorXd* robot_q,
                          std::vector<Eigen::VectorXd>* object_q) const;

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,13 @@ struct HeldObject {
 
 struct WorldState {
   Eigen::Isometry3d X_W_base = Eigen::Isometry3d::Identity();  ///< Vehicle body frame in world.
+  /// The base's roll, pitch and yaw [rad] as last planned. X_W_base fixes them only up to whole
+  /// turns; CurrentConfiguration unwraps the base angles nearest to these, so a task's base
+  /// angles run on continuously from segment to segment and step to step (a step never starts a
+  /// whole turn away from where the previous one ended). ApplyConfiguration keeps them.
+  Eigen::Vector3d base_angles = Eigen::Vector3d::Zero();
+  /// The virtual base's limits: where the base may go in this task (TaskBaseLimits, workspace.h).
+  BaseLimits base_limits = BaseLimits::Default();
   Eigen::VectorXd robot_q;                                      ///< Robot model's q order.
   std::vector<ObjectState> objects;
   std::vector<HeldObject> held;  ///< A stack: the last one is at the chain's tip.
@@ -63,7 +71,8 @@ struct ChainOptions {
   /// Close the chain at the last held object's base (it must stay where it is).
   bool closed_chain = false;
   Eigen::Matrix<double, 6, 1> chain_weights = Eigen::Matrix<double, 6, 1>::Ones();
-  BaseLimits base_limits = BaseLimits::Default();
+  /// The virtual base's limits; unset: the world's (WorldState::base_limits).
+  std::optional<BaseLimits> base_limits;
   /// Robot joints whose range shrinks to their current value (Vkc::Build's frozen_joints).
   std::vector<std::string> frozen_robot_joints;
 };

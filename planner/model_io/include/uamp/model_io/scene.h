@@ -24,7 +24,8 @@ struct SceneInstance {
   /// The state before the first step: X_W_base = the start base pose X_WB; robot_q = the model's
   /// home values overridden by the start joints; one ObjectState per scene object, in Task::scene
   /// order (model, q = home overridden by the object's joints, parent the world, X_P_root = X_WO,
-  /// movable); nothing held.
+  /// movable); nothing held; base_angles = CanonicalBaseAngles(X_WB); base_limits =
+  /// TaskBaseLimits(TaskWorkspace(task, objects), base_angles) (workspace.h).
   WorldState start;
   /// What the plan result reports before anything else, in this order: the robot URDF's import
   /// warnings (when the task did not carry the model), the task's own warnings, then each URDF

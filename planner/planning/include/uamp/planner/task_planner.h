@@ -24,7 +24,17 @@
 /// backwards: final configurations are sampled first, the straight line is traced from each back
 /// to the pre-pose, and the free segment goes to exactly where the traced line starts. Straight
 /// lines are traced by IK with the arm frozen first (the vehicle carries the rigid arm along the
-/// line), then with the whole chain.
+/// line), then with the whole chain. A candidate whose traced line is blocked (checked densely), or
+/// whose free segment or straight segment fails, is set aside (the world and the step as before it)
+/// and the next final configuration is tried, up to kApproachBatches × kApproachBatchSize; the
+/// step's metrics.approach_candidates counts those planned to.
+///
+/// Frames: nothing assumes where the scene is or which way it faces. The virtual base's bounds are
+/// the task's workspace (uamp/model/workspace.h) and its roll and yaw ranges are centred on the
+/// start's; the base angles run on continuously over the task (WorldState::base_angles), so no
+/// segment or step starts a whole turn away from where the previous one ended, and a start yaw
+/// written as π or as −π plans alike. A continuous object joint's move_joint target is reached the
+/// short way.
 /// Contacts by design are allowed during the segments that make them: the hand against the object
 /// being grasped or released during the approach, closing, opening and retreat; the held object and
 /// the hand against whatever the object touches at the start of a lift or the end of a placement.
@@ -47,6 +57,10 @@ inline constexpr double kLiftHeight = 0.05;        ///< [m] lift after grasping 
 inline constexpr double kPlaceClearance = 0.03;    ///< [m] pre-place height above the target.
 inline constexpr double kStraightDistance = 0.06;  ///< [m] straight final segment of `place`.
 inline constexpr int kAttemptsPerSegment = 4;      ///< Sampling/optimisation attempts (seeds).
+/// A pick's or place's approach: IK solutions of the final pose sampled per batch, and batches at
+/// most, before the step fails (each candidate's straight line is traced and planned to in turn).
+inline constexpr int kApproachBatchSize = 8;
+inline constexpr int kApproachBatches = 2;
 /// Wall-clock cap of one segment's optimisation stage [s] (within the task's time limit). Its
 /// budget is NLopt's evaluation count; reaching this cap first keeps the segment's OMPL path (the
 /// step goes on; its optimizer_outcome says "seed kept: …"), as a failed solve does. A solve that
