@@ -529,10 +529,12 @@ struct PhysicsWorld::Impl {
     const double max_v2 = options.max_speed * options.max_speed;
     const double max_w2 = options.max_angular_speed * options.max_angular_speed;
     for (dBodyID body : bodies) {
-      const dReal* p = dBodyGetPosition(body);
+      const dReal* p_W = dBodyGetPosition(body);
       const dReal* v = dBodyGetLinearVel(body);
       const dReal* w = dBodyGetAngularVel(body);
       const dReal* q = dBodyGetQuaternion(body);
+      const double p[3] = {p_W[0] - options.runaway_centre_W.x(), p_W[1] - options.runaway_centre_W.y(),
+                           p_W[2] - options.runaway_centre_W.z()};
       const double p2 = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
       const double v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
       const double w2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
@@ -547,7 +549,7 @@ struct PhysicsWorld::Impl {
     for (std::size_t b = 0; b < bodies.size(); ++b) {
       dBodyID body = bodies[b];
       const std::string& name = body_names[b];
-      const Eigen::Vector3d p = ToEigen(dBodyGetPosition(body));
+      const Eigen::Vector3d p = ToEigen(dBodyGetPosition(body)) - options.runaway_centre_W;
       const Eigen::Vector3d v = ToEigen(dBodyGetLinearVel(body));
       const Eigen::Vector3d w = ToEigen(dBodyGetAngularVel(body));
       const dReal* quat = dBodyGetQuaternion(body);
@@ -556,7 +558,7 @@ struct PhysicsWorld::Impl {
                           std::isfinite(quat[2]) && std::isfinite(quat[3]);
       if (!finite) return "the state of '" + name + "' is not finite";
       if (p.norm() > options.max_distance) {
-        return "'" + name + "' is " + std::to_string(p.norm()) + " m from the origin";
+        return "'" + name + "' is " + std::to_string(p.norm()) + " m from the scene's centre";
       }
       if (v.norm() > options.max_speed) {
         return "'" + name + "' moves at " + std::to_string(v.norm()) + " m/s";

@@ -18,6 +18,7 @@
 #include "uamp/model/math.h"
 #include "uamp/model/plan_variables.h"
 #include "uamp/model/vkc.h"
+#include "uamp/model/workspace.h"
 #include "uamp/model_io/scene.h"
 
 namespace uamp::sim {
@@ -225,6 +226,8 @@ class ClosedLoop {
     physics_options.wind_W = so.wind_W;
     physics_options.downwash = so.downwash;
     scene_ = planner::InstantiateScene(task_);
+    const planner::WorkspaceBox workspace = planner::TaskWorkspace(task_, scene_.start.objects);
+    physics_options.runaway_centre_W = 0.5 * (workspace.min_W + workspace.max_W);
     physics_ = std::make_unique<PhysicsWorld>(scene_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
     control::VehicleControllerOptions vehicle_options = options_.vehicle;

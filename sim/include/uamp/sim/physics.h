@@ -66,7 +66,11 @@ struct PhysicsOptions {
   /// Runaway bounds: beyond these the world counts as diverged.
   double max_speed = 50.0;               ///< [m/s] any body.
   double max_angular_speed = 500.0;      ///< [rad/s] any body.
-  double max_distance = 1000.0;          ///< [m] any body from the origin.
+  double max_distance = 1000.0;          ///< [m] any body from `runaway_centre_W`.
+  /// [m] Where max_distance is measured from: the world origin by default; the simulator sets the
+  /// centre of the task's workspace (uamp/model/workspace.h), so a scene far from the origin is
+  /// no runaway.
+  Eigen::Vector3d runaway_centre_W = Eigen::Vector3d::Zero();
 };
 
 /// Measured gimbal angles and rates of one generator (the encoders of the passive joints).
