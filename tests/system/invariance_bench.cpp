@@ -1,8 +1,9 @@
 // `uamp_invariance_bench [--tasks cabinet,drawer,bulb] [--seeds N] [--first-seed S]
-//                        [--transforms quick|full] [--check]`
+//                        [--transforms pi|quick|full|none] [--transform x,y,yaw]... [--check]`
 //
 // Each bundled task, and the same task moved and turned rigidly (planner::TransformTask: scene,
-// start and goals) by translations of (±1 km, ±1 km, 0) and turns about z including exactly ±π, is
+// start and goals) by translations of (±1 km, ±1 km, 0) and turns about z including exactly ±π
+// (Transforms below; --transform adds one), is
 // planned and flown in closed loop (PlanTask then Simulate, the task's own simulation options) for
 // planner seeds S … S+N−1. Prints, per task and transform, how many seeds planned and how many
 // planned and flew, and the grouped failure reasons; with --check, exits 1 when a transformed
@@ -34,18 +35,21 @@ struct Transform {
   double yaw;
 };
 
+// The frames: "pi" the translations by (±1 km, +1 km) with turns of exactly ±π; "quick" those and
+// turns by −2.0 rad (with (−1 km, −1 km)) and π/2; "full" those, a turn by 0.7 rad (with
+// (+1 km, −1 km)) and a translation by (+10 km, −10 km).
 std::vector<Transform> Transforms(const std::string& which) {
-  const std::vector<Transform> quick = {
-      {"(+1 km, +1 km) yaw +pi", {1000.0, 1000.0, 0.0}, M_PI},
-      {"(-1 km, +1 km) yaw -pi", {-1000.0, 1000.0, 0.0}, -M_PI},
-      {"(+1 km, -1 km) yaw 0.7", {1000.0, -1000.0, 0.0}, 0.7},
-  };
-  if (which == "quick") return quick;
-  std::vector<Transform> full = quick;
-  full.push_back({"(-1 km, -1 km) yaw -2.0", {-1000.0, -1000.0, 0.0}, -2.0});
-  full.push_back({"(0, 0) yaw +pi/2", {0.0, 0.0, 0.0}, M_PI / 2});
-  full.push_back({"(+10 km, -10 km) yaw 0", {1e4, -1e4, 0.0}, 0.0});
-  return full;
+  std::vector<Transform> frames;
+  if (which == "none") return frames;
+  frames.push_back({"(+1 km, +1 km) yaw +pi", {1000.0, 1000.0, 0.0}, M_PI});
+  frames.push_back({"(-1 km, +1 km) yaw -pi", {-1000.0, 1000.0, 0.0}, -M_PI});
+  if (which == "pi") return frames;
+  frames.push_back({"(-1 km, -1 km) yaw -2.0", {-1000.0, -1000.0, 0.0}, -2.0});
+  frames.push_back({"(0, 0) yaw +pi/2", {0.0, 0.0, 0.0}, M_PI / 2});
+  if (which == "quick") return frames;
+  frames.push_back({"(+1 km, -1 km) yaw 0.7", {1000.0, -1000.0, 0.0}, 0.7});
+  frames.push_back({"(+10 km, -10 km) yaw 0", {1e4, -1e4, 0.0}, 0.0});
+  return frames;
 }
 
 // One run: each step's plan status and flight success, and why the run failed (empty: it planned
@@ -111,6 +115,7 @@ int main(int argc, char** argv) {
   int first_seed = -1;  // -1: the task's own seed first
   std::string transforms = "quick";
   bool check = false;
+  std::vector<Transform> extra;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -130,10 +135,20 @@ int main(int argc, char** argv) {
       first_seed = std::atoi(value().c_str());
     } else if (arg == "--transforms") {
       transforms = value();
-      if (transforms != "quick" && transforms != "full") {
-        std::cerr << "--transforms is quick or full\n";
+      if (transforms != "pi" && transforms != "quick" && transforms != "full" &&
+          transforms != "none") {
+        std::cerr << "--transforms is pi, quick, full or none\n";
         return 2;
       }
+    } else if (arg == "--transform") {
+      // One more frame: "x,y,yaw" (m, m, rad).
+      double x = 0, y = 0, yaw = 0;
+      if (std::sscanf(value().c_str(), "%lf,%lf,%lf", &x, &y, &yaw) != 3) {
+        std::cerr << "--transform is x,y,yaw\n";
+        return 2;
+      }
+      extra.push_back({"(" + std::to_string(x) + ", " + std::to_string(y) + ") yaw " + std::to_string(yaw),
+                       {x, y, 0.0}, yaw});
     } else if (arg == "--check") {
       check = true;
     } else {
@@ -155,6 +170,7 @@ int main(int argc, char** argv) {
     }
     std::vector<Transform> frames = {{"original", Eigen::Vector3d::Zero(), 0.0}};
     for (const Transform& t : Transforms(transforms)) frames.push_back(t);
+    for (const Transform& t : extra) frames.push_back(t);
     std::vector<std::vector<Outcome>> outcomes(frames.size());
     for (int s = 0; s < seeds; ++s) {
       uamp::planner::Task base = *parsed.task;
