@@ -234,7 +234,7 @@ std::vector<RuleCase> MakeCases() {
   c.push_back({"planner_not_object", Set("/planner", "RRTConnect"),
                {R"(/planner: expected an object, got "RRTConnect")"}});
   c.push_back({"planner_unknown_key", Set("/planner/planner", "RRT"),
-               {R"(/planner/planner: unknown key "planner" (valid keys: seed, sampler, sampling_time_s, optimizer, waypoints, time_limit_s, safety_distance, velocity_weight, acceleration_weight, mode))"}});
+               {R"(/planner/planner: unknown key "planner" (valid keys: seed, sampler, sampling_time_s, optimizer, waypoints, time_limit_s, safety_distance, velocity_weight, acceleration_weight, mode, workspace))"}});
   c.push_back({"seed_not_integer", Set("/planner/seed", 1.5), {"/planner/seed: expected an integer, got 1.5"}});
   c.push_back({"seed_not_number", Set("/planner/seed", "1"), {R"(/planner/seed: expected an integer, got "1")"}});
   c.push_back({"seed_negative", Set("/planner/seed", -1),
