@@ -773,7 +773,8 @@ class TaskPlanner {
   // A candidate whose traced line is blocked between its waypoints, or whose free segment or
   // traced segment then fails, is set aside and the next final configuration tried: up to
   // kApproachBatches batches of kApproachBatchSize IK solutions, each batch with its own seed
-  // (metrics.approach_candidates counts the candidates planned to).
+  // (metrics.approach_candidates counts the candidates planned to; a failure's message also
+  // gives how many final configurations were traced).
   void PlanApproach(Segment to_pre, Segment straight, StepPlan* step) {
     CheckTime();
     auto vkc = std::make_shared<const Vkc>(BuildVkc(world_, robot_, straight.chain));
@@ -785,6 +786,7 @@ class TaskPlanner {
     StepGoal back_goal = to_pre.goal;
     std::vector<Eigen::VectorXd> seen;
     std::optional<StepFailure> last_failure;
+    int traced_count = 0;  // final configurations whose straight line was traced
     for (int batch = 0; batch < kApproachBatches; ++batch) {
       const Clock::time_point t0 = Clock::now();
       std::string why_none;
@@ -800,6 +802,7 @@ class TaskPlanner {
           known = known || (s - x_final).cwiseAbs().maxCoeff() < 0.05;
         if (known) continue;
         seen.push_back(x_final);
+        ++traced_count;
         CheckTime();
         const Clock::time_point t1 = Clock::now();
         std::vector<Eigen::VectorXd> traced;
@@ -842,6 +845,9 @@ class TaskPlanner {
         }
       }
     }
+    const std::string tried = std::to_string(step->metrics.approach_candidates) +
+                              " approach candidates tried, " + std::to_string(traced_count) +
+                              " final configurations traced";
     if (step->metrics.approach_candidates == 0) {
       // No usable traced line: plan forwards (the straight segment may still succeed from where
       // the free segment ends).
@@ -850,17 +856,15 @@ class TaskPlanner {
         PlanSegment(std::move(straight), step);
         return;
       } catch (const StepFailure& failure) {
-        if (!last_failure || failure.status == PlanStatus::kCancelled ||
-            failure.status == PlanStatus::kTimeout) {
+        if (failure.status == PlanStatus::kCancelled || failure.status == PlanStatus::kTimeout) {
           throw;
         }
-        throw StepFailure{failure.status, failure.message + " (no traced approach was free: " +
-                                              last_failure->message + ")"};
+        throw StepFailure{failure.status,
+                          failure.message + " (" + tried + ", none traced free" +
+                              (last_failure ? ": " + last_failure->message : std::string()) + ")"};
       }
     }
-    throw StepFailure{last_failure->status, last_failure->message + " (" +
-                                                std::to_string(step->metrics.approach_candidates) +
-                                                " approach candidates tried)"};
+    throw StepFailure{last_failure->status, last_failure->message + " (" + tried + ")"};
   }
 
   // The hand against every link of `object` (static or held). Empty when the object has no
