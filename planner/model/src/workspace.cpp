@@ -83,7 +83,12 @@ WorkspaceBox TaskWorkspace(const Task& task, const std::vector<ObjectState>& obj
     }
   }
   const Eigen::Vector3d margin = Eigen::Vector3d::Constant(kWorkspaceMargin);
-  return WorkspaceBox{box.min_W - margin, box.max_W + margin};
+  // Never beyond the bound of an explicit box: a start or an object 1e300 m away stays outside
+  // the base's limits (an invalid start) instead of making them meaningless.
+  const Eigen::Vector3d bound = Eigen::Vector3d::Constant(kMaxWorkspaceCoordinate);
+  const Eigen::Vector3d min_W = (box.min_W - margin).cwiseMax(-bound).cwiseMin(bound - margin);
+  const Eigen::Vector3d max_W = (box.max_W + margin).cwiseMin(bound).cwiseMax(min_W + margin);
+  return WorkspaceBox{min_W, max_W};
 }
 
 BaseLimits TaskBaseLimits(const WorkspaceBox& box, const Eigen::Vector3d& start_angles) {

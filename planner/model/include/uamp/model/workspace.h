@@ -9,7 +9,8 @@
 /// The box is the task's planner.workspace when set; otherwise it is derived: the axis-aligned
 /// bounding box of the start base position, every goal position (goto base and end-effector
 /// goals, place targets) and every collision shape of every scene object at its start state
-/// (each shape as its bounding sphere), grown by kWorkspaceMargin on every side.
+/// (each shape as its bounding sphere), grown by kWorkspaceMargin on every side, and kept within
+/// ±kMaxWorkspaceCoordinate (a start 1e300 m away is then outside the base's limits).
 ///
 /// Frames and units as in task.h: W the world (z up), metres and radians.
 
