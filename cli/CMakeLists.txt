@@ -7,6 +7,8 @@ add_executable(uamp
   src/validate_command.cpp
   src/plan_command.cpp
   src/bench_command.cpp
+  src/generate_command.cpp
+  src/generated_suite.cpp
   src/plan_summary.cpp
   src/sim_summary.cpp
   src/simulate_command.cpp

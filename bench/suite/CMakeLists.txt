@@ -5,4 +5,5 @@ uamp_add_module(bench_suite
   SOURCES
     src/benchmark.cpp
     src/suite.cpp
+    src/generator.cpp
   PUBLIC_DEPS uamp::planner uamp::model)

@@ -28,10 +28,11 @@
 #include <vector>
 
 #include "command.h"
+#include "generated_suite.h"
 #include "output_file.h"
 #include "rpc_client.h"
-#include "token_file.h"
 #include "task_input.h"
+#include "token_file.h"
 #include "uamp/bench/benchmark.h"
 #include "uamp/bench/suite.h"
 #include "uamp/planner/sampling.h"
@@ -574,8 +575,9 @@ class BenchCommand : public Command {
     sub->add_option("--suite", options_.suite,
                     "paper: every step of the bundled tasks; clutter: free "
                     "flights through walls and pillars; full: both plus "
-                    "randomised task variants")
-        ->check(CLI::IsMember({"paper", "clutter", "full"}))
+                    "randomised task variants; generated: --tasks N generated tasks "
+                    "(uamp generate) planned and flown")
+        ->check(CLI::IsMember({"paper", "clutter", "full", "generated"}))
         ->capture_default_str();
     sub->add_option("--runs", options_.runs, "Runs per configuration and problem")
         ->check(CLI::Range(1, 1000))
@@ -602,7 +604,8 @@ class BenchCommand : public Command {
                     "Keep only the first N problems (0: all)")
         ->check(CLI::Range(0, 100000));
     tasks_option_ = sub->add_option("--tasks", tasks_dir_,
-                                    "Folder of the bundled tasks (default: <data>/examples)");
+                                    "Folder of the bundled tasks (default: <data>/examples); "
+                                    "with --suite generated: the number of tasks (default 200)");
     sub->add_option("--task-runs", options_.task_runs,
                     "Whole-task closed-loop runs per bundled task and configuration (paper and "
                     "full suites; default: as --runs; 0: none)")
@@ -655,6 +658,7 @@ class BenchCommand : public Command {
 
   int Run() override {
     if (merge_->parsed()) return Merge();
+    if (options_.suite == "generated") return Generated();
     const Clock::time_point start = Clock::now();
     for (const CLI::Option* option : factor_options_)
       options_.explicit_factors |= option->count() > 0;
@@ -690,8 +694,8 @@ class BenchCommand : public Command {
                         (token_.empty() ? "it needs one (--token-file)" : "it is not its token"));
       }
       if (info->find("\"protocol_version\"") == std::string::npos) {
-        return BadInput("the answer of " + endpoint_ + " to server.info is not a uamp server's: " +
-                        info->substr(0, 200));
+        return BadInput("the answer of " + endpoint_ +
+                        " to server.info is not a uamp server's: " + info->substr(0, 200));
       }
     }
 
@@ -817,6 +821,28 @@ class BenchCommand : public Command {
   static int BadInput(const std::string& why) {
     std::cerr << "uamp bench: " << why << "\n";
     return kExitBadInput;
+  }
+
+  // --suite generated: the generated tasks planned and flown (generated_suite.h).
+  int Generated() {
+    if (!endpoint_.empty() || !shard_.empty()) {
+      return BadInput("--suite generated runs locally (no --endpoint or --shard)");
+    }
+    GeneratedSuiteOptions options;
+    options.seed = options_.seed;
+    options.jobs = jobs_;
+    options.out = out_;
+    if (tasks_option_->count() > 0) {
+      try {
+        std::size_t used = 0;
+        options.tasks = std::stoi(tasks_dir_, &used);
+        if (used != tasks_dir_.size() || options.tasks < 1 || options.tasks > 100000) throw 0;
+      } catch (...) {
+        return BadInput("--tasks '" + tasks_dir_ +
+                        "': with --suite generated, the number of tasks (1 ... 100000)");
+      }
+    }
+    return RunGeneratedSuite(options);
   }
 
   int Merge() {

@@ -1,5 +1,6 @@
-// Parsing and validation of the task document uamp.task/1: structure first (every field of the document),
-// then paths, models and the step sequence. Every problem is collected; nothing stops at the first.
+// Parsing and validation of the task document uamp.task/1: structure first (every field of the
+// document), then paths, models and the step sequence. Every problem is collected; nothing stops at
+// the first.
 
 #include <algorithm>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "json_checks.h"
+#include "uamp/model/workspace.h"
 #include "uamp/model_io/mesh.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/task.h"
@@ -86,7 +88,9 @@ constexpr std::string_view kPlannerKeys[] = {"seed",
                                              "acceleration_weight",
                                              "mode",
                                              "symbolic_search",
-                                             "goal_attempts"};
+                                             "goal_attempts",
+                                             "workspace"};
+constexpr std::string_view kWorkspaceKeys[] = {"min", "max"};
 constexpr std::string_view kSimulationKeys[] = {"seed",
                                                 "duration_margin_s",
                                                 "noise",
@@ -138,8 +142,8 @@ struct DraftGoal {
 
 struct DraftStep {
   std::string pointer;
-  std::string action;        // Empty when the action itself is invalid.
-  std::optional<Step> step;  // Set when every field is structurally valid.
+  std::string action;           // Empty when the action itself is invalid.
+  std::optional<Step> step;     // Set when every field is structurally valid.
   std::optional<bool> release;  // place: the release flag, when readable.
 };
 
@@ -176,7 +180,8 @@ std::vector<std::string> SettableJointNames(const Model& model) {
 
 class TaskParser {
  public:
-  TaskParser(const TaskContext& context, std::vector<Problem>* problems, std::vector<Problem>* warnings)
+  TaskParser(const TaskContext& context, std::vector<Problem>* problems,
+             std::vector<Problem>* warnings)
       : context_(context), problems_(problems), warnings_(warnings), check_(problems) {
     load_model_ = context.load_model ? context.load_model : DefaultModelLoader(context.data_dir);
   }
@@ -190,16 +195,20 @@ class TaskParser {
     CheckSteps();
     CheckGoals();
     if (!problems_->empty()) return std::nullopt;
-    return Assemble();
+    Task task = Assemble();
+    CheckWorkspace(task);
+    if (!problems_->empty()) return std::nullopt;
+    return task;
   }
 
  private:
-  // --- Structure ------------------------------------------------------------------------------------
+  // --- Structure
+  // ------------------------------------------------------------------------------------
 
   void ParseStructure(const Json& document) {
     if (!check_.Object(document, "", kTopKeys, "the document to be a JSON object")) return;
-    if (const Json* format = check_.Required(document, "", "format",
-                                             " (the first key of a task is \"format\": \"uamp.task/1\")")) {
+    if (const Json* format = check_.Required(
+            document, "", "format", " (the first key of a task is \"format\": \"uamp.task/1\")")) {
       if (!format->is_string()) {
         check_.Report("/format", "expected the string \"uamp.task/1\", got " + Describe(*format));
       } else if (format->get<std::string>() != kTaskFormat) {
@@ -224,11 +233,12 @@ class TaskParser {
     }
     if (const Json* places = Checker::Member(document, "places")) ParsePlaces(*places);
     if (const Json* planner = Checker::Member(document, "planner")) ParsePlanner(*planner);
-    if (const Json* simulation = Checker::Member(document, "simulation")) ParseSimulation(*simulation);
+    if (const Json* simulation = Checker::Member(document, "simulation"))
+      ParseSimulation(*simulation);
     if (const Json* extensions = Checker::Member(document, "extensions")) {
       if (!extensions->is_object()) {
-        check_.Report("/extensions", "expected an object (its content is free), got " +
-                                         Describe(*extensions));
+        check_.Report("/extensions",
+                      "expected an object (its content is free), got " + Describe(*extensions));
       } else {
         task_.extensions_json = extensions->dump();
       }
@@ -257,8 +267,8 @@ class TaskParser {
           return;
         }
       }
-      check_.Report("/robot", "unknown robot " + Quote(name) + " (built-in robots: " +
-                                  JoinNames(builtin_names) +
+      check_.Report("/robot", "unknown robot " + Quote(name) +
+                                  " (built-in robots: " + JoinNames(builtin_names) +
                                   R"(; for your own model write {"urdf": "path/to/robot.urdf"}))");
       return;
     }
@@ -360,12 +370,15 @@ class TaskParser {
     }
     check_.Object(value, pointer, keys, "an object", kind_context);
 
-    if (const Json* name = check_.Required(value, pointer, "name", " (every scene object needs a unique name)")) {
+    if (const Json* name =
+            check_.Required(value, pointer, "name", " (every scene object needs a unique name)")) {
       const std::string name_pointer = pointer + "/name";
       if (auto text = check_.String(*name, name_pointer)) {
         if (text->find('/') != std::string::npos) {
-          check_.Report(name_pointer, "object names must not contain '/' (it separates object and link "
-                                      "in \"into\"), got " + Quote(*text));
+          check_.Report(name_pointer,
+                        "object names must not contain '/' (it separates object and link "
+                        "in \"into\"), got " +
+                            Quote(*text));
         } else {
           draft.name = *text;
           object.name = *text;
@@ -374,12 +387,13 @@ class TaskParser {
     }
 
     if (kinds.empty()) {
-      check_.Report(pointer, R"(an object needs one of "urdf", "box", "cylinder", "sphere" or "mesh")");
+      check_.Report(pointer,
+                    R"(an object needs one of "urdf", "box", "cylinder", "sphere" or "mesh")");
     } else if (kinds.size() > 1) {
       std::vector<std::string> quoted;
       for (const std::string& k : kinds) quoted.push_back(Quote(k));
-      check_.Report(pointer, "an object has exactly one shape, but this one has " + JoinNames(quoted) +
-                                 "; keep one");
+      check_.Report(pointer, "an object has exactly one shape, but this one has " +
+                                 JoinNames(quoted) + "; keep one");
     } else {
       ParseShape(value, pointer, &draft);
     }
@@ -395,13 +409,16 @@ class TaskParser {
     // Movable: URDF objects unless "fixed": true; primitives only with "movable": true.
     std::optional<bool> movable;
     std::optional<bool> fixed;
-    if (const Json* m = Checker::Member(value, "movable")) movable = check_.Bool(*m, pointer + "/movable");
-    if (const Json* f = Checker::Member(value, "fixed")) fixed = check_.Bool(*f, pointer + "/fixed");
+    if (const Json* m = Checker::Member(value, "movable"))
+      movable = check_.Bool(*m, pointer + "/movable");
+    if (const Json* f = Checker::Member(value, "fixed"))
+      fixed = check_.Bool(*f, pointer + "/fixed");
     object.movable = object.kind == ObjectKind::kUrdf;
     if (movable && fixed && *movable == *fixed) {
-      check_.Report(pointer + "/fixed", std::string("\"movable\": ") + (*movable ? "true" : "false") +
-                                            " contradicts \"fixed\": " + (*fixed ? "true" : "false") +
-                                            "; keep one of them");
+      check_.Report(pointer + "/fixed",
+                    std::string("\"movable\": ") + (*movable ? "true" : "false") +
+                        " contradicts \"fixed\": " + (*fixed ? "true" : "false") +
+                        "; keep one of them");
     } else if (movable) {
       object.movable = *movable;
     } else if (fixed) {
@@ -739,22 +756,31 @@ class TaskParser {
         const std::string p = pointer + "/box";
         const Json& box = *Checker::Member(value, "box");
         if (!check_.Object(box, p, kBoxKeys, R"(a box ({"size": [x, y, z]}))")) break;
-        if (const Json* size = check_.Required(box, p, "size", " (full extents [x, y, z] in metres)")) {
-          if (auto s = check_.Vector3AtMost(*size, p + "/size", Bound::kPositive, planner::kMaxObjectSize, " m")) object.box_size = *s;
+        if (const Json* size =
+                check_.Required(box, p, "size", " (full extents [x, y, z] in metres)")) {
+          if (auto s = check_.Vector3AtMost(*size, p + "/size", Bound::kPositive,
+                                            planner::kMaxObjectSize, " m"))
+            object.box_size = *s;
         }
         break;
       }
       case ObjectKind::kCylinder: {
         const std::string p = pointer + "/cylinder";
         const Json& cylinder = *Checker::Member(value, "cylinder");
-        if (!check_.Object(cylinder, p, kCylinderKeys, R"(a cylinder ({"radius": r, "length": l}))")) {
+        if (!check_.Object(cylinder, p, kCylinderKeys,
+                           R"(a cylinder ({"radius": r, "length": l}))")) {
           break;
         }
         if (const Json* r = check_.Required(cylinder, p, "radius", " (metres)")) {
-          if (auto x = check_.NumberAtMost(*r, p + "/radius", Bound::kPositive, planner::kMaxObjectSize, " m")) object.radius = *x;
+          if (auto x = check_.NumberAtMost(*r, p + "/radius", Bound::kPositive,
+                                           planner::kMaxObjectSize, " m"))
+            object.radius = *x;
         }
-        if (const Json* l = check_.Required(cylinder, p, "length", " (metres, along the object's z axis)")) {
-          if (auto x = check_.NumberAtMost(*l, p + "/length", Bound::kPositive, planner::kMaxObjectSize, " m")) object.length = *x;
+        if (const Json* l =
+                check_.Required(cylinder, p, "length", " (metres, along the object's z axis)")) {
+          if (auto x = check_.NumberAtMost(*l, p + "/length", Bound::kPositive,
+                                           planner::kMaxObjectSize, " m"))
+            object.length = *x;
         }
         break;
       }
@@ -763,20 +789,25 @@ class TaskParser {
         const Json& sphere = *Checker::Member(value, "sphere");
         if (!check_.Object(sphere, p, kSphereKeys, R"(a sphere ({"radius": r}))")) break;
         if (const Json* r = check_.Required(sphere, p, "radius", " (metres)")) {
-          if (auto x = check_.NumberAtMost(*r, p + "/radius", Bound::kPositive, planner::kMaxObjectSize, " m")) object.radius = *x;
+          if (auto x = check_.NumberAtMost(*r, p + "/radius", Bound::kPositive,
+                                           planner::kMaxObjectSize, " m"))
+            object.radius = *x;
         }
         break;
       }
       case ObjectKind::kMesh: {
         const std::string p = pointer + "/mesh";
         const Json& mesh = *Checker::Member(value, "mesh");
-        if (!check_.Object(mesh, p, kMeshKeys, R"(a mesh ({"file": "path", "scale": [x, y, z]}))")) break;
+        if (!check_.Object(mesh, p, kMeshKeys, R"(a mesh ({"file": "path", "scale": [x, y, z]}))"))
+          break;
         if (const Json* file = check_.Required(mesh, p, "file", " (an STL, OBJ or DAE file)")) {
           draft->path_pointer = p + "/file";
           if (auto path = check_.String(*file, draft->path_pointer)) draft->written_path = *path;
         }
         if (const Json* scale = Checker::Member(mesh, "scale")) {
-          if (auto s = check_.Vector3AtMost(*scale, p + "/scale", Bound::kPositive, planner::kMaxMeshScale)) object.mesh_scale = *s;
+          if (auto s = check_.Vector3AtMost(*scale, p + "/scale", Bound::kPositive,
+                                            planner::kMaxMeshScale))
+            object.mesh_scale = *s;
         }
         break;
       }
@@ -793,7 +824,8 @@ class TaskParser {
     }
   }
 
-  std::optional<planner::PoseTolerance> ParsePoseTolerance(const Json& step, const std::string& pointer) {
+  std::optional<planner::PoseTolerance> ParsePoseTolerance(const Json& step,
+                                                           const std::string& pointer) {
     planner::PoseTolerance tolerance;
     const Json* value = Checker::Member(step, "tolerance");
     if (value == nullptr) return tolerance;
@@ -804,7 +836,8 @@ class TaskParser {
     }
     const std::size_t before = check_.problem_count();
     if (const Json* position = Checker::Member(*value, "position")) {
-      if (auto x = check_.Number(*position, p + "/position", Bound::kPositive)) tolerance.position = *x;
+      if (auto x = check_.Number(*position, p + "/position", Bound::kPositive))
+        tolerance.position = *x;
     }
     if (const Json* orientation = Checker::Member(*value, "orientation")) {
       if (auto x = check_.Number(*orientation, p + "/orientation", Bound::kPositive)) {
@@ -833,8 +866,10 @@ class TaskParser {
     if (*name == "goto") {
       check_.Object(value, pointer, kGotoKeys, "", key_context);
       planner::GotoStep step;
-      if (const Json* base = Checker::Member(value, "base")) step.X_WB = check_.Pose(*base, pointer + "/base");
-      if (const Json* ee = Checker::Member(value, "ee")) step.X_WE = check_.Pose(*ee, pointer + "/ee");
+      if (const Json* base = Checker::Member(value, "base"))
+        step.X_WB = check_.Pose(*base, pointer + "/base");
+      if (const Json* ee = Checker::Member(value, "ee"))
+        step.X_WE = check_.Pose(*ee, pointer + "/ee");
       if (Checker::Member(value, "base") == nullptr && Checker::Member(value, "ee") == nullptr) {
         check_.Report(pointer, R"("goto" needs a "base" pose, an "ee" pose, or both)");
       }
@@ -843,13 +878,15 @@ class TaskParser {
     } else if (*name == "pick") {
       check_.Object(value, pointer, kPickKeys, "", key_context);
       planner::PickStep step;
-      if (const Json* object = check_.Required(value, pointer, "object", " (the name of a scene object)")) {
+      if (const Json* object =
+              check_.Required(value, pointer, "object", " (the name of a scene object)")) {
         if (auto text = check_.String(*object, pointer + "/object")) step.object = *text;
       }
       if (const Json* link = Checker::Member(value, "link")) {
         if (auto text = check_.String(*link, pointer + "/link")) step.link = *text;
       }
-      if (const Json* grasp = Checker::Member(value, "grasp")) step.X_LE = check_.Pose(*grasp, pointer + "/grasp");
+      if (const Json* grasp = Checker::Member(value, "grasp"))
+        step.X_LE = check_.Pose(*grasp, pointer + "/grasp");
       if (check_.problem_count() == before) draft.step = step;
     } else if (*name == "place") {
       check_.Object(value, pointer, kPlaceKeys, "", key_context);
@@ -857,7 +894,8 @@ class TaskParser {
       if (const Json* object = check_.Required(value, pointer, "object", " (the held object)")) {
         if (auto text = check_.String(*object, pointer + "/object")) step.object = *text;
       }
-      if (const Json* pose = check_.Required(value, pointer, "pose", " (the target pose of the object)")) {
+      if (const Json* pose =
+              check_.Required(value, pointer, "pose", " (the target pose of the object)")) {
         if (auto X_WO = check_.Pose(*pose, pointer + "/pose")) step.X_WO = *X_WO;
       }
       if (auto tolerance = ParsePoseTolerance(value, pointer)) step.tolerance = *tolerance;
@@ -879,36 +917,43 @@ class TaskParser {
           step.into_object = text->substr(0, slash);
           if (slash != std::string::npos) step.into_link = text->substr(slash + 1);
           if (step.into_object->empty() || (step.into_link && step.into_link->empty())) {
-            check_.Report(p, R"(expected "object/link" (or just "object" for its root link), got )" +
-                                 Quote(*text));
+            check_.Report(p,
+                          R"(expected "object/link" (or just "object" for its root link), got )" +
+                              Quote(*text));
           }
         }
         if (draft.release == false) {
-          check_.Report(p, R"("into" is the parent after the release, so it needs "release": true)");
+          check_.Report(p,
+                        R"("into" is the parent after the release, so it needs "release": true)");
         }
       }
       if (check_.problem_count() == before) draft.step = step;
     } else if (*name == "move_joint") {
       check_.Object(value, pointer, kMoveJointKeys, "", key_context);
       planner::MoveJointStep step;
-      if (const Json* object = check_.Required(value, pointer, "object", " (the held articulated object)")) {
+      if (const Json* object =
+              check_.Required(value, pointer, "object", " (the held articulated object)")) {
         if (auto text = check_.String(*object, pointer + "/object")) step.object = *text;
       }
-      if (const Json* joint = check_.Required(value, pointer, "joint", " (a joint of the object)")) {
+      if (const Json* joint =
+              check_.Required(value, pointer, "joint", " (a joint of the object)")) {
         if (auto text = check_.String(*joint, pointer + "/joint")) step.joint = *text;
       }
-      if (const Json* to = check_.Required(value, pointer, "to", " (the joint's target value, rad or m)")) {
+      if (const Json* to =
+              check_.Required(value, pointer, "to", " (the joint's target value, rad or m)")) {
         if (auto x = check_.Number(*to, pointer + "/to")) step.to = *x;
       }
       if (const Json* tolerance = Checker::Member(value, "tolerance")) {
-        if (auto x = check_.Number(*tolerance, pointer + "/tolerance", Bound::kPositive)) step.tolerance = *x;
+        if (auto x = check_.Number(*tolerance, pointer + "/tolerance", Bound::kPositive))
+          step.tolerance = *x;
       }
       if (check_.problem_count() == before) draft.step = step;
     } else {
       check_.Object(value, pointer, kReleaseKeys, "", key_context);
       planner::ReleaseStep step;
       if (const Json* retreat = Checker::Member(value, "retreat")) {
-        if (auto x = check_.Number(*retreat, pointer + "/retreat", Bound::kNonNegative)) step.retreat = *x;
+        if (auto x = check_.Number(*retreat, pointer + "/retreat", Bound::kNonNegative))
+          step.retreat = *x;
       }
       if (check_.problem_count() == before) draft.step = step;
     }
@@ -924,12 +969,15 @@ class TaskParser {
       }
     }
     if (const Json* x = Checker::Member(value, "sampler")) {
-      if (auto name = check_.Enum(*x, "/planner/sampler", planner::kSamplerNames, "sampler", "samplers")) {
+      if (auto name =
+              check_.Enum(*x, "/planner/sampler", planner::kSamplerNames, "sampler", "samplers")) {
         options.sampler = *name;
       }
     }
     if (const Json* x = Checker::Member(value, "sampling_time_s")) {
-      if (auto t = check_.NumberAtMost(*x, "/planner/sampling_time_s", Bound::kPositive, planner::kMaxSamplingTime, " s")) options.sampling_time_s = *t;
+      if (auto t = check_.NumberAtMost(*x, "/planner/sampling_time_s", Bound::kPositive,
+                                       planner::kMaxSamplingTime, " s"))
+        options.sampling_time_s = *t;
     }
     if (const Json* x = Checker::Member(value, "optimizer")) {
       if (auto name = check_.Enum(*x, "/planner/optimizer", planner::kOptimizerNames, "optimizer",
@@ -943,25 +991,31 @@ class TaskParser {
       }
     }
     if (const Json* x = Checker::Member(value, "time_limit_s")) {
-      if (auto t = check_.NumberAtMost(*x, "/planner/time_limit_s", Bound::kPositive, planner::kMaxTimeLimit, " s")) options.time_limit_s = *t;
+      if (auto t = check_.NumberAtMost(*x, "/planner/time_limit_s", Bound::kPositive,
+                                       planner::kMaxTimeLimit, " s"))
+        options.time_limit_s = *t;
     }
     if (const Json* x = Checker::Member(value, "safety_distance")) {
-      if (auto d = check_.NumberAtMost(*x, "/planner/safety_distance", Bound::kNonNegative, planner::kMaxSafetyDistance, " m")) {
+      if (auto d = check_.NumberAtMost(*x, "/planner/safety_distance", Bound::kNonNegative,
+                                       planner::kMaxSafetyDistance, " m")) {
         options.safety_distance = *d;
       }
     }
     if (const Json* x = Checker::Member(value, "velocity_weight")) {
-      if (auto w = check_.NumberAtMost(*x, "/planner/velocity_weight", Bound::kNonNegative, planner::kMaxCostWeight)) {
+      if (auto w = check_.NumberAtMost(*x, "/planner/velocity_weight", Bound::kNonNegative,
+                                       planner::kMaxCostWeight)) {
         options.velocity_weight = *w;
       }
     }
     if (const Json* x = Checker::Member(value, "acceleration_weight")) {
-      if (auto w = check_.NumberAtMost(*x, "/planner/acceleration_weight", Bound::kNonNegative, planner::kMaxCostWeight)) {
+      if (auto w = check_.NumberAtMost(*x, "/planner/acceleration_weight", Bound::kNonNegative,
+                                       planner::kMaxCostWeight)) {
         options.acceleration_weight = *w;
       }
     }
     if (const Json* x = Checker::Member(value, "mode")) {
-      if (auto mode = check_.Enum(*x, "/planner/mode", planner::kPlanningModeNames, "mode", "modes")) {
+      if (auto mode =
+              check_.Enum(*x, "/planner/mode", planner::kPlanningModeNames, "mode", "modes")) {
         options.mode = *mode;
       }
     }
@@ -976,6 +1030,88 @@ class TaskParser {
         options.goal_attempts = static_cast<int>(*n);
       }
     }
+    if (const Json* x = Checker::Member(value, "workspace")) ParseWorkspace(*x);
+  }
+
+  // planner.workspace: {"min": [x, y, z], "max": [x, y, z]}, min < max on every axis.
+  void ParseWorkspace(const Json& value) {
+    const std::string p = "/planner/workspace";
+    if (!check_.Object(value, p, kWorkspaceKeys, R"(a box ({"min": [x, y, z], "max": [x, y, z]}))"))
+      return;
+    std::optional<Eigen::Vector3d> corner[2];
+    const char* kCorners[] = {"min", "max"};
+    for (int c = 0; c < 2; ++c) {
+      const Json* v =
+          check_.Required(value, p, kCorners[c], " (a corner [x, y, z] of the box, metres)");
+      if (v == nullptr) continue;
+      const std::string pc = p + "/" + kCorners[c];
+      if (auto xyz = check_.Vector3(*v, pc)) {
+        bool ok = true;
+        for (int i = 0; i < 3; ++i) {
+          if (std::abs((*xyz)[i]) > planner::kMaxWorkspaceCoordinate) {
+            check_.Report(PointerAppend(pc, static_cast<std::size_t>(i)),
+                          "expected a coordinate within ±" +
+                              FormatNumber(planner::kMaxWorkspaceCoordinate) + " m, got " +
+                              FormatNumber((*xyz)[i]));
+            ok = false;
+          }
+        }
+        if (ok) corner[c] = *xyz;
+      }
+    }
+    if (!corner[0] || !corner[1]) return;
+    bool ok = true;
+    for (int i = 0; i < 3; ++i) {
+      if (!((*corner[0])[i] < (*corner[1])[i])) {
+        check_.Report(PointerAppend(p + "/max", static_cast<std::size_t>(i)),
+                      "expected max above min on every axis, got max " +
+                          FormatNumber((*corner[1])[i]) + " <= min " +
+                          FormatNumber((*corner[0])[i]) + " on " + std::string(1, "xyz"[i]));
+        ok = false;
+      }
+    }
+    if (ok) task_.planner.workspace = planner::WorkspaceBox{*corner[0], *corner[1]};
+  }
+
+  // An explicit workspace contains the start, every object's origin and every goal position.
+  void CheckWorkspace(const Task& task) {
+    if (!task.planner.workspace) return;
+    const planner::WorkspaceBox& box = *task.planner.workspace;
+    using Source = planner::WorkspacePoint::Source;
+    for (const planner::WorkspacePoint& point : planner::WorkspacePoints(task)) {
+      if (box.Contains(point.p_W)) continue;
+      std::string pointer, what;
+      const std::size_t i = static_cast<std::size_t>(std::max(point.index, 0));
+      switch (point.source) {
+        case Source::kStart:
+          pointer = "/start/base";
+          what = "the start base position";
+          break;
+        case Source::kObject:
+          pointer = PointerAppend("/scene", i) + "/pose";
+          what = "object " + Quote(task.scene[i].name);
+          break;
+        case Source::kGotoBase:
+          pointer = PointerAppend("/steps", i) + "/base";
+          what = "the base goal";
+          break;
+        case Source::kGotoEndEffector:
+          pointer = PointerAppend("/steps", i) + "/ee";
+          what = "the end-effector goal";
+          break;
+        case Source::kPlaceTarget:
+          pointer = PointerAppend("/steps", i) + "/pose";
+          what = "the place target";
+          break;
+      }
+      auto vec = [](const Eigen::Vector3d& v) {
+        return "[" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) +
+               "]";
+      };
+      check_.Report(pointer, what + " at " + vec(point.p_W) +
+                                 " is outside planner.workspace (min " + vec(box.min_W) + ", max " +
+                                 vec(box.max_W) + "); widen the workspace or move it inside");
+    }
   }
 
   void ParseSimulation(const Json& value) {
@@ -987,8 +1123,8 @@ class TaskParser {
       }
     }
     if (const Json* x = Checker::Member(value, "duration_margin_s")) {
-      if (auto t = check_.NumberIn(*x, "/simulation/duration_margin_s", 0.0, planner::kMaxDurationMargin,
-                                   " s")) {
+      if (auto t = check_.NumberIn(*x, "/simulation/duration_margin_s", 0.0,
+                                   planner::kMaxDurationMargin, " s")) {
         options.duration_margin_s = *t;
       }
     }
@@ -996,10 +1132,13 @@ class TaskParser {
       if (auto flag = check_.Bool(*x, "/simulation/noise")) options.noise = *flag;
     }
     if (const Json* x = Checker::Member(value, "delay_s")) {
-      if (auto t = check_.NumberAtMost(*x, "/simulation/delay_s", Bound::kNonNegative, planner::kMaxDelay, " s")) options.delay_s = *t;
+      if (auto t = check_.NumberAtMost(*x, "/simulation/delay_s", Bound::kNonNegative,
+                                       planner::kMaxDelay, " s"))
+        options.delay_s = *t;
     }
     if (const Json* x = Checker::Member(value, "wind")) {
-      if (auto f = check_.Vector3AtMost(*x, "/simulation/wind", Bound::kAny, planner::kMaxWind, " N")) {
+      if (auto f =
+              check_.Vector3AtMost(*x, "/simulation/wind", Bound::kAny, planner::kMaxWind, " N")) {
         if ((-*f).maxCoeff() > planner::kMaxWind) {
           for (int i = 0; i < 3; ++i) {
             if (-(*f)(i) > planner::kMaxWind) {
@@ -1159,7 +1298,8 @@ class TaskParser {
     }
   }
 
-  // --- Paths and models -----------------------------------------------------------------------------
+  // --- Paths and models
+  // -----------------------------------------------------------------------------
 
   void ResolvePaths() {
     if (robot_valid_ && !robot_written_.empty()) {
@@ -1192,18 +1332,20 @@ class TaskParser {
     }
   }
 
-  std::shared_ptr<const planner::UrdfImport> Load(const std::string& path, const std::string& written,
+  std::shared_ptr<const planner::UrdfImport> Load(const std::string& path,
+                                                  const std::string& written,
                                                   const std::string& pointer) {
     try {
       std::shared_ptr<const planner::UrdfImport> imported = load_model_(path);
       if (imported == nullptr || imported->model == nullptr) {
         throw std::runtime_error("the importer returned no model");
       }
-      for (const std::string& warning : imported->warnings) warnings_->push_back({pointer, warning});
+      for (const std::string& warning : imported->warnings)
+        warnings_->push_back({pointer, warning});
       return imported;
     } catch (const planner::UrdfError& error) {
-      // Name the place in the file, not the file's resolved path (the user knows which file; the server's
-      // folders stay private).
+      // Name the place in the file, not the file's resolved path (the user knows which file; the
+      // server's folders stay private).
       std::string where;
       if (error.line() > 0) where += "line " + std::to_string(error.line()) + ": ";
       if (!error.element().empty()) where += error.element() + ": ";
@@ -1239,16 +1381,18 @@ class TaskParser {
     try {
       draft->object.mesh = planner::LoadMesh(draft->object.mesh_path, draft->object.mesh_scale);
     } catch (const std::exception& error) {
-      // MeshError messages name the resolved file ("... '<path>': <reason>"); the document's path is
-      // already in the message, so keep the reason only.
+      // MeshError messages name the resolved file ("... '<path>': <reason>"); the document's path
+      // is already in the message, so keep the reason only.
       std::string reason = error.what();
       const std::string named = "'" + draft->object.mesh_path + "': ";
       if (const std::size_t at = reason.find(named); at != std::string::npos) {
         reason = reason.substr(at + named.size());
-      } else if (const std::size_t path_at = reason.find(draft->object.mesh_path); path_at != std::string::npos) {
+      } else if (const std::size_t path_at = reason.find(draft->object.mesh_path);
+                 path_at != std::string::npos) {
         reason.replace(path_at, draft->object.mesh_path.size(), draft->written_path);
       }
-      check_.Report(draft->path_pointer, "cannot load the mesh " + Quote(draft->written_path) + ": " + reason);
+      check_.Report(draft->path_pointer,
+                    "cannot load the mesh " + Quote(draft->written_path) + ": " + reason);
       draft->valid = false;
     }
   }
@@ -1264,14 +1408,16 @@ class TaskParser {
     }
     const Joint& joint = model.joint(*index);
     if (joint.type == JointType::kFixed) {
-      check_.Report(pointer, "joint " + Quote(name) + " of " + owner + " is fixed and has no value (joints: " +
+      check_.Report(pointer, "joint " + Quote(name) + " of " + owner +
+                                 " is fixed and has no value (joints: " +
                                  JoinNames(SettableJointNames(model)) + ")");
       return nullptr;
     }
     if (joint.mimic) {
       const std::string& source = model.joint(joint.mimic->source_joint).name;
-      check_.Report(pointer, "joint " + Quote(name) + " of " + owner + " follows joint " + Quote(source) +
-                                 " (a mimic joint); set " + Quote(source) + " instead");
+      check_.Report(pointer, "joint " + Quote(name) + " of " + owner + " follows joint " +
+                                 Quote(source) + " (a mimic joint); set " + Quote(source) +
+                                 " instead");
       return nullptr;
     }
     return &joint;
@@ -1279,8 +1425,8 @@ class TaskParser {
 
   void CheckLimits(const Joint& joint, double value, const std::string& pointer) {
     if (value >= joint.limits.lower && value <= joint.limits.upper) return;
-    check_.Report(pointer, FormatNumber(value) + " is outside the limits of joint " + Quote(joint.name) +
-                               " [" + FormatNumber(joint.limits.lower) + ", " +
+    check_.Report(pointer, FormatNumber(value) + " is outside the limits of joint " +
+                               Quote(joint.name) + " [" + FormatNumber(joint.limits.lower) + ", " +
                                FormatNumber(joint.limits.upper) + "] " + JointUnit(joint));
   }
 
@@ -1293,15 +1439,18 @@ class TaskParser {
       if (model->FindLink(*end_effector_override_)) {
         robot.end_effector = *end_effector_override_;
       } else {
-        check_.Report("/robot/end_effector", "the robot has no link " + Quote(*end_effector_override_) +
+        check_.Report("/robot/end_effector", "the robot has no link " +
+                                                 Quote(*end_effector_override_) +
                                                  " (links: " + JoinNames(LinkNames(*model)) + ")");
       }
     } else if (!robot_declaration_.end_effector.empty()) {
       robot.end_effector = robot_declaration_.end_effector;
     } else {
-      check_.Report("/robot/end_effector",
-                    "missing: the robot model declares no end-effector link (no <uamp end_effector=.../>), "
-                    "so name one (links: " + JoinNames(LinkNames(*model)) + ")");
+      check_.Report(
+          "/robot/end_effector",
+          "missing: the robot model declares no end-effector link (no <uamp end_effector=.../>), "
+          "so name one (links: " +
+              JoinNames(LinkNames(*model)) + ")");
     }
     if (gripper_joint_override_) {
       if (SettableJoint(*model, "the robot", *gripper_joint_override_, "/robot/gripper_joint")) {
@@ -1335,7 +1484,8 @@ class TaskParser {
     }
   }
 
-  // --- Step sequence --------------------------------------------------------------------------------
+  // --- Step sequence
+  // --------------------------------------------------------------------------------
 
   std::vector<std::string> ObjectNames(bool movable_only) const {
     std::vector<std::string> names;
@@ -1348,8 +1498,9 @@ class TaskParser {
     return names;
   }
 
-  // The object named `name`, or null with "no object named ..." reported at `pointer`. `known` is set
-  // when the name belongs to an object (even a structurally broken one, which then yields null too).
+  // The object named `name`, or null with "no object named ..." reported at `pointer`. `known` is
+  // set when the name belongs to an object (even a structurally broken one, which then yields null
+  // too).
   const DraftObject* FindObject(const std::string& name, const std::string& pointer, bool* known) {
     for (const DraftObject& draft : objects_) {
       if (draft.name == name) {
@@ -1359,8 +1510,8 @@ class TaskParser {
     }
     *known = false;
     if (!scene_readable_) return nullptr;  // No list to check names against.
-    check_.Report(pointer, "no object named " + Quote(name) + " in the scene (objects: " +
-                               JoinNames(ObjectNames(false)) + ")");
+    check_.Report(pointer, "no object named " + Quote(name) +
+                               " in the scene (objects: " + JoinNames(ObjectNames(false)) + ")");
     return nullptr;
   }
 
@@ -1369,8 +1520,9 @@ class TaskParser {
     if (object.object.kind != ObjectKind::kUrdf) {
       if (link == object.object.name) return true;
       check_.Report(pointer, "object " + Quote(object.object.name) + " is a " +
-                                 planner::ObjectKindName(object.object.kind) + " with one link, named " +
-                                 Quote(object.object.name) + "; leave the link out");
+                                 planner::ObjectKindName(object.object.kind) +
+                                 " with one link, named " + Quote(object.object.name) +
+                                 "; leave the link out");
       return false;
     }
     const Model* model = object.object.model.get();
@@ -1392,14 +1544,14 @@ class TaskParser {
       case Held::State::kUnknown:
         return false;
       case Held::State::kNothing:
-        check_.Report(pointer, Quote(name) + " is not held (nothing is held at this step); " + action +
-                                   " needs a \"pick\" of " + Quote(name) + " before it");
+        check_.Report(pointer, Quote(name) + " is not held (nothing is held at this step); " +
+                                   action + " needs a \"pick\" of " + Quote(name) + " before it");
         return false;
       case Held::State::kObject:
         if (held_.object == name) return true;
-        check_.Report(pointer, Quote(name) + " is not held (" + Quote(held_.object) + " is, since " +
-                                   held_.since + "); " + action + " needs a \"pick\" of " + Quote(name) +
-                                   " before it");
+        check_.Report(pointer, Quote(name) + " is not held (" + Quote(held_.object) +
+                                   " is, since " + held_.since + "); " + action +
+                                   " needs a \"pick\" of " + Quote(name) + " before it");
         return false;
     }
     return false;
@@ -1428,8 +1580,9 @@ class TaskParser {
 
   void CheckStep(planner::PickStep& step, const std::string& pointer) {
     if (held_.state == Held::State::kObject) {
-      check_.Report(pointer, "cannot pick " + Quote(step.object) + " while holding " + Quote(held_.object) +
-                                 " (picked at " + held_.since + "); add a \"release\" step before it");
+      check_.Report(pointer, "cannot pick " + Quote(step.object) + " while holding " +
+                                 Quote(held_.object) + " (picked at " + held_.since +
+                                 "); add a \"release\" step before it");
     }
     bool known = false;
     const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
@@ -1441,7 +1594,8 @@ class TaskParser {
       } else {
         ok = CheckLink(*object, step.link, pointer + "/link");
       }
-      if (ok && !object->object.movable) ok = CheckFixedGrasp(*object, step.link, pointer, link_given);
+      if (ok && !object->object.movable)
+        ok = CheckFixedGrasp(*object, step.link, pointer, link_given);
     }
     // After an error that is only about the order of steps, assume the pick happened as written.
     if (ok) {
@@ -1451,10 +1605,10 @@ class TaskParser {
     }
   }
 
-  // A fixed object cannot be carried, only operated: it can be grasped at a link that one of its joints
-  // moves (a door handle), not at its base.
-  bool CheckFixedGrasp(const DraftObject& object, const std::string& link, const std::string& pointer,
-                       bool link_given) {
+  // A fixed object cannot be carried, only operated: it can be grasped at a link that one of its
+  // joints moves (a door handle), not at its base.
+  bool CheckFixedGrasp(const DraftObject& object, const std::string& link,
+                       const std::string& pointer, bool link_given) {
     const Model* model = object.object.model.get();
     std::vector<std::string> moved;
     if (model != nullptr) {
@@ -1471,14 +1625,15 @@ class TaskParser {
     if (std::find(moved.begin(), moved.end(), link) != moved.end()) return true;
     if (moved.empty()) {
       const bool primitive = object.object.kind != ObjectKind::kUrdf;
-      check_.Report(pointer + "/object",
-                    Quote(object.object.name) + " is fixed and cannot be picked (movable objects: " +
-                        JoinNames(ObjectNames(true)) + "; " +
-                        (primitive ? "a primitive needs \"movable\": true)"
-                                   : "remove \"fixed\": true to carry it)"));
+      check_.Report(pointer + "/object", Quote(object.object.name) +
+                                             " is fixed and cannot be picked (movable objects: " +
+                                             JoinNames(ObjectNames(true)) + "; " +
+                                             (primitive ? "a primitive needs \"movable\": true)"
+                                                        : "remove \"fixed\": true to carry it)"));
     } else {
       check_.Report(pointer + (link_given ? "/link" : "/object"),
-                    Quote(object.object.name) + " is fixed, so only a link that one of its joints moves can " +
+                    Quote(object.object.name) +
+                        " is fixed, so only a link that one of its joints moves can " +
                         "be picked (" + JoinNames(moved) + ")");
     }
     return false;
@@ -1489,7 +1644,8 @@ class TaskParser {
     const DraftObject* object = FindObject(step.object, pointer + "/object", &known);
     if (known && CheckHeld(step.object, "\"place\"", pointer + "/object") && object != nullptr &&
         !object->object.movable) {
-      check_.Report(pointer + "/object", Quote(step.object) + " is fixed and cannot be placed (only movable " +
+      check_.Report(pointer + "/object", Quote(step.object) +
+                                             " is fixed and cannot be placed (only movable " +
                                              "objects can; remove \"fixed\": true to carry it)");
     }
     if (step.into_object) {
@@ -1497,7 +1653,8 @@ class TaskParser {
       bool into_known = false;
       if (*step.into_object == step.object) {
         check_.Report(into_pointer, "an object cannot be placed into itself");
-      } else if (const DraftObject* parent = FindObject(*step.into_object, into_pointer, &into_known)) {
+      } else if (const DraftObject* parent =
+                     FindObject(*step.into_object, into_pointer, &into_known)) {
         if (!step.into_link) {
           step.into_link = RootLinkName(*parent);
         } else {
@@ -1518,18 +1675,20 @@ class TaskParser {
     const bool held = known && CheckHeld(step.object, "\"move_joint\"", pointer + "/object");
     if (object == nullptr) return;
     if (object->object.kind != ObjectKind::kUrdf) {
-      check_.Report(pointer + "/object", Quote(step.object) + " is a " +
-                                             planner::ObjectKindName(object->object.kind) +
-                                             " and has no joints; move_joint needs an articulated URDF object");
+      check_.Report(pointer + "/object",
+                    Quote(step.object) + " is a " + planner::ObjectKindName(object->object.kind) +
+                        " and has no joints; move_joint needs an articulated URDF object");
       return;
     }
     const Model* model = object->object.model.get();
     if (model == nullptr) return;
-    const Joint* joint = SettableJoint(*model, "object " + Quote(step.object), step.joint, pointer + "/joint");
+    const Joint* joint =
+        SettableJoint(*model, "object " + Quote(step.object), step.joint, pointer + "/joint");
     if (joint == nullptr) return;
     CheckLimits(*joint, step.to, pointer + "/to");
     if (!held) return;
-    // The joint must be between the object's root and the grasped link, or the grasp cannot move it.
+    // The joint must be between the object's root and the grasped link, or the grasp cannot move
+    // it.
     const std::optional<int> link = model->FindLink(held_.link);
     if (!link) return;
     const std::vector<int>& supporting = model->supporting_joints(*link);
@@ -1539,8 +1698,9 @@ class TaskParser {
       for (const int j : supporting) {
         if (IsSettable(model->joint(j))) names.push_back(model->joint(j).name);
       }
-      check_.Report(pointer + "/joint", "joint " + Quote(step.joint) + " does not move the grasped link " +
-                                            Quote(held_.link) + " (joints that do: " + JoinNames(names) +
+      check_.Report(pointer + "/joint", "joint " + Quote(step.joint) +
+                                            " does not move the grasped link " + Quote(held_.link) +
+                                            " (joints that do: " + JoinNames(names) +
                                             "); pick a link that the joint moves");
     }
   }
@@ -1552,7 +1712,8 @@ class TaskParser {
     held_.state = Held::State::kNothing;
   }
 
-  // --- Result ---------------------------------------------------------------------------------------
+  // --- Result
+  // ---------------------------------------------------------------------------------------
 
   Task Assemble() {
     Task task = std::move(task_);
@@ -1640,9 +1801,10 @@ TaskParseResult ParseTask(std::string_view json_text, const TaskContext& context
     result.syntax_error = error;
     return result;
   }
-  return ParseTask(JsonValue(std::make_shared<const JsonValue::Impl>(
-                       std::make_shared<const Json>(std::move(*parsed.value)), std::move(parsed.repeated))),
-                   context);
+  return ParseTask(
+      JsonValue(std::make_shared<const JsonValue::Impl>(
+          std::make_shared<const Json>(std::move(*parsed.value)), std::move(parsed.repeated))),
+      context);
 }
 
 TaskParseResult ParseTaskFile(const std::string& path, const ModelLoader& load_model) {
@@ -1653,8 +1815,9 @@ TaskParseResult ParseTaskFile(const std::string& path, const ModelLoader& load_m
   }
   if (!file) {
     return {std::nullopt,
-            {{"", std::string("cannot read the task file") +
-                      (std::filesystem::exists(path, error) ? ": permission denied" : ": no such file")}}};
+            {{"", std::string("cannot read the task file") + (std::filesystem::exists(path, error)
+                                                                  ? ": permission denied"
+                                                                  : ": no such file")}}};
   }
   std::ostringstream text;
   text << file.rdbuf();

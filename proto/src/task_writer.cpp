@@ -17,7 +17,8 @@ Json Pose(const Eigen::Isometry3d& X) {
   Eigen::Quaterniond q(X.linear());
   q.normalize();
   if (q.w() < 0) q.coeffs() = -q.coeffs();  // One of the two equal quaternions, for a stable text.
-  return Json{{"xyz", Vector(X.translation())}, {"quat", Json::array({q.x(), q.y(), q.z(), q.w()})}};
+  return Json{{"xyz", Vector(X.translation())},
+              {"quat", Json::array({q.x(), q.y(), q.z(), q.w()})}};
 }
 
 Json Tolerance(const planner::PoseTolerance& tolerance) {
@@ -86,16 +87,22 @@ struct StepWriter {
     return json;
   }
   Json operator()(const planner::PlaceStep& step) const {
-    Json json{{"action", "place"}, {"object", step.object}, {"pose", Pose(step.X_WO)},
+    Json json{{"action", "place"},
+              {"object", step.object},
+              {"pose", Pose(step.X_WO)},
               {"tolerance", Tolerance(step.tolerance)}};
-    if (step.into_object) json["into"] = *step.into_object + (step.into_link ? "/" + *step.into_link : "");
+    if (step.into_object)
+      json["into"] = *step.into_object + (step.into_link ? "/" + *step.into_link : "");
     json["release"] = step.release;
     json["straight"] = step.straight;
     return json;
   }
   Json operator()(const planner::MoveJointStep& step) const {
-    return Json{{"action", "move_joint"}, {"object", step.object}, {"joint", step.joint},
-                {"to", step.to},         {"tolerance", step.tolerance}};
+    return Json{{"action", "move_joint"},
+                {"object", step.object},
+                {"joint", step.joint},
+                {"to", step.to},
+                {"tolerance", step.tolerance}};
   }
   Json operator()(const planner::ReleaseStep& step) const {
     return Json{{"action", "release"}, {"retreat", step.retreat}};
@@ -138,7 +145,8 @@ std::string TaskToJson(const planner::Task& task) {
   json["scene"] = Json::array();
   for (const planner::SceneObject& object : task.scene) json["scene"].push_back(Object(object));
   json["steps"] = Json::array();
-  for (const planner::Step& step : task.steps) json["steps"].push_back(std::visit(StepWriter{}, step));
+  for (const planner::Step& step : task.steps)
+    json["steps"].push_back(std::visit(StepWriter{}, step));
   if (!task.goals.empty()) {
     json["goals"] = Json::array();
     for (const planner::GoalFact& goal : task.goals) json["goals"].push_back(Goal(goal));
@@ -167,6 +175,10 @@ std::string TaskToJson(const planner::Task& task) {
   if (!task.goals.empty()) {
     json["planner"]["symbolic_search"] = p.symbolic_search;
     json["planner"]["goal_attempts"] = p.goal_attempts;
+  }
+  if (p.workspace) {
+    json["planner"]["workspace"] =
+        Json{{"min", Vector(p.workspace->min_W)}, {"max", Vector(p.workspace->max_W)}};
   }
   const planner::SimulationOptions& s = task.simulation;
   json["simulation"] = Json{{"seed", s.seed},
@@ -215,9 +227,9 @@ std::string TaskToJson(const planner::Task& task) {
   }
   if (s.noise_scale != 1.0) json["simulation"]["noise_scale"] = s.noise_scale;
   // The extensions as ParseTask kept them: JSON text.
-  detail::Parsed<Json> extensions = detail::ParseJson<Json>(
-      task.extensions_json.empty() ? "{}" : task.extensions_json,
-      {.max_depth = 0, .collect_repeated_keys = false});
+  detail::Parsed<Json> extensions =
+      detail::ParseJson<Json>(task.extensions_json.empty() ? "{}" : task.extensions_json,
+                              {.max_depth = 0, .collect_repeated_keys = false});
   if (!extensions.value) {
     throw std::invalid_argument("the task's extensions are not JSON: " +
                                 FormatJsonSyntaxError(*extensions.syntax_error));

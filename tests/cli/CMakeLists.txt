@@ -52,4 +52,9 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/robustness_check.py
                    $<TARGET_FILE:uamp> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_robustness_test PROPERTIES LABELS cli TIMEOUT 1200)
+  # `uamp generate` (every family, reproducible, valid documents, bad options) and the generated suite
+  # of `uamp bench` on one task per family.
+  add_test(NAME cli_generate_test
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/generate_check.py $<TARGET_FILE:uamp>)
+  set_tests_properties(cli_generate_test PROPERTIES LABELS "cli;slow" TIMEOUT 900)
 endif()

@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "scene_parts.h"
 #include "uamp/model/demand.h"
 #include "uamp/planner/sampling.h"
 #include "uamp/planner/task_planner.h"
@@ -31,58 +32,14 @@ std::vector<BenchmarkConfiguration> BenchmarkConfigurations(
 
 namespace {
 
+using suite_detail::BoxObject;
+using suite_detail::Draw;
+using suite_detail::Fixed;
+using suite_detail::IsGround;
+using suite_detail::PlanarMove;
+using suite_detail::Yaw;
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-class Draw {
- public:
-  explicit Draw(std::uint32_t seed) : rng_(seed) {}
-  double Symmetric(double range) { return Uniform(-range, range); }
-  double Uniform(double lo, double hi) {
-    return lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
-  }
-
- private:
-  std::mt19937 rng_;
-};
-
-Eigen::Isometry3d Yaw(double yaw) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return X;
-}
-
-// Translation, then yaw about the vertical through `pivot`.
-Eigen::Isometry3d PlanarMove(const Eigen::Vector3d& translation, double yaw,
-                             const Eigen::Vector3d& pivot) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = pivot + translation;
-  X = X * Yaw(yaw);
-  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
-  back.translation() = -pivot;
-  return X * back;
-}
-
-bool IsGround(const SceneObject& object) {
-  return object.kind == ObjectKind::kBox && object.box_size.head<2>().minCoeff() > 2.0;
-}
-
-SceneObject BoxObject(const std::string& name, const Eigen::Vector3d& size,
-                      const Eigen::Vector3d& center) {
-  SceneObject object;
-  object.name = name;
-  object.kind = ObjectKind::kBox;
-  object.box_size = size;
-  object.X_WO.translation() = center;
-  return object;
-}
-
-std::string Fixed(double value, int digits = 3) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(digits);
-  out << value;
-  return out.str();
-}
 
 // The world-frame goal positions of a task's steps.
 std::vector<Eigen::Vector3d> GoalPositions(const Task& task) {
@@ -185,18 +142,19 @@ Task PerturbTask(const Task& task, std::uint32_t seed, const PerturbationRanges&
 }
 
 std::vector<SceneObject> WindowScene(double window_y, double window_z) {
-  constexpr double kHalfWidth = 2.0;   // the wall spans y ∈ [−2, 2]
+  constexpr double kHalfWidth = 2.0;  // the wall spans y ∈ [−2, 2]
   constexpr double kHeight = 2.5;
   constexpr double kHalfWindow = 0.45;
   const double left = window_y - kHalfWindow + kHalfWidth;
   const double right = kHalfWidth - (window_y + kHalfWindow);
   const double bottom = window_z - kHalfWindow;
   const double top = kHeight - (window_z + kHalfWindow);
-  return {BoxObject("floor", {8, 8, 0.02}, {0, 0, -0.01}),
-          BoxObject("wall_left", {0.1, left, kHeight}, {0, -kHalfWidth + 0.5 * left, 0.5 * kHeight}),
-          BoxObject("wall_right", {0.1, right, kHeight}, {0, kHalfWidth - 0.5 * right, 0.5 * kHeight}),
-          BoxObject("wall_bottom", {0.1, 2 * kHalfWindow, bottom}, {0, window_y, 0.5 * bottom}),
-          BoxObject("wall_top", {0.1, 2 * kHalfWindow, top}, {0, window_y, kHeight - 0.5 * top})};
+  return {
+      BoxObject("floor", {8, 8, 0.02}, {0, 0, -0.01}),
+      BoxObject("wall_left", {0.1, left, kHeight}, {0, -kHalfWidth + 0.5 * left, 0.5 * kHeight}),
+      BoxObject("wall_right", {0.1, right, kHeight}, {0, kHalfWidth - 0.5 * right, 0.5 * kHeight}),
+      BoxObject("wall_bottom", {0.1, 2 * kHalfWindow, bottom}, {0, window_y, 0.5 * bottom}),
+      BoxObject("wall_top", {0.1, 2 * kHalfWindow, top}, {0, window_y, kHeight - 0.5 * top})};
 }
 
 std::vector<SceneObject> PillarGrove(const std::vector<Eigen::Vector2d>& p_W_pillars) {
@@ -359,9 +317,10 @@ BenchmarkRun RunBenchmark(const BenchmarkProblem& problem,
       n.waypoints = m.waypoints;
       n.optimized = m.optimizer_outcome.rfind("optimized", 0) == 0;
     } else {
-      for (double* v : {&n.seed_length, &n.seed_smoothness, &n.length, &n.smoothness,
-                        &n.base_length_m, &n.arm_length_rad, &n.min_clearance_m,
-                        &n.mean_clearance_m, &n.min_any_clearance_m, &n.max_chain_error, &n.goal_error, &n.duration_s}) {
+      for (double* v :
+           {&n.seed_length, &n.seed_smoothness, &n.length, &n.smoothness, &n.base_length_m,
+            &n.arm_length_rad, &n.min_clearance_m, &n.mean_clearance_m, &n.min_any_clearance_m,
+            &n.max_chain_error, &n.goal_error, &n.duration_s}) {
         *v = kNaN;
       }
     }
@@ -388,9 +347,9 @@ std::uint32_t RunSeed(std::uint32_t suite_seed, int problem, int run) {
 }
 
 double Quantile(std::vector<double> values, double p) {
-  values.erase(std::remove_if(values.begin(), values.end(),
-                              [](double v) { return !std::isfinite(v); }),
-               values.end());
+  values.erase(
+      std::remove_if(values.begin(), values.end(), [](double v) { return !std::isfinite(v); }),
+      values.end());
   if (values.empty()) return kNaN;
   std::sort(values.begin(), values.end());
   const double position = p * static_cast<double>(values.size() - 1);
@@ -422,9 +381,10 @@ TaskRunStatistics SummarizeTaskRuns(const std::vector<const TaskRun*>& runs) {
       position.push_back(n.position_rmse_m);
       attitude.push_back(n.attitude_rmse_rad);
       rtf.push_back(n.real_time_factor);
-      s.max_step_position_rmse_m = std::isnan(s.max_step_position_rmse_m)
-                                       ? n.worst_step_position_rmse_m
-                                       : std::max(s.max_step_position_rmse_m, n.worst_step_position_rmse_m);
+      s.max_step_position_rmse_m =
+          std::isnan(s.max_step_position_rmse_m)
+              ? n.worst_step_position_rmse_m
+              : std::max(s.max_step_position_rmse_m, n.worst_step_position_rmse_m);
       s.max_step_attitude_rmse_rad =
           std::isnan(s.max_step_attitude_rmse_rad)
               ? n.worst_step_attitude_rmse_rad
@@ -448,8 +408,8 @@ TaskRunStatistics SummarizeTaskRuns(const std::vector<const TaskRun*>& runs) {
 
 BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
   BenchmarkStatistics s;
-  std::vector<double> time, cpu_time, sampling, optimization, seed_length, length, smoothness, min_clearance,
-      mean_clearance;
+  std::vector<double> time, cpu_time, sampling, optimization, seed_length, length, smoothness,
+      min_clearance, mean_clearance;
   std::map<std::string, int> failures;
   s.max_chain_error = kNaN;
   s.max_goal_error = kNaN;
@@ -472,8 +432,9 @@ BenchmarkStatistics Summarize(const std::vector<const BenchmarkRun*>& runs) {
     smoothness.push_back(n.smoothness);
     min_clearance.push_back(n.min_clearance_m);
     mean_clearance.push_back(n.mean_clearance_m);
-    s.max_chain_error = std::isnan(s.max_chain_error) ? n.max_chain_error
-                                                      : std::max(s.max_chain_error, n.max_chain_error);
+    s.max_chain_error = std::isnan(s.max_chain_error)
+                            ? n.max_chain_error
+                            : std::max(s.max_chain_error, n.max_chain_error);
     s.max_goal_error =
         std::isnan(s.max_goal_error) ? n.goal_error : std::max(s.max_goal_error, n.goal_error);
   }
