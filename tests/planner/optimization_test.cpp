@@ -592,6 +592,12 @@ TEST(OptimizeTrajectory, FreeFlightPastAPillarIsShorterSmootherAndKeepsTheSafety
   EXPECT_EQ(FirstInvalidSegment(checker, r.path, 0.002), -1);
   EXPECT_TRUE(r.path.front() == p.flight.start);
   EXPECT_TRUE(GoalReached(*p.flight.vkc, p.goal, r.path.back()));
+  // On the goal pose (IK to 1e-9), not anywhere in its tolerance.
+  double error = 1.0, fraction = 1.0;
+  EXPECT_TRUE(GoalReached(*p.flight.vkc, p.goal, r.path.back(), &error, &fraction));
+  EXPECT_LE(error, 1e-8);
+  EXPECT_LE(fraction, 1e-6);
+  EXPECT_DOUBLE_EQ(r.measures.goal_error_fraction, fraction);
   EXPECT_LT(r.objective_after, r.objective_before);
 }
 
@@ -640,6 +646,10 @@ TEST(OptimizeTrajectory, ClosedChainStaysClosedAtEveryWaypoint) {
   EXPECT_LE(worst, 1e-4);
   EXPECT_DOUBLE_EQ(r.measures.max_chain_error, worst);
   EXPECT_NEAR(r.path.back()[d.hinge_variable], hinge_goal, goal.variable_tolerance);
+  // It ends on the goal, not at the edge of its tolerance band (the hinge exactly at the target,
+  // the chain closed there by IK).
+  EXPECT_LE(r.measures.goal_error_fraction, 1e-6) << r.measures.goal_error;
+  EXPECT_EQ(r.path.back()[d.hinge_variable], hinge_goal);
   EXPECT_EQ(FirstInvalidSegment(checker, r.path, 0.002), -1);
   const std::vector<Eigen::VectorXd> resampled = ResampleByArcLength(seed, options.waypoints);
   EXPECT_LT(PathSmoothness(r.path), 0.3 * PathSmoothness(resampled))

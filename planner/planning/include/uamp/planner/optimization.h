@@ -20,10 +20,14 @@
 /// step, penetration into the band) and its limit r: in the quantity's units, with a gradient of
 /// unit length in v at the boundary, so that rows and objective are comparably scaled.
 ///
-/// After every solve the result is re-checked independently — chain error, goal, bounds, step
-/// limits, and collisions densely between waypoints — and an infeasible optimum is replaced by the
-/// best feasible candidate (the best feasible iterate seen, else the resampled seed, else the
-/// seed as given), which the result says.
+/// After every solve the last waypoint of each candidate is projected onto the goal (variable
+/// targets set exactly, then IK on the pose targets and the chain), so that a step ends on its goal
+/// and not at the edge of the band s·tol the optimiser stopped in; the projected candidate is
+/// taken when it passes the re-check and its objective stays at or below the seed's, else the
+/// candidate as NLopt left it. The result is re-checked independently — chain error, goal,
+/// bounds, step limits, and collisions densely between waypoints — and an infeasible optimum is
+/// replaced by the best feasible candidate (the best feasible iterate seen, else the resampled
+/// seed, else the seed as given), which the result says.
 
 #include <Eigen/Core>
 #include <array>
@@ -201,7 +205,8 @@ struct TrajectoryMeasures {
   /// Largest chain residual component at the midpoints between waypoints (straight segments cut
   /// the manifold's curvature; reported, not required).
   double max_midpoint_chain_error = 0.0;
-  double goal_error = 0.0;     ///< Largest goal error at the last waypoint (GoalReached).
+  double goal_error = 0.0;           ///< Largest goal error at the last waypoint (GoalReached).
+  double goal_error_fraction = 0.0;  ///< The same over its tolerance (GoalReached).
   /// Smallest signed distance [m] at the waypoints and the segments' midpoints.
   double min_clearance = 0.0;
   double max_step = 0.0;         ///< Largest ‖Δx‖∞ [m or rad].
