@@ -260,7 +260,9 @@ struct OptimizationResult {
 /// (TrajectoryProblem::RelaxToSeed), solves it with options.algorithm against the checker's
 /// collision world (signed distances within the safety distance + margin + band), and re-checks
 /// the answer (CheckTrajectory). The first candidate that passes is returned: NLopt's answer, the
-/// best feasible iterate, the resampled seed, the seed as given — except that an optimised
+/// best feasible iterate (each ended on the goal when that passes the re-check and keeps the
+/// objective at or below the seed's, the resampled seed being preferred when it does not; else
+/// as NLopt left it), the resampled seed, the seed as given — except that an optimised
 /// candidate whose objective is above the resampled seed's is passed over for that seed when the
 /// seed passes the re-check (status kSeedKept, the message gives both objectives), so that
 /// objective_after ≤ objective_before whenever the resampled seed is feasible. With kNone the seed
