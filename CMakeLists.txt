@@ -36,9 +36,10 @@ set(UAMP_DATA_DIR "${PROJECT_SOURCE_DIR}" CACHE PATH "Root that package://uamp/ 
 
 # Dependency direction (planner/README.md; tests/layers checks it): the planner's libraries
 # (model <- model_io <- collision <- planner); control needs only the model; sim needs control and
-# the model (model_io for the scene); the benchmark suite (bench/suite) uses the planner; proto
-# above them; report (the HTML page) beside proto; server, cli and the Python module on top.
-foreach(module planner control sim bench/suite proto report server cli python)
+# the model (model_io for the scene); the benchmark suite (bench/suite) uses the planner; exec
+# (execution with replanning) uses the planner and sim; proto above them; report (the HTML page)
+# beside proto; server, cli and the Python module on top.
+foreach(module planner control sim bench/suite exec proto report server cli python)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -11,6 +11,7 @@ add_executable(uamp
   src/sim_summary.cpp
   src/simulate_command.cpp
   src/plan_and_simulate_command.cpp
+  src/execute_command.cpp
   src/robustness_command.cpp
   src/progress.cpp
   src/output_file.cpp
@@ -18,7 +19,7 @@ add_executable(uamp
   src/rpc_client.cpp
   src/token_file.cpp)
 target_include_directories(uamp PRIVATE src)
-target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::dep::asio uamp::warnings)
+target_link_libraries(uamp PRIVATE uamp::server uamp::report uamp::proto uamp::exec uamp::bench_suite uamp::sim uamp::planner uamp::model_io uamp::model uamp::dep::cli11 uamp::dep::asio uamp::warnings)
 target_compile_definitions(uamp PRIVATE UAMP_VERSION="${PROJECT_VERSION}")
 # GCC 12 reports a false -Wnull-dereference inside libstdc++ strings inlined into CLI11 2.1.2's parser
 # (source options come after the target's warning flags, so this one wins).

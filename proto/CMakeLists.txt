@@ -14,8 +14,9 @@ uamp_add_module(proto
     src/task_writer.cpp
     src/benchmark_report.cpp
     src/sim_json.cpp
+    src/exec_json.cpp
     src/bench_run.cpp
     src/robustness.cpp
     src/robustness_report.cpp
-  PUBLIC_DEPS uamp::bench_suite uamp::sim uamp::model_io uamp::model
+  PUBLIC_DEPS uamp::bench_suite uamp::exec uamp::sim uamp::model_io uamp::model
   PRIVATE_DEPS uamp::dep::json)

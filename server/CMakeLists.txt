@@ -8,6 +8,6 @@ uamp_add_module(server
     src/worker_pool.cpp
     src/scheduling.cpp
     src/bench_run.cpp
-  PUBLIC_DEPS uamp::proto uamp::bench_suite uamp::sim uamp::planner
+  PUBLIC_DEPS uamp::proto uamp::exec uamp::bench_suite uamp::sim uamp::planner
   PRIVATE_DEPS uamp::dep::asio uamp::dep::json)
 target_compile_definitions(uamp_server PRIVATE UAMP_VERSION="${PROJECT_VERSION}")

@@ -33,7 +33,7 @@ std::string Join(const std::vector<std::string>& names) {
 
 bool IsTaskMethod(const std::string& method) {
   return method == "task.validate" || method == "plan" || method == "simulate" ||
-         method == "plan_and_simulate" || method == "robustness";
+         method == "plan_and_simulate" || method == "robustness" || method == "execute";
 }
 
 // Keys each task method accepts in its params object; the first is required.
@@ -41,7 +41,11 @@ std::vector<std::string> ParamKeys(const std::string& method) {
   if (method == "task.validate") return {"task"};
   if (method == "simulate") return {"task", "plan", "timeout_s"};
   if (method == "robustness") return {"task", "plan", "trials", "params", "seed", "timeout_s"};
-  return {"task", "timeout_s"};  // plan, plan_and_simulate
+  if (method == "plan_and_simulate") return {"task", "progress", "timeout_s"};
+  if (method == "execute") {
+    return {"task", "max_replans_per_step", "replan_budget_s", "progress", "timeout_s"};
+  }
+  return {"task", "timeout_s"};  // plan
 }
 
 // The keys of ParamKeys a method requires.
@@ -111,6 +115,27 @@ std::optional<RpcError> ReadTaskParams(const std::string& method, SortedJson* pa
     if (params->contains("params")) {
       out->robustness_params = Take(&params->at("params"), repeated, "/params/params");
     }
+  }
+  if (params->contains("progress")) {
+    const SortedJson& p = params->at("progress");
+    if (!p.is_boolean()) return InvalidParams("/progress", "progress must be true or false");
+    out->progress = p.get<bool>();
+  }
+  if (params->contains("max_replans_per_step")) {
+    const std::optional<std::int64_t> n =
+        IntegerIn(params->at("max_replans_per_step"), 0, kMaxReplansPerStepParam);
+    if (!n) {
+      return InvalidParams("/max_replans_per_step", "max_replans_per_step must be an integer from 0 to " +
+                                                        std::to_string(kMaxReplansPerStepParam));
+    }
+    out->max_replans_per_step = static_cast<int>(*n);
+  }
+  if (params->contains("replan_budget_s")) {
+    const SortedJson& b = params->at("replan_budget_s");
+    if (!b.is_number() || !(b.get<double>() > 0.0) || !(b.get<double>() <= 86400.0)) {
+      return InvalidParams("/replan_budget_s", "replan_budget_s must be a number of seconds in (0, 86400]");
+    }
+    out->replan_budget_s = b.get<double>();
   }
   out->task = Take(&params->at("task"), repeated, "/params/task");
   if (params->contains("plan")) out->plan = Take(&params->at("plan"), repeated, "/params/plan");

@@ -75,6 +75,26 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
     steps.push_back(std::move(step));
   }
   j["steps"] = std::move(steps);
+  // An execution's steps stand for task steps other than their index (a retried step, a
+  // recovery): written only then, and the faults only when the task had some, so a plain
+  // simulation's document is unchanged.
+  bool identity = true;
+  for (std::size_t k = 0; k < result.task_steps.size(); ++k) {
+    identity = identity && result.task_steps[k] == static_cast<int>(k);
+  }
+  if (!identity) j["task_steps"] = result.task_steps;
+  if (!result.faults.empty()) {
+    Json faults = Json::array();
+    for (const sim::AppliedFault& f : result.faults) {
+      faults.push_back(Json{{"index", f.index},
+                            {"type", f.type},
+                            {"time_s", Number(f.time_s)},
+                            {"step", f.step >= 0 ? Json(f.step) : Json(nullptr)},
+                            {"applied", f.applied},
+                            {"message", f.message}});
+    }
+    j["faults"] = std::move(faults);
+  }
   if (options.include_timeseries) {
     const sim::TimeSeries& ts = result.timeseries;
     Json data = Json::array();

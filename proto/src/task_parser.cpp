@@ -98,7 +98,19 @@ constexpr std::string_view kSimulationKeys[] = {"seed",
                                                 "wind_velocity",
                                                 "mismatch",
                                                 "degraded_generator",
-                                                "noise_scale"};
+                                                "noise_scale",
+                                                "faults"};
+// Each fault type's keys beyond "type", "at_s" and "before_step" (FaultType order).
+constexpr std::string_view kFaultPoseKeys[] = {"type", "at_s", "before_step", "object",
+                                               "translation_m", "yaw_rad"};
+constexpr std::string_view kFaultJointValueKeys[] = {"type", "at_s", "before_step", "object",
+                                                     "joint", "value"};
+constexpr std::string_view kFaultFrictionKeys[] = {"type",  "at_s",           "before_step", "object",
+                                                   "joint", "friction_scale", "damping_scale"};
+constexpr std::string_view kFaultGripKeys[] = {"type", "at_s", "before_step", "scale", "duration_s"};
+constexpr std::string_view kFaultGustKeys[] = {"type", "at_s", "before_step", "amplitude_m_s",
+                                               "duration_s", "direction"};
+constexpr std::string_view kFaultMassKeys[] = {"type", "at_s", "before_step", "object", "scale"};
 constexpr std::string_view kWindVelocityKeys[] = {"mean_m_s", "gust", "turbulence"};
 constexpr std::string_view kGustKeys[] = {"start_s", "duration_s", "amplitude_m_s", "direction"};
 constexpr std::string_view kTurbulenceKeys[] = {"sigma_m_s", "length_scale_m", "airspeed_m_s",
@@ -189,6 +201,7 @@ class TaskParser {
     CheckObjectModels();
     CheckSteps();
     CheckGoals();
+    CheckFaults();
     if (!problems_->empty()) return std::nullopt;
     return Assemble();
   }
@@ -1058,6 +1071,203 @@ class TaskParser {
         options.noise_scale = *f;
       }
     }
+    if (const Json* x = Checker::Member(value, "faults")) ParseFaults(*x);
+  }
+
+  void ParseFaults(const Json& value) {
+    const std::string pointer = "/simulation/faults";
+    if (!value.is_array()) {
+      check_.Report(pointer, "expected an array of faults, got " + Describe(value));
+      return;
+    }
+    if (value.size() > static_cast<std::size_t>(planner::kMaxFaults)) {
+      check_.Report(pointer, "at most " + std::to_string(planner::kMaxFaults) + " faults, got " +
+                                 std::to_string(value.size()));
+      return;
+    }
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      const std::string at = PointerAppend(pointer, i);
+      if (auto fault = ParseFault(value[i], at)) faults_.push_back({*fault, at});
+    }
+  }
+
+  // The faults' objects and joints against the scene (once the models are loaded).
+  void CheckFaults() {
+    using planner::FaultType;
+    for (const auto& [fault, pointer] : faults_) {
+      const std::size_t before = check_.problem_count();
+      if (!fault.object.empty()) {
+        bool known = false;
+        const DraftObject* object = FindObject(fault.object, pointer + "/object", &known);
+        if (object) CheckFaultObject(fault, *object, pointer);
+      }
+      if (check_.problem_count() == before) task_.simulation.faults.push_back(fault);
+    }
+  }
+
+  void CheckFaultObject(const planner::Fault& fault, const DraftObject& object, const std::string& pointer) {
+    using planner::FaultType;
+    const Model* model = object.object.model.get();
+    const bool articulated = model && model->num_positions() > 0;
+    switch (fault.type) {
+      case FaultType::kObjectPoseOffset:
+        if (!object.object.movable || articulated) {
+          check_.Report(pointer + "/object", Quote(fault.object) +
+                                                 " is not a free movable object; only those can be displaced");
+        }
+        break;
+      case FaultType::kObjectJointValue:
+      case FaultType::kJointFriction: {
+        if (object.object.kind != ObjectKind::kUrdf || !model) {
+          check_.Report(pointer + "/object", Quote(fault.object) + " has no joints");
+          break;
+        }
+        const Joint* joint =
+            SettableJoint(*model, "object " + Quote(fault.object), fault.joint, pointer + "/joint");
+        if (joint && fault.type == FaultType::kObjectJointValue) CheckLimits(*joint, fault.value, pointer + "/value");
+        if (joint && !object.object.movable) {
+          check_.Report(pointer + "/object", Quote(fault.object) + " is fixed: its joints are not simulated");
+        }
+        break;
+      }
+      case FaultType::kObjectMass:
+        if (!object.object.movable) {
+          check_.Report(pointer + "/object", Quote(fault.object) +
+                                                 " is fixed (not simulated as a body); its mass does nothing");
+        }
+        break;
+      case FaultType::kGripForce:
+      case FaultType::kWindGust:
+        break;
+    }
+  }
+
+  // One fault; nullopt (with the problems reported) when it is not valid.
+  std::optional<planner::Fault> ParseFault(const Json& value, const std::string& pointer) {
+    if (!value.is_object()) {
+      check_.Report(pointer, "expected a fault object ({\"type\": ..., \"at_s\" or \"before_step\": ...}), got " +
+                                 Describe(value));
+      return std::nullopt;
+    }
+    const std::size_t before = check_.problem_count();
+    planner::Fault fault;
+    const Json* type = check_.Required(value, pointer, "type", " (one of the fault types)");
+    if (type == nullptr) return std::nullopt;
+    const auto name = check_.Enum(*type, pointer + "/type", planner::kFaultTypeNames, "fault type", "types");
+    if (!name) return std::nullopt;
+    for (std::size_t t = 0; t < planner::kFaultTypeNames.size(); ++t) {
+      if (planner::kFaultTypeNames[t] == *name) fault.type = static_cast<planner::FaultType>(t);
+    }
+    using planner::FaultType;
+    switch (fault.type) {
+      case FaultType::kObjectPoseOffset:
+        check_.Object(value, pointer, kFaultPoseKeys);
+        break;
+      case FaultType::kObjectJointValue:
+        check_.Object(value, pointer, kFaultJointValueKeys);
+        break;
+      case FaultType::kJointFriction:
+        check_.Object(value, pointer, kFaultFrictionKeys);
+        break;
+      case FaultType::kGripForce:
+        check_.Object(value, pointer, kFaultGripKeys);
+        break;
+      case FaultType::kWindGust:
+        check_.Object(value, pointer, kFaultGustKeys);
+        break;
+      case FaultType::kObjectMass:
+        check_.Object(value, pointer, kFaultMassKeys);
+        break;
+    }
+    // The trigger: exactly one of at_s and before_step.
+    const Json* at = Checker::Member(value, "at_s");
+    const Json* step = Checker::Member(value, "before_step");
+    if ((at == nullptr) == (step == nullptr)) {
+      check_.Report(pointer, "give exactly one trigger: \"at_s\" (simulated seconds) or \"before_step\" (a step index)");
+    }
+    if (at) {
+      if (auto t = check_.NumberIn(*at, pointer + "/at_s", 0.0, planner::kMaxGustTime, " s")) fault.at_s = *t;
+    }
+    if (step) {
+      const std::int64_t last = steps_.empty() ? 1000 : static_cast<std::int64_t>(steps_.size()) - 1;
+      if (auto k = check_.Integer(*step, pointer + "/before_step", 0, last)) {
+        fault.before_step = static_cast<int>(*k);
+      }
+    }
+    const bool needs_object = fault.type != FaultType::kGripForce && fault.type != FaultType::kWindGust;
+    if (needs_object) {
+      if (const Json* o = check_.Required(value, pointer, "object", " (a scene object)")) {
+        if (auto text = check_.String(*o, pointer + "/object")) fault.object = *text;
+      }
+    }
+    auto required_number = [&](std::string_view key, double lower, double upper, std::string_view unit,
+                               double* out) {
+      if (const Json* x = check_.Required(value, pointer, key)) {
+        if (auto v = check_.NumberIn(*x, pointer + "/" + std::string(key), lower, upper, unit)) *out = *v;
+      }
+    };
+    switch (fault.type) {
+      case FaultType::kObjectPoseOffset: {
+        if (const Json* x = Checker::Member(value, "translation_m")) {
+          if (auto v = check_.Vector3In(*x, pointer + "/translation_m", -planner::kMaxFaultTranslation,
+                                        planner::kMaxFaultTranslation, " m")) {
+            fault.translation_m = *v;
+          }
+        }
+        NumberMember(value, pointer, "yaw_rad", -M_PI, M_PI, " rad", &fault.yaw_rad);
+        break;
+      }
+      case FaultType::kObjectJointValue:
+      case FaultType::kJointFriction: {
+        std::string joint_pointer = pointer + "/joint";
+        if (const Json* j = check_.Required(value, pointer, "joint", " (a joint of the object)")) {
+          if (auto text = check_.String(*j, joint_pointer)) fault.joint = *text;
+        }
+        if (fault.type == FaultType::kObjectJointValue) {
+          if (const Json* x = check_.Required(value, pointer, "value", " (the joint's new value)")) {
+            if (auto v = check_.Number(*x, pointer + "/value")) fault.value = *v;
+          }
+        } else {
+          NumberMember(value, pointer, "friction_scale", 0.0, planner::kMaxFaultScale, "",
+                       &fault.friction_scale);
+          NumberMember(value, pointer, "damping_scale", 0.0, planner::kMaxFaultScale, "",
+                       &fault.damping_scale);
+        }
+        break;
+      }
+      case FaultType::kGripForce:
+        required_number("scale", 0.0, 1.0, "", &fault.scale);
+        if (const Json* d = Checker::Member(value, "duration_s")) {
+          if (auto t = check_.NumberAtMost(*d, pointer + "/duration_s", Bound::kPositive,
+                                           planner::kMaxGustTime, " s")) {
+            fault.duration_s = *t;
+          }
+        }
+        break;
+      case FaultType::kWindGust:
+        required_number("amplitude_m_s", 0.0, planner::kMaxWindSpeed, " m/s", &fault.amplitude_m_s);
+        if (const Json* d = Checker::Member(value, "duration_s")) {
+          if (auto t = check_.NumberAtMost(*d, pointer + "/duration_s", Bound::kPositive,
+                                           planner::kMaxGustTime, " s")) {
+            fault.duration_s = *t;
+          }
+        }
+        if (const Json* d = Checker::Member(value, "direction")) {
+          if (auto v = check_.Vector3(*d, pointer + "/direction")) {
+            if (v->norm() > 1e-9 && std::isfinite(v->norm())) {
+              fault.direction_W = v->normalized();
+            } else {
+              check_.Report(pointer + "/direction", "must not be a zero vector");
+            }
+          }
+        }
+        break;
+      case FaultType::kObjectMass:
+        required_number("scale", planner::kMinMismatchScale, planner::kMaxFaultScale, "", &fault.scale);
+        break;
+    }
+    if (check_.problem_count() != before) return std::nullopt;
+    return fault;
   }
 
   // A number member `key` of `object` in [lower, upper] into *out (unchanged when absent or bad).
@@ -1588,6 +1798,8 @@ class TaskParser {
   std::vector<DraftObject> objects_;
   bool scene_readable_ = true;
   std::vector<DraftStep> steps_;
+  // Faults whose structure is valid, with their pointers: checked against the scene by CheckFaults.
+  std::vector<std::pair<planner::Fault, std::string>> faults_;
   std::vector<DraftGoal> goals_;
   std::vector<std::pair<std::string, planner::PlaceHint>> places_;  // pointer, hint
   Held held_;

@@ -214,6 +214,47 @@ std::string TaskToJson(const planner::Task& task) {
              {"thrust_scale", s.degraded_generator->thrust_scale}};
   }
   if (s.noise_scale != 1.0) json["simulation"]["noise_scale"] = s.noise_scale;
+  if (!s.faults.empty()) {
+    Json faults = Json::array();
+    for (const planner::Fault& f : s.faults) {
+      Json fault{{"type", std::string(planner::kFaultTypeNames[static_cast<int>(f.type)])}};
+      if (f.at_s) fault["at_s"] = *f.at_s;
+      if (f.before_step) fault["before_step"] = *f.before_step;
+      switch (f.type) {
+        case planner::FaultType::kObjectPoseOffset:
+          fault["object"] = f.object;
+          fault["translation_m"] = Vector(f.translation_m);
+          fault["yaw_rad"] = f.yaw_rad;
+          break;
+        case planner::FaultType::kObjectJointValue:
+          fault["object"] = f.object;
+          fault["joint"] = f.joint;
+          fault["value"] = f.value;
+          break;
+        case planner::FaultType::kJointFriction:
+          fault["object"] = f.object;
+          fault["joint"] = f.joint;
+          fault["friction_scale"] = f.friction_scale;
+          fault["damping_scale"] = f.damping_scale;
+          break;
+        case planner::FaultType::kGripForce:
+          fault["scale"] = f.scale;
+          fault["duration_s"] = f.duration_s;
+          break;
+        case planner::FaultType::kWindGust:
+          fault["amplitude_m_s"] = f.amplitude_m_s;
+          fault["duration_s"] = f.duration_s;
+          fault["direction"] = Vector(f.direction_W);
+          break;
+        case planner::FaultType::kObjectMass:
+          fault["object"] = f.object;
+          fault["scale"] = f.scale;
+          break;
+      }
+      faults.push_back(std::move(fault));
+    }
+    json["simulation"]["faults"] = std::move(faults);
+  }
   // The extensions as ParseTask kept them: JSON text.
   detail::Parsed<Json> extensions = detail::ParseJson<Json>(
       task.extensions_json.empty() ? "{}" : task.extensions_json,

@@ -411,6 +411,13 @@ std::string RenderReport(const planner::Task& written_task, const planner::PlanR
             {"planned", PlannedJson(frames, scene, task, options.replay_rate_hz)},
             {"sim", std::move(sim)},
             {"sim_notice", notice}};
+  if (!options.events.empty()) {
+    Json events = Json::array();
+    for (const TimelineEvent& e : options.events) {
+      events.push_back(Json{{"t", R4(e.time_s)}, {"label", e.label}, {"detail", e.detail}, {"ok", e.ok}});
+    }
+    data["events"] = std::move(events);
+  }
   if (plan.goal_planning) {
     Json attempts = Json::array();
     for (const planner::GoalAttempt& a : plan.goal_planning->attempts) {

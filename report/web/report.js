@@ -388,6 +388,16 @@
     div.title = m.label + ' (' + m.status + ')';
     markers.appendChild(div);
   }
+  // An execution's replans: markers of their own on the timeline.
+  for (const ev of (D.events || [])) {
+    if (ev.t < t0 || ev.t > t1) continue;
+    const div = document.createElement('div');
+    div.className = 'm event' + (ev.ok ? '' : ' failed');
+    div.style.left = (100 * (ev.t - t0) / Math.max(1e-9, t1 - t0)) + '%';
+    div.textContent = ev.label;
+    div.title = ev.detail;
+    markers.appendChild(div);
+  }
 
   // ------------------------------------------------------------------ plots
   const colours = ['#d62728', '#1f77b4', '#2ca02c', '#9467bd', '#ff7f0e', '#17becf', '#e377c2', '#8c564b'];

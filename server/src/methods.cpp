@@ -4,10 +4,12 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "uamp/exec/execute.h"
 #include "uamp/model/task.h"
 #include "uamp/planner/ompl_seeds.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/bench_run.h"
+#include "uamp/proto/exec_json.h"
 #include "uamp/proto/paths.h"
 #include "uamp/proto/plan.h"
 #include "uamp/proto/problem.h"
@@ -28,12 +30,13 @@ constexpr std::size_t kMaxBenchSuites = 4;
 
 bool IsPoolMethod(const std::string& method) {
   return method == "task.validate" || method == "plan" || method == "simulate" ||
-         method == "plan_and_simulate" || method == "bench.run" || method == "robustness";
+         method == "plan_and_simulate" || method == "bench.run" || method == "robustness" ||
+         method == "execute";
 }
 
 std::vector<std::string> MethodNames() {
-  return {"ping",      "server.info", "task.validate", "plan", "simulate", "plan_and_simulate",
-          "bench.run", "robustness",  "cancel"};
+  return {"ping",      "server.info", "task.validate", "plan",   "simulate", "plan_and_simulate",
+          "bench.run", "robustness",  "execute",       "cancel"};
 }
 
 Methods::Methods(const ServerOptions& options)
@@ -46,12 +49,13 @@ double Methods::Timeout(const std::optional<double>& timeout_s) const {
 }
 
 Reply Methods::Run(const std::string& method, const proto::TaskMethodParams& params,
-                   const std::atomic<bool>& cancel) const {
+                   const std::atomic<bool>& cancel, const Notify& notify) const {
   try {
     if (method == "task.validate") return Validate(params);
     if (method == "plan") return Plan(params, cancel);
     if (method == "simulate") return Simulate(params, cancel);
-    if (method == "plan_and_simulate") return PlanAndSimulate(params, cancel);
+    if (method == "plan_and_simulate") return PlanAndSimulate(params, cancel, notify);
+    if (method == "execute") return Execute(params, cancel, notify);
     if (method == "bench.run") return BenchRun(params, cancel);
     if (method == "robustness") return Robustness(params, cancel);
     return Reply::Error(error::kMethodNotFound, "method \"" + method + "\" does not run on workers");
@@ -102,12 +106,15 @@ std::string OneLine(std::string text) {
 }
 
 // Plans `task` on this thread: the plan document (one line), or nullopt when cancelled.
-std::optional<std::string> PlanText(const planner::Task& task, const std::atomic<bool>& cancel,
-                                    planner::PlanResult* plan) {
+// `on_step` (may be empty) is told of each planned step.
+std::optional<std::string> PlanText(
+    const planner::Task& task, const std::atomic<bool>& cancel, planner::PlanResult* plan,
+    std::function<void(int step, int total, const planner::StepPlan& plan)> on_step = {}) {
   // OMPL's random numbers for this plan: the ones a fresh `uamp plan` process draws (ompl_seeds.h).
   const planner::ThreadOmplSeeds seeds(task.planner.seed);
   planner::PlanningContext context;
   context.cancel = &cancel;
+  context.on_step = std::move(on_step);
   *plan = planner::PlanTask(task, context);
   if (plan->status == planner::PlanStatus::kCancelled) return std::nullopt;
   proto::PlanJsonOptions options;
@@ -115,11 +122,23 @@ std::optional<std::string> PlanText(const planner::Task& task, const std::atomic
   return OneLine(proto::PlanToJson(*plan, task.name, options));
 }
 
-// Simulates `plan`: the simulation document (one line), or nullopt when cancelled.
+// Simulates `plan`: the simulation document (one line), or nullopt when cancelled. `notify` (may
+// be empty) gets a step_started notification as each step's flight starts.
 std::optional<std::string> SimulationText(const planner::Task& task, const planner::PlanResult& plan,
-                                          const std::atomic<bool>& cancel) {
+                                          const std::atomic<bool>& cancel, const Notify& notify = {}) {
   sim::SimulationContext context;
   context.cancel = &cancel;
+  if (notify) {
+    context.on_step_start = [&notify, &task](int flown, int task_step, double time_s) {
+      notify({{"event", "step_started"},
+              {"step", flown},
+              {"task_step", task_step},
+              {"action", task_step < static_cast<int>(task.steps.size())
+                             ? planner::StepActionName(task.steps[task_step])
+                             : ""},
+              {"time_s", time_s}});
+    };
+  }
   const sim::SimulationResult result = sim::Simulate(task, plan, context);
   if (result.status == sim::SimulationStatus::kCancelled) return std::nullopt;
   proto::SimulationJsonOptions options;
@@ -156,17 +175,62 @@ Reply Methods::Simulate(const proto::TaskMethodParams& params,
 }
 
 Reply Methods::PlanAndSimulate(const proto::TaskMethodParams& params,
-                               const std::atomic<bool>& cancel) const {
+                               const std::atomic<bool>& cancel, const Notify& notify) const {
   Reply problems;
   const std::optional<planner::Task> task = ParseTaskParam(params, &problems);
   if (!task) return problems;
+  const Notify progress = params.progress ? notify : Notify();
   planner::PlanResult plan;
-  std::optional<std::string> plan_text = PlanText(*task, cancel, &plan);
+  std::optional<std::string> plan_text =
+      PlanText(*task, cancel, &plan,
+               progress ? [&progress](int step, int total, const planner::StepPlan& planned) {
+                 progress({{"event", "step_planned"},
+                           {"step", step},
+                           {"total", total},
+                           {"action", planned.action},
+                           {"status", planner::PlanStatusName(planned.status)}});
+               }
+                        : std::function<void(int, int, const planner::StepPlan&)>());
   if (!plan_text) return Reply::Error(error::kCancelled, "cancelled");
   // A failed plan is simulated too: the steps before the failure (status "incomplete_plan").
-  std::optional<std::string> sim_text = SimulationText(*task, plan, cancel);
+  const planner::Task flown = planner::WithDerivedSteps(*task, plan);
+  std::optional<std::string> sim_text = SimulationText(flown, plan, cancel, progress);
   if (!sim_text) return Reply::Error(error::kCancelled, "cancelled");
   return Reply::Raw(R"({"plan":)" + *plan_text + R"(,"simulation":)" + *sim_text + "}");
+}
+
+Reply Methods::Execute(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel,
+                       const Notify& notify) const {
+  Reply problems;
+  const std::optional<planner::Task> task = ParseTaskParam(params, &problems);
+  if (!task) return problems;
+  exec::ExecutionOptions options;
+  options.max_replans_per_step = params.max_replans_per_step;
+  options.replan_budget_s = params.replan_budget_s;
+  exec::ExecutionContext context;
+  context.cancel = &cancel;
+  if (params.progress && notify) {
+    context.on_event = [&notify](const exec::ExecutionEvent& e) {
+      json n = {{"event", e.kind}, {"step", e.flown}, {"task_step", e.task_step}, {"time_s", e.time_s}};
+      if (!e.action.empty()) n["action"] = e.action;
+      if (e.kind == "step_finished" || e.kind == "replanned") n["success"] = e.success;
+      if (!e.message.empty()) n["message"] = e.message;
+      notify(std::move(n));
+    };
+  }
+  const planner::ThreadOmplSeeds seeds(task->planner.seed);
+  const exec::ExecutionResult result = exec::Execute(*task, options, context);
+  if (result.status == exec::ExecutionStatus::kCancelled) return Reply::Error(error::kCancelled, "cancelled");
+  proto::PlanJsonOptions plan_options;
+  plan_options.indent = -1;
+  proto::SimulationJsonOptions sim_options;
+  sim_options.indent = -1;
+  proto::ExecJsonOptions exec_options;
+  exec_options.indent = -1;
+  return Reply::Raw(R"({"execution":)" + OneLine(proto::ExecutionToJson(result, task->name, exec_options)) +
+                    R"(,"plan":)" + OneLine(proto::PlanToJson(result.plan, task->name, plan_options)) +
+                    R"(,"simulation":)" +
+                    OneLine(proto::SimulationToJson(result.simulation, task->name, sim_options)) + "}");
 }
 
 std::shared_ptr<const Methods::BenchSuite> Methods::Suite(

@@ -4,6 +4,7 @@
 // their params) and server.info.
 
 #include <atomic>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -25,6 +26,9 @@ bool IsPoolMethod(const std::string& method);
 /// Every method this build serves, in the contract's order.
 std::vector<std::string> MethodNames();
 
+/// Sends one progress notification's params object (the method adds the request's id).
+using Notify = std::function<void(nlohmann::json params)>;
+
 class Methods {
  public:
   explicit Methods(const ServerOptions& options);
@@ -35,8 +39,10 @@ class Methods {
 
   /// Runs a pool method on params proto accepted (the task and the plan are read here). Never
   /// throws.
+  /// `notify` sends a progress notification (the params object; the request's id is added)
+  /// on the request's connection; may be empty.
   Reply Run(const std::string& method, const proto::TaskMethodParams& params,
-            const std::atomic<bool>& cancel) const;
+            const std::atomic<bool>& cancel, const Notify& notify = {}) const;
 
   const ServerOptions& options() const { return options_; }
 
@@ -47,7 +53,10 @@ class Methods {
   Reply Validate(const proto::TaskMethodParams& params) const;
   Reply Plan(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   Reply Simulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
-  Reply PlanAndSimulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
+  Reply PlanAndSimulate(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel,
+                        const Notify& notify) const;
+  Reply Execute(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel,
+                const Notify& notify) const;
   Reply BenchRun(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   Reply Robustness(const proto::TaskMethodParams& params, const std::atomic<bool>& cancel) const;
   // The parsed task, or the -32602 reply listing its problems (pointers under /task).

@@ -394,9 +394,19 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::weak_ptr<Request> weak_request = r;
     std::weak_ptr<Connection> weak_connection = shared_from_this();
     Server::Impl* server = &server_;
-    job->run = [server, weak_request, weak_connection, method = r->method,
+    job->run = [server, weak_request, weak_connection, method = r->method, id = r->id,
                 params = std::move(e.params)](const std::atomic<bool>& cancel) {
-      Reply reply = server->methods().Run(method, params, cancel);
+      // Progress notifications ({"jsonrpc": "2.0", "method": "progress", "params": {"id": ..,
+      // ...}}) go out on the I/O thread, in order, before the answer.
+      const ::uamp::server::Notify notify = [server, weak_connection, id](nlohmann::json progress) {
+        nlohmann::json line = {{"jsonrpc", "2.0"}, {"method", "progress"}};
+        progress["id"] = nlohmann::json::parse(id);
+        line["params"] = std::move(progress);
+        asio::post(server->io(), [weak_connection, text = line.dump()]() mutable {
+          if (auto connection = weak_connection.lock()) connection->Notify(std::move(text));
+        });
+      };
+      Reply reply = server->methods().Run(method, params, cancel, notify);
       asio::post(server->io(), [weak_request, weak_connection, reply = std::move(reply)]() mutable {
         auto connection = weak_connection.lock();
         auto request = weak_request.lock();
@@ -495,6 +505,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     }
     MaybeClose();
   }
+
+  /// Writes a notification line (no answer to any request; the connection may be closing).
+  void Notify(std::string line) { Write(std::move(line)); }
 
  private:
   void Write(std::string line) {

@@ -201,6 +201,10 @@ struct PhysicsWorld::Impl {
   std::vector<std::string> object_joint_names;
   std::vector<std::pair<int, int>> object_joints;  // (instance, joint index)
   std::map<std::string, int> instance_by_name;
+  // Faults: the grasp's holding force (none: rigid), a slip in the last step, gusts added at run time.
+  std::optional<double> grasp_holding_force;
+  bool slipped = false;
+  std::vector<planner::WindGust> added_gusts;
   // Grasp.
   dJointID grasp_joint = nullptr;
   dJointFeedback grasp_feedback{};
@@ -657,6 +661,9 @@ struct PhysicsWorld::Impl {
   // factor (wind.h).
   void ApplyWind() {
     wind_velocity_W = wind_field->Velocity();
+    for (const planner::WindGust& gust : added_gusts) {
+      wind_velocity_W += WindField::GustVelocity(gust, time);
+    }
     const double rho = inflow_model->parameters().air_density;
     const WindDragParameters& drag = options.wind_drag;
     auto add_drag = [&](dBodyID body, double area) {
@@ -793,6 +800,14 @@ struct PhysicsWorld::Impl {
       }
     }
     last_grasp_force = grasp_joint ? ToEigen(grasp_feedback.f1).norm() : 0.0;
+    slipped = false;
+    if (grasp_joint && grasp_holding_force && last_grasp_force > *grasp_holding_force) {
+      // The grasp cannot carry the load: the object slips out of the hand.
+      dJointDestroy(grasp_joint);
+      grasp_joint = nullptr;
+      held_object.clear();
+      slipped = true;
+    }
     if (!StateWithinBounds()) problem = CheckState();
     if (!problem.empty()) {
       diverged = true;
@@ -1268,6 +1283,132 @@ void PhysicsWorld::Seat(const std::string& object, const std::string& container,
   dJointSetFixed(joint);
   s.seats[it->second] = joint;
   s.seated_in[it->second] = ct->second;
+}
+
+namespace {
+
+// The instance index of "<object>/<joint>" and the joint's model index, or throws.
+std::pair<int, int> FindObjectJoint(const std::vector<std::string>& names,
+                                    const std::vector<std::pair<int, int>>& joints,
+                                    const std::string& object_joint) {
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    if (names[k] == object_joint) return joints[k];
+  }
+  throw std::invalid_argument("the scene has no object joint '" + object_joint + "'");
+}
+
+}  // namespace
+
+void PhysicsWorld::SetObjectPose(const std::string& object, const Eigen::Isometry3d& X_WO) {
+  Impl& s = *impl_;
+  const auto it = s.instance_by_name.find(object);
+  if (it == s.instance_by_name.end()) {
+    throw std::invalid_argument("the scene has no object '" + object + "'");
+  }
+  const ModelInstance& instance = s.instances[it->second];
+  if (!instance.movable || instance.model->num_positions() > 0) {
+    throw std::invalid_argument("'" + object + "' is not a free movable object");
+  }
+  if (s.held_object == object) throw std::invalid_argument("'" + object + "' is held");
+  if (s.seats[it->second]) {
+    dJointDestroy(s.seats[it->second]);
+    s.seats[it->second] = nullptr;
+    s.seated_in[it->second] = -1;
+  }
+  s.PlaceInstance(instance, X_WO, Eigen::VectorXd::Zero(0));
+  for (const Group& g : instance.groups) {
+    if (g.body) dBodyEnable(g.body);
+  }
+}
+
+void PhysicsWorld::SetObjectJoint(const std::string& object_joint, double value) {
+  Impl& s = *impl_;
+  const auto [index, joint] = FindObjectJoint(s.object_joint_names, s.object_joints, object_joint);
+  const ModelInstance& instance = s.instances[index];
+  if (s.held_object == instance.name) {
+    throw std::invalid_argument("'" + instance.name + "' is held");
+  }
+  const Model& model = *instance.model;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_positions());
+  for (int j = 0; j < model.num_joints(); ++j) {
+    if (instance.joints[j] && !model.joint(j).mimic) q[model.joint(j).q_index] = s.JointValue(instance, j);
+  }
+  q[model.joint(joint).q_index] = value;
+  const Group& root = instance.groups[instance.group_of_link[model.root_link()]];
+  const Eigen::Isometry3d X_WR =
+      root.body ? Eigen::Isometry3d(BodyPose(root.body) * root.X_RootBody.inverse()) : root.X_W_root_static;
+  s.PlaceInstance(instance, X_WR, q);
+  for (const Group& g : instance.groups) {
+    if (g.body) dBodyEnable(g.body);
+  }
+}
+
+void PhysicsWorld::ScaleObjectJointFriction(const std::string& object_joint, double friction_scale,
+                                            double damping_scale) {
+  Impl& s = *impl_;
+  if (!(friction_scale >= 0.0) || !(damping_scale >= 0.0) || !std::isfinite(friction_scale) ||
+      !std::isfinite(damping_scale)) {
+    throw std::invalid_argument("joint friction and damping scales must be finite and >= 0");
+  }
+  const auto [index, joint] = FindObjectJoint(s.object_joint_names, s.object_joints, object_joint);
+  const ModelInstance& instance = s.instances[index];
+  const Joint& model_joint = instance.model->joint(joint);
+  dJointID id = instance.joints[joint];
+  const bool slider = instance.joint_is_slider[joint];
+  const double friction = model_joint.friction * friction_scale;
+  if (slider) {
+    dJointSetSliderParam(id, dParamVel, 0.0);
+    dJointSetSliderParam(id, dParamFMax, friction);
+  } else {
+    dJointSetHingeParam(id, dParamVel, 0.0);
+    dJointSetHingeParam(id, dParamFMax, friction);
+  }
+  const double damping = model_joint.damping * damping_scale;
+  bool found = false;
+  for (DampedJoint& d : s.damped) {
+    if (d.joint == id) {
+      d.damping = damping;
+      found = true;
+    }
+  }
+  if (!found && damping > 0.0) s.damped.push_back({id, slider, damping});
+  for (const Group& g : instance.groups) {
+    if (g.body) dBodyEnable(g.body);
+  }
+}
+
+void PhysicsWorld::ScaleObjectMass(const std::string& object, double scale) {
+  Impl& s = *impl_;
+  if (!(scale > 0.0) || !std::isfinite(scale)) {
+    throw std::invalid_argument("a mass scale must be finite and > 0");
+  }
+  const auto it = s.instance_by_name.find(object);
+  if (it == s.instance_by_name.end()) {
+    throw std::invalid_argument("the scene has no object '" + object + "'");
+  }
+  for (const Group& g : s.instances[it->second].groups) {
+    if (!g.body) continue;
+    dMass mass;
+    dBodyGetMass(g.body, &mass);
+    dMassAdjust(&mass, mass.mass * scale);  // inertia scales with the mass
+    dBodySetMass(g.body, &mass);
+    dBodyEnable(g.body);
+  }
+}
+
+void PhysicsWorld::SetGraspHoldingForce(std::optional<double> newtons) {
+  impl_->grasp_holding_force = newtons;
+}
+
+bool PhysicsWorld::slipped() const { return impl_->slipped; }
+
+void PhysicsWorld::AddWindGust(const planner::WindGust& gust) {
+  Impl& s = *impl_;
+  if (!s.wind_field) {
+    s.wind_field.emplace(planner::WindVelocity{}, s.options.step_s);
+    s.inflow_model.emplace(s.options.downwash_parameters);
+  }
+  s.added_gusts.push_back(gust);
 }
 
 bool PhysicsWorld::holding() const { return impl_->grasp_joint != nullptr; }

@@ -96,6 +96,10 @@ struct StepTrack {
   std::string first_contact_pair, max_contact_pair;
   double first_contact_time = -1.0, max_contact_time = 0.0;
   bool checked = false;
+  // Execution monitoring: the grasp slipped or failed during the step; the world at its start.
+  bool slipped = false;
+  bool grasp_failed = false;
+  std::optional<WorldObservation> monitor_start;
   // The planned end-effector position at the step's attach event (picks only).
   std::optional<Eigen::Vector3d> p_WE_planned_attach;
   // The reference offset (see ClosedLoop::ReferenceOffset): from offset_start (world) at the step's
@@ -234,6 +238,8 @@ class ClosedLoop {
     if (!std::isfinite(so.noise_scale) || so.noise_scale < 0.0) {
       throw std::invalid_argument("the noise scale must be finite and >= 0");
     }
+    faults_ = so.faults;
+    fault_done_.assign(faults_.size(), false);
     scene_ = planner::InstantiateScene(task_);
     physics_ = std::make_unique<PhysicsWorld>(scene_, physics_options);
     const control::PlatformModel& platform = physics_->platform();
@@ -251,11 +257,49 @@ class ClosedLoop {
     std::vector<std::string> arm_names;
     for (const control::ArmBody& b : platform.arm()) arm_names.push_back(b.joint_name);
 
+    arm_names_ = arm_names;
     // Steps: the planned prefix.
     double t = 0.0;
     for (std::size_t k = 0; k < plan_.steps.size(); ++k) {
       const planner::StepPlan& sp = plan_.steps[k];
       if (sp.status != planner::PlanStatus::kSuccess) break;
+      steps_.push_back(task_.steps[k]);
+      task_step_of_.push_back(static_cast<int>(k));
+      tracks_.push_back(MakeTrack(sp, static_cast<int>(k), t));
+      t = tracks_.back().end;
+    }
+    total_time_ = t + so.duration_margin_s;
+    for (std::size_t k = 0; k < tracks_.size(); ++k) SetInsertionPreload(k, &tracks_[k]);
+    q_ = Eigen::VectorXd::Zero(tracks_.empty() ? 1 : 1);
+    q_arm_ = Eigen::VectorXd::Zero(n_arm);
+    q_true_ = Eigen::VectorXd::Zero(n_arm);
+    v_true_ = Eigen::VectorXd::Zero(n_arm);
+    v_arm_ = Eigen::VectorXd::Zero(n_arm);
+    q_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
+    v_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
+    a_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
+    object_q_ = Eigen::VectorXd::Zero(static_cast<int>(physics_->object_joint_names().size()));
+
+    // Time series columns.
+    TimeSeries& ts = result_.timeseries;
+    ts.rate_hz = options_.record_rate_hz;
+    ts.columns = {"t", "step", "ref_x", "ref_y", "ref_z", "ref_roll", "ref_pitch", "ref_yaw",
+                  "x", "y", "z", "roll", "pitch", "yaw"};
+    for (int j = 0; j < n_arm; ++j) ts.columns.push_back("ref_arm_" + std::to_string(j + 1));
+    for (int j = 0; j < n_arm; ++j) ts.columns.push_back("arm_" + std::to_string(j + 1));
+    for (const char* prefix : {"T_", "alpha_", "beta_"}) {
+      for (int i = 0; i < kNumGenerators; ++i) ts.columns.push_back(prefix + std::to_string(i + 1));
+    }
+    for (const std::string& name : physics_->object_joint_names()) ts.columns.push_back(name);
+    row_.assign(ts.columns.size(), 0.0);
+    const int rows = static_cast<int>(total_time_ * ts.rate_hz) + 2;
+    ts.data.reserve(static_cast<std::size_t>(rows) * ts.columns.size());
+  }
+
+  // The track of plan step `sp` (flown as steps_[k]) starting at simulated time `start`.
+  StepTrack MakeTrack(const planner::StepPlan& sp, int k, double start) const {
+    const std::vector<std::string>& arm_names = arm_names_;
+    {
       if (!sp.trajectory) throw InvalidPlan{"step " + std::to_string(k) + " has no trajectory"};
       StepTrack track;
       track.plan = &sp;
@@ -284,21 +328,15 @@ class ClosedLoop {
         if (!std::isfinite(e.time_s)) throw InvalidPlan{"step " + std::to_string(k) + ": a non-finite event time"};
       }
       track.event_done.assign(sp.events.size(), false);
-      track.start = t;
-      track.end = t + track.trajectory->duration();
-      t = track.end;
-      tracks_.push_back(std::move(track));
-    }
-    total_time_ = t + so.duration_margin_s;
-    for (std::size_t k = 0; k < tracks_.size(); ++k) SetInsertionPreload(k, &tracks_[k]);
-    // The planned end-effector position at each pick's attach event (robot forward kinematics at the
-    // planned configuration): the measured grasp frame is compared with it when the pick starts.
-    const std::shared_ptr<const planner::Model>& robot_model = scene_.robot.model;
-    const std::optional<int> ee_link = robot_model->FindLink(scene_.robot.end_effector_link);
-    if (ee_link) {
-      planner::KinematicsData fk = planner::MakeKinematicsData(*robot_model);
-      for (StepTrack& track : tracks_) {
-        const planner::StepPlan& sp = *track.plan;
+      track.start = start;
+      track.end = start + track.trajectory->duration();
+      // The planned end-effector position at a pick's attach event (robot forward kinematics at
+      // the planned configuration): the measured grasp frame is compared with it when the pick
+      // starts.
+      const std::shared_ptr<const planner::Model>& robot_model = scene_.robot.model;
+      const std::optional<int> ee_link = robot_model->FindLink(scene_.robot.end_effector_link);
+      if (ee_link) {
+        planner::KinematicsData fk = planner::MakeKinematicsData(*robot_model);
         for (const planner::StepEvent& e : sp.events) {
           if (e.kind != planner::StepEvent::Kind::kAttach) continue;
           const int n = track.trajectory->num_variables();
@@ -312,31 +350,8 @@ class ClosedLoop {
           track.p_WE_planned_attach = fk.X_WL[*ee_link].translation();
         }
       }
+      return track;
     }
-    q_ = Eigen::VectorXd::Zero(tracks_.empty() ? 1 : 1);
-    q_arm_ = Eigen::VectorXd::Zero(n_arm);
-    q_true_ = Eigen::VectorXd::Zero(n_arm);
-    v_true_ = Eigen::VectorXd::Zero(n_arm);
-    v_arm_ = Eigen::VectorXd::Zero(n_arm);
-    q_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
-    v_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
-    a_arm_ref_ = Eigen::VectorXd::Zero(n_arm);
-    object_q_ = Eigen::VectorXd::Zero(static_cast<int>(physics_->object_joint_names().size()));
-
-    // Time series columns.
-    TimeSeries& ts = result_.timeseries;
-    ts.rate_hz = options_.record_rate_hz;
-    ts.columns = {"t", "step", "ref_x", "ref_y", "ref_z", "ref_roll", "ref_pitch", "ref_yaw",
-                  "x", "y", "z", "roll", "pitch", "yaw"};
-    for (int j = 0; j < n_arm; ++j) ts.columns.push_back("ref_arm_" + std::to_string(j + 1));
-    for (int j = 0; j < n_arm; ++j) ts.columns.push_back("arm_" + std::to_string(j + 1));
-    for (const char* prefix : {"T_", "alpha_", "beta_"}) {
-      for (int i = 0; i < kNumGenerators; ++i) ts.columns.push_back(prefix + std::to_string(i + 1));
-    }
-    for (const std::string& name : physics_->object_joint_names()) ts.columns.push_back(name);
-    row_.assign(ts.columns.size(), 0.0);
-    const int rows = static_cast<int>(total_time_ * ts.rate_hz) + 2;
-    ts.data.reserve(static_cast<std::size_t>(rows) * ts.columns.size());
   }
 
   // The reference at time t: step k's trajectory (clamped), or the last step's end.
@@ -428,7 +443,7 @@ class ClosedLoop {
   // as long after it. The success check is unchanged: the object's root within the step's tolerance
   // of its target on the simulated state.
   void SetInsertionPreload(std::size_t k, StepTrack* track) const {
-    const auto* place = std::get_if<planner::PlaceStep>(&task_.steps[k]);
+    const auto* place = std::get_if<planner::PlaceStep>(&steps_[k]);
     if (!place || !place->straight || !place->release || !place->into_object) return;
     const std::string link = place->into_link.value_or("");
     try {
@@ -487,13 +502,13 @@ class ClosedLoop {
         }
       }
     } else if (!track.plan->held_object.empty() &&
-               std::get_if<planner::ReleaseStep>(&task_.steps[k]) == nullptr) {
+               std::get_if<planner::ReleaseStep>(&steps_[k]) == nullptr) {
       track.offset_end_in_hand = true;
     }
   }
 
   Eigen::Isometry3d GraspFrameOf(int k, const planner::StepEvent& event) const {
-    if (const auto* pick = std::get_if<planner::PickStep>(&task_.steps[k])) {
+    if (const auto* pick = std::get_if<planner::PickStep>(&steps_[k])) {
       if (pick->X_LE) return *pick->X_LE;
     }
     return physics_->GraspFrame(event.object, event.link);
@@ -521,15 +536,21 @@ class ClosedLoop {
   }
 
   void FireEvents(double t) {
-    for (StepTrack& track : tracks_) {
-      if (t + 1e-12 < track.start) break;
-      for (std::size_t e = 0; e < track.plan->events.size(); ++e) {
-        if (track.event_done[e]) continue;
-        const planner::StepEvent& event = track.plan->events[e];
-        if (t + 1e-12 < track.start + event.time_s) continue;
-        track.event_done[e] = true;
-        Fire(track, event);
-      }
+    for (std::size_t k = 0; k < tracks_.size(); ++k) {
+      if (t + 1e-12 < tracks_[k].start) break;
+      FireEventsOf(static_cast<int>(k), t);
+    }
+  }
+
+  // The events of track k due at time t.
+  void FireEventsOf(int k, double t) {
+    StepTrack& track = tracks_[k];
+    for (std::size_t e = 0; e < track.plan->events.size(); ++e) {
+      if (track.event_done[e]) continue;
+      const planner::StepEvent& event = track.plan->events[e];
+      if (t + 1e-12 < track.start + event.time_s) continue;
+      track.event_done[e] = true;
+      Fire(track, event);
     }
   }
 
@@ -550,6 +571,11 @@ class ClosedLoop {
           const Eigen::Isometry3d X_WE = physics_->RobotLinkPose(scene_.robot.end_effector_link);
           const Eigen::Vector3d p_W_grasp = (physics_->ObjectLinkPose(event.object, event.link) * X_LE).translation();
           grasp_offset_E_ = X_WE.linear().transpose() * (X_WE.translation() - p_W_grasp);
+        }
+        if (outcome.grasped) {
+          held_link_ = event.link;
+        } else {
+          track.grasp_failed = true;
         }
         grasp_messages_[k] = outcome.grasped
                                  ? "grasped '" + event.object + "/" + event.link + "' " +
@@ -598,7 +624,7 @@ class ClosedLoop {
   }
 
   double OrientationTolerance(int k) const {
-    if (const auto* place = std::get_if<planner::PlaceStep>(&task_.steps[k])) {
+    if (const auto* place = std::get_if<planner::PlaceStep>(&steps_[k])) {
       return place->tolerance.orientation;
     }
     return planner::kDefaultOrientationTolerance;
@@ -627,7 +653,7 @@ class ClosedLoop {
     track.checked = true;
     StepSimulation& s = step_results_[k];
     const planner::StepPlan& sp = *track.plan;
-    const planner::Step& step = task_.steps[k];
+    const planner::Step& step = steps_[k];
     std::string message;
     bool success = true;
     if (const auto* pick = std::get_if<planner::PickStep>(&step)) {
@@ -761,9 +787,34 @@ class ClosedLoop {
     physics_->SetGripperTarget(gripper_ref_);
 
     double next_progress = 1.0;
-    for (long n = 0; n < total_ticks; ++n) {
+    long total = total_ticks;
+    for (long n = 0;; ++n) {
+      if (n >= total && !FlyOn(n * h, h, &total)) break;
       const double t = n * h;
-      const int k = StepAt(t);
+      int k = StepAt(t);
+      if (k >= 0 && executing()) {
+        // Steps that ended are checked first: the checkpoint may replace the steps from k on.
+        for (int j = 0; j < static_cast<int>(tracks_.size()); ++j) {
+          if (!tracks_[j].checked && t >= tracks_[j].end - 1e-12 && j < k) {
+            FireEventsOf(j, t);  // an event at the step's very end (a handle's attach) comes first
+            CheckStep(j);
+            if (!Checkpointed(j, t, false, "")) {
+              stopped_ = true;
+              break;
+            }
+          }
+        }
+        if (stopped_) break;
+        total = static_cast<long>(std::ceil(total_time_ / h - 1e-9));
+        k = StepAt(t);
+        if (k >= 0 && k != started_step_) {
+          started_step_ = k;
+          // The monitor compares with the world as the step found it (before a fault acts).
+          tracks_[k].monitor_start = Observe(t);
+          if (context_.on_step_start) context_.on_step_start(k, task_step_of_[k], t);
+        }
+      }
+      if (!faults_.empty() && k >= 0) StartStepFaults(k, t);
       if (k >= 0) {
         UpdateContactExclusion(k);
         BeginStep(k);
@@ -810,7 +861,21 @@ class ClosedLoop {
         EvaluateReference(t);
         Record(t, k);
         if (result_.status == SimulationStatus::kDiverged) break;
+        if (executing() && k >= 0 && !tracks_[k].checked) {
+          const std::string reason = Monitor(k);
+          if (!reason.empty()) {
+            // Cut the step short now; its check and the checkpoint come at once.
+            tracks_[k].end = t;
+            CheckStep(k);
+            if (!Checkpointed(k, t, true, reason)) {
+              stopped_ = true;
+              break;
+            }
+            total = static_cast<long>(std::ceil(total_time_ / h - 1e-9));
+          }
+        }
       }
+      if (!faults_.empty()) ApplyTimedFaults(t, k);
       if (!physics_->Step()) {
         Diverge("diverged: " + physics_->divergence());
         break;
@@ -829,6 +894,17 @@ class ClosedLoop {
           track.max_contact_time = result_.simulated_time_s;
         }
         track.max_grasp = std::max(track.max_grasp, physics_->last_grasp_force());
+        if (physics_->slipped()) {
+          // The grip_force fault ends with the slip it caused (the grasp slips once).
+          track.slipped = true;
+          physics_->SetGraspHoldingForce(std::nullopt);
+          grip_until_ = -1.0;
+          if (free_flight_integrals_) {
+            vehicle_ws_->position_integral = free_flight_integrals_->first;
+            vehicle_ws_->attitude_integral = free_flight_integrals_->second;
+            free_flight_integrals_.reset();
+          }
+        }
         for (int i = 0; i < kNumGenerators; ++i) {
           const double factor = physics_->GeneratorWakeFactor(i);
           if (factor < kInWakeThrustFactor) track.wake_exposure_s += h;
@@ -854,11 +930,240 @@ class ClosedLoop {
       }
     }
     // The last step is checked after the margin (the vehicle has settled); earlier ones at their end.
-    if (result_.status != SimulationStatus::kDiverged) {
+    if (result_.status != SimulationStatus::kDiverged && !stopped_ &&
+        result_.status != SimulationStatus::kCancelled) {
       for (int j = 0; j < static_cast<int>(tracks_.size()); ++j) {
-        if (!tracks_[j].checked) CheckStep(j);
+        if (tracks_[j].checked) continue;
+        CheckStep(j);
       }
     }
+  }
+
+  bool executing() const { return static_cast<bool>(context_.on_checkpoint); }
+
+  // At the end of the flight (tick count `*total` reached at time t): an execution checks its last
+  // steps and asks its checkpoint, which may give more steps to fly. True when there are more
+  // ticks to fly (*total updated).
+  bool FlyOn(double t, double h, long* total) {
+    if (!executing() || stopped_) return false;
+    for (int j = 0; j < static_cast<int>(tracks_.size()); ++j) {
+      if (tracks_[j].checked) continue;
+      CheckStep(j);
+      if (!Checkpointed(j, t, false, "")) {
+        stopped_ = true;
+        return false;
+      }
+    }
+    *total = static_cast<long>(std::ceil(total_time_ / h - 1e-9));
+    return static_cast<long>(std::lround(t / h)) < *total;
+  }
+
+  // What the monitor sees wrong with step k now (empty: nothing): the grasp failed or slipped, the
+  // base ran off its reference, an object or an object joint the step does not manipulate moved.
+  std::string Monitor(int k) {
+    StepTrack& track = tracks_[k];
+    if (track.slipped) return "the held object slipped out of the grasp";
+    if (track.grasp_failed) return "the grasp failed: " + grasp_messages_[k];
+    const Eigen::Isometry3d X_WB = physics_->BasePose();
+    const double e_p = (reference_.p_WB - X_WB.translation()).norm();
+    if (e_p > options_.monitor_position_error_m) {
+      return "the base is " + Mm(e_p) + " from its reference (monitor limit " +
+             Mm(options_.monitor_position_error_m) + ")";
+    }
+    if (!track.monitor_start) {
+      track.monitor_start = Observe(result_.simulated_time_s);
+      return "";
+    }
+    const WorldObservation& start = *track.monitor_start;
+    // What the step manipulates by design: the object it holds, grasps (once grasped) or lets go.
+    // A pick's object counts once it is held (before, it must be where the plan grasps it).
+    std::string released;
+    bool picks = false;
+    for (const planner::StepEvent& e : track.plan->events) {
+      if (e.kind == planner::StepEvent::Kind::kDetach) released = e.object;
+      if (e.kind == planner::StepEvent::Kind::kAttach) picks = true;
+    }
+    const std::string& held_by_plan = picks ? physics_->held_object() : track.plan->held_object;
+    for (std::size_t o = 0; o < start.object_names.size(); ++o) {
+      const std::string& name = start.object_names[o];
+      if (name == held_by_plan || name == physics_->held_object() || name == start.held_object ||
+          name == released) {
+        continue;
+      }
+      const Eigen::Isometry3d X_WO = physics_->ObjectLinkPose(name);
+      const double moved = (X_WO.translation() - start.X_WO[o].translation()).norm();
+      const double turned = Eigen::AngleAxisd(X_WO.linear().transpose() * start.X_WO[o].linear()).angle();
+      if (moved > options_.monitor_object_offset_m || turned > options_.monitor_object_angle_rad) {
+        return "'" + name + "' moved " + Mm(moved) + " and turned " + Num(turned) +
+               " rad since the step started (monitor limits " + Mm(options_.monitor_object_offset_m) +
+               ", " + Num(options_.monitor_object_angle_rad) + " rad)";
+      }
+    }
+    physics_->ObjectJointValues(object_q_);
+    for (int j = 0; j < object_q_.size(); ++j) {
+      const std::string& name = physics_->object_joint_names()[j];
+      if (track.variables.Find(name) >= 0) continue;  // the step moves it
+      const std::string object = name.substr(0, name.find('/'));
+      if (object == held_by_plan || object == physics_->held_object() || object == released) continue;
+      const double change = std::abs(object_q_[j] - start.object_joint_values[j]);
+      if (change > options_.monitor_joint_offset) {
+        return "'" + name + "' changed by " + Num(change) + " since the step started (monitor limit " +
+               Num(options_.monitor_joint_offset) + ")";
+      }
+    }
+    return "";
+  }
+
+  WorldObservation Observe(double t) {
+    WorldObservation w;
+    w.time_s = t;
+    Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+    X_WB.linear() = measured_.R_WB;
+    X_WB.translation() = measured_.p_WB;
+    w.X_WB = X_WB;
+    w.arm_joint_names = arm_names_;
+    physics_->ArmState(q_arm_, v_arm_);
+    w.arm_q = q_arm_;
+    for (int j = 0; j < w.arm_q.size(); ++j) w.arm_q[j] += Noise(options_.encoder_noise_rad);
+    w.gripper_q = physics_->GripperPosition();
+    for (const planner::ObjectState& object : scene_.start.objects) {
+      w.object_names.push_back(object.name);
+      w.X_WO.push_back(physics_->ObjectLinkPose(object.name));
+    }
+    w.object_joint_names = physics_->object_joint_names();
+    w.object_joint_values = Eigen::VectorXd::Zero(static_cast<int>(w.object_joint_names.size()));
+    physics_->ObjectJointValues(w.object_joint_values);
+    if (physics_->holding()) {
+      w.held_object = physics_->held_object();
+      w.held_link = held_link_;
+      const Eigen::Isometry3d X_WE = physics_->RobotLinkPose(scene_.robot.end_effector_link);
+      w.X_EL = X_WE.inverse() * physics_->ObjectLinkPose(w.held_object, held_link_);
+    }
+    w.position_error_m = (reference_.p_WB - physics_->BasePose().translation()).norm();
+    return w;
+  }
+
+  // Asks the execution what to fly after flown step j (checked) at time t; applies its answer.
+  // Returns false when the flight is to stop.
+  bool Checkpointed(int j, double t, bool cut_short, const std::string& monitor) {
+    Checkpoint c;
+    c.flown = j;
+    c.task_step = task_step_of_[j];
+    c.succeeded = step_results_[j].success;
+    c.message = step_results_[j].message;
+    c.cut_short = cut_short;
+    c.monitor = monitor;
+    c.last = j + 1 >= static_cast<int>(tracks_.size());
+    c.world = Observe(t);
+    std::optional<Continuation> next = context_.on_checkpoint(c);
+    if (context_.cancel && context_.cancel->load()) {
+      result_.status = SimulationStatus::kCancelled;
+      result_.message = "cancelled at t = " + Num(t) + " s";
+      return false;
+    }
+    if (!next) return true;
+    // The steps after j are replaced (or dropped).
+    tracks_.resize(j + 1);
+    steps_.resize(j + 1);
+    task_step_of_.resize(j + 1);
+    step_results_.resize(j + 1);
+    if (next->stop) {
+      total_time_ = t;
+      return false;
+    }
+    double start = t;
+    for (std::size_t i = 0; i < next->plans.size() && i < next->steps.size(); ++i) {
+      replanned_.push_back(next->plans[i]);
+      steps_.push_back(next->steps[i]);
+      task_step_of_.push_back(i < next->task_steps.size() ? next->task_steps[i] : -1);
+      tracks_.push_back(MakeTrack(replanned_.back(), static_cast<int>(tracks_.size()), start));
+      start = tracks_.back().end;
+      SetInsertionPreload(tracks_.size() - 1, &tracks_.back());
+    }
+    step_results_.resize(tracks_.size());
+    total_time_ = start + task_.simulation.duration_margin_s;
+    return true;
+  }
+
+  // Faults triggered by a step's start (before_step), once, in the tick the step starts.
+  void StartStepFaults(int k, double t) {
+    const int task_step = task_step_of_[k];
+    for (std::size_t f = 0; f < faults_.size(); ++f) {
+      const planner::Fault& fault = faults_[f];
+      if (fault_done_[f] || !fault.before_step || *fault.before_step != task_step) continue;
+      ApplyFault(static_cast<int>(f), t, k);
+    }
+  }
+
+  void ApplyTimedFaults(double t, int k) {
+    for (std::size_t f = 0; f < faults_.size(); ++f) {
+      const planner::Fault& fault = faults_[f];
+      if (!fault_done_[f] && fault.at_s && t + 1e-12 >= *fault.at_s) ApplyFault(static_cast<int>(f), t, k);
+    }
+    if (grip_until_ >= 0.0 && t >= grip_until_) {
+      physics_->SetGraspHoldingForce(std::nullopt);
+      grip_until_ = -1.0;
+    }
+  }
+
+  void ApplyFault(int f, double t, int k) {
+    fault_done_[f] = true;
+    const planner::Fault& fault = faults_[f];
+    AppliedFault applied;
+    applied.index = f;
+    applied.type = std::string(planner::kFaultTypeNames[static_cast<int>(fault.type)]);
+    applied.time_s = t;
+    applied.step = k;
+    applied.applied = true;
+    try {
+      switch (fault.type) {
+        case planner::FaultType::kObjectPoseOffset: {
+          const Eigen::Isometry3d X_WO = physics_->ObjectLinkPose(fault.object);
+          Eigen::Isometry3d moved = X_WO;
+          moved.linear() = Eigen::AngleAxisd(fault.yaw_rad, Eigen::Vector3d::UnitZ()) * X_WO.linear();
+          moved.translation() += fault.translation_m;
+          physics_->SetObjectPose(fault.object, moved);
+          applied.message = "'" + fault.object + "' moved by " + Mm(fault.translation_m.norm()) +
+                            ", turned by " + Num(fault.yaw_rad) + " rad";
+          break;
+        }
+        case planner::FaultType::kObjectJointValue:
+          physics_->SetObjectJoint(fault.object + "/" + fault.joint, fault.value);
+          applied.message = "'" + fault.object + "/" + fault.joint + "' set to " + Num(fault.value);
+          break;
+        case planner::FaultType::kJointFriction:
+          physics_->ScaleObjectJointFriction(fault.object + "/" + fault.joint, fault.friction_scale,
+                                             fault.damping_scale);
+          applied.message = "'" + fault.object + "/" + fault.joint + "': friction x" +
+                            Num(fault.friction_scale) + ", damping x" + Num(fault.damping_scale);
+          break;
+        case planner::FaultType::kGripForce:
+          physics_->SetGraspHoldingForce(options_.grasp_holding_force_n * fault.scale);
+          grip_until_ = t + fault.duration_s;
+          applied.message = "grasp holding force " + Num(options_.grasp_holding_force_n * fault.scale) +
+                            " N for " + Num(fault.duration_s) + " s";
+          break;
+        case planner::FaultType::kWindGust: {
+          planner::WindGust gust;
+          gust.start_s = t;
+          gust.duration_s = fault.duration_s;
+          gust.amplitude_m_s = fault.amplitude_m_s;
+          gust.direction_W = fault.direction_W;
+          physics_->AddWindGust(gust);
+          result_.wind_velocity = true;
+          applied.message = "a " + Num(fault.amplitude_m_s) + " m/s gust over " + Num(fault.duration_s) + " s";
+          break;
+        }
+        case planner::FaultType::kObjectMass:
+          physics_->ScaleObjectMass(fault.object, fault.scale);
+          applied.message = "'" + fault.object + "' mass x" + Num(fault.scale);
+          break;
+      }
+    } catch (const std::invalid_argument& e) {
+      applied.applied = false;
+      applied.message = std::string("not applied: ") + e.what();
+    }
+    result_.faults.push_back(applied);
   }
 
   control::GimbalMeasurement GimbalMeasurementOf(int i) {
@@ -900,6 +1205,7 @@ class ClosedLoop {
       }
     }
     result_.steps = step_results_;
+    result_.task_steps = task_step_of_;
     if (result_.status == SimulationStatus::kDiverged || result_.status == SimulationStatus::kCancelled) {
       for (const StepSimulation& s : result_.steps) {
         if (!s.success) {
@@ -917,7 +1223,8 @@ class ClosedLoop {
         return;
       }
     }
-    if (plan_.status != planner::PlanStatus::kSuccess || tracks_.size() < plan_.steps.size()) {
+    if (!executing() &&
+        (plan_.status != planner::PlanStatus::kSuccess || tracks_.size() < plan_.steps.size())) {
       result_.status = SimulationStatus::kIncompletePlan;
       result_.failed_step = static_cast<int>(tracks_.size());
       result_.message = "the plan failed at step " + std::to_string(tracks_.size()) + " (" +
@@ -946,6 +1253,18 @@ class ClosedLoop {
   std::vector<control::GimbalController> gimbals_;
   std::vector<control::GimbalWorkspace> gimbal_ws_;
   std::vector<StepTrack> tracks_;
+  // What each track flies: its step (the task's, or one a checkpoint gave) and the task step it
+  // stands for; plans a checkpoint gave (a deque: tracks point into it).
+  std::vector<planner::Step> steps_;
+  std::vector<int> task_step_of_;
+  std::deque<planner::StepPlan> replanned_;
+  std::vector<std::string> arm_names_;
+  std::vector<planner::Fault> faults_;
+  std::vector<bool> fault_done_;
+  double grip_until_ = -1.0;  // The active grip_force fault ends then [s]; < 0: none.
+  bool stopped_ = false;      // A checkpoint stopped the flight.
+  int started_step_ = -1;
+  std::string held_link_;     // The grasped link while something is held.
   std::vector<StepSimulation> step_results_;
   std::map<int, std::string> grasp_messages_, seat_messages_;
   int exclusion_step_ = -1;

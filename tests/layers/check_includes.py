@@ -28,12 +28,14 @@ LAYERS = {
     "control": ("control", {"model"}),
     "sim": ("sim", {"control", "model", "model_io"}),
     "bench": ("bench/suite", {"symbolic", "planner", "collision", "model_io", "model"}),
-    "proto": ("proto", {"symbolic", "bench", "sim", "control", "planner", "collision", "model_io", "model"}),
-    "report": ("report", {"symbolic", "sim", "control", "planner", "collision", "model_io", "model"}),
-    "server": ("server", {"symbolic", "proto", "bench", "sim", "control", "planner", "collision", "model_io",
-                          "model"}),
-    "cli": ("cli", {"symbolic", "server", "report", "proto", "bench", "sim", "control", "planner", "collision",
-                    "model_io", "model"}),
+    "exec": ("exec", {"symbolic", "sim", "control", "planner", "collision", "model_io", "model"}),
+    "proto": ("proto", {"symbolic", "bench", "exec", "sim", "control", "planner", "collision", "model_io",
+                        "model"}),
+    "report": ("report", {"symbolic", "exec", "sim", "control", "planner", "collision", "model_io", "model"}),
+    "server": ("server", {"symbolic", "proto", "bench", "exec", "sim", "control", "planner", "collision",
+                          "model_io", "model"}),
+    "cli": ("cli", {"symbolic", "server", "report", "proto", "bench", "exec", "sim", "control", "planner",
+                    "collision", "model_io", "model"}),
 }
 
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^">]+)[">]')

@@ -91,13 +91,22 @@ class TaskPlanner {
   TaskPlanner(const Task& task, const PlanningContext& context)
       : task_(task), context_(context), start_time_(Clock::now()) {}
 
-  PlanResult Run() {
+  PlanResult Run(const WorldState* start = nullptr) {
     try {
       SetUp();
     } catch (const std::exception& e) {
       result_.status = PlanStatus::kInvalidTask;
       result_.message = e.what();
       return result_;
+    }
+    if (start) {
+      if (start->objects.size() != world_.objects.size()) {
+        result_.status = PlanStatus::kInvalidTask;
+        result_.message = "the world state has " + std::to_string(start->objects.size()) +
+                          " objects, the task " + std::to_string(world_.objects.size());
+        return result_;
+      }
+      world_ = *start;
     }
     SeedOmplOnce(task_.planner.seed);
     const int total = static_cast<int>(task_.steps.size());
@@ -1056,6 +1065,11 @@ PlanResult PlanTask(const Task& task, const PlanningContext& context) {
   if (!task.goals.empty()) return PlanGoalTask(task, context);
   TaskPlanner planner(task, context);
   return planner.Run();
+}
+
+PlanResult PlanTaskFrom(const Task& task, const WorldState& world, const PlanningContext& context) {
+  TaskPlanner planner(task, context);
+  return planner.Run(&world);
 }
 
 StepPlan PlanTaskStep(const Task& task, const WorldState& world, int step,

@@ -22,8 +22,9 @@
 ///    with params other than empty ones; `cancel` without exactly {"id": ...}; `task.validate`,
 ///    `plan`, `simulate`, `plan_and_simulate` whose params are not an object, have a key the method
 ///    does not take (task.validate: task; simulate: task, plan, timeout_s; plan and
-///    plan_and_simulate: task, timeout_s; robustness: task, plan, trials, params, seed,
-///    timeout_s), lack `task` (or simulate's `plan`, robustness's `trials`), have a `timeout_s`
+///    plan_and_simulate: task, timeout_s, plus plan_and_simulate's progress; execute: task,
+///    max_replans_per_step, replan_budget_s, progress, timeout_s; robustness: task, plan, trials,
+///    params, seed, timeout_s), lack `task` (or simulate's `plan`, robustness's `trials`), have a `timeout_s`
 ///    that is not a number > 0, or (robustness) `trials` that is not an integer 1 …
 ///    kMaxRobustnessRequestTrials or a `seed` that is not an integer 0 … 4294967295; `bench.run`
 ///    whose params are not an object or have a `timeout_s` that is not a number > 0 (the rest of
@@ -72,6 +73,9 @@ struct RpcError {
 inline constexpr int kMaxRobustnessRequestTrials = 100000;
 
 /// The params of `task.validate`, `plan`, `simulate`, `plan_and_simulate` and `robustness`.
+/// The largest max_replans_per_step of an `execute` request (exec::kMaxReplansPerStep).
+inline constexpr int kMaxReplansPerStepParam = 100;
+
 struct TaskMethodParams {
   JsonValue task;                   ///< params.task, not checked yet: ParseTask reads it.
   std::optional<JsonValue> plan;    ///< simulate: params.plan, not checked yet: PlanFromJson reads it.
@@ -83,6 +87,12 @@ struct TaskMethodParams {
   int trials = 0;
   std::uint32_t seed = 0;
   std::optional<JsonValue> robustness_params;
+  /// plan_and_simulate, execute: params.progress, send progress notifications (default false).
+  bool progress = false;
+  /// execute: params.max_replans_per_step (0 … kMaxReplansPerStepParam, default 3) and
+  /// params.replan_budget_s ((0, 86400] s, default 30); uamp/exec/execute.h.
+  int max_replans_per_step = 3;
+  double replan_budget_s = 30.0;
 };
 
 /// One request of a line, after the checks of its envelope and of its method's params.

@@ -25,6 +25,14 @@
 
 namespace uamp::report {
 
+/// A moment marked on the report's timeline beside the step markers (an execution's replans).
+struct TimelineEvent {
+  double time_s = 0.0;  ///< On the simulation's clock [s].
+  std::string label;    ///< Short, shown on the marker ("R1").
+  std::string detail;   ///< The marker's tooltip.
+  bool ok = true;       ///< false: drawn as a failure.
+};
+
 struct ReportOptions {
   /// Rate [Hz] at which the planned trajectories are sampled for the replay, in [1, 240].
   double replay_rate_hz = 30.0;
@@ -33,6 +41,9 @@ struct ReportOptions {
   int max_timeseries_values = 400000;
   /// Meshes with more triangles than this are drawn by their convex pieces instead.
   int max_mesh_triangles = 20000;
+  /// Extra timeline markers (data key "events", only when not empty: the page of a plain
+  /// simulation is unchanged).
+  std::vector<TimelineEvent> events;
 };
 
 /// The replayed state of the planned world at one instant.

@@ -196,6 +196,30 @@ class PhysicsWorld {
   /// ignored until cleared: the gripper's fingers close around it by design. Empty names clear it.
   void SetHandContactExclusion(const std::string& object, const std::string& link);
 
+  // --- Faults (planner::Fault; applied between two steps, the physics only).
+  /// Moves the free object `object` (movable, no joints, not held) to root pose X_WO, at rest.
+  /// Throws std::invalid_argument for an unknown, fixed, articulated or held object.
+  void SetObjectPose(const std::string& object, const Eigen::Isometry3d& X_WO);
+  /// Sets "<object>/<joint>" to `value` [rad or m], the object's other joints kept, its links at
+  /// rest. Throws std::invalid_argument for an unknown joint or an object that is held.
+  void SetObjectJoint(const std::string& object_joint, double value);
+  /// Scales the Coulomb friction and the damping of "<object>/<joint>" (from the model's values).
+  /// Throws std::invalid_argument for an unknown joint or a negative scale.
+  void ScaleObjectJointFriction(const std::string& object_joint, double friction_scale,
+                                double damping_scale);
+  /// Scales the mass and inertia of every body of `object` by `scale` > 0. Throws
+  /// std::invalid_argument for an unknown object or a bad scale.
+  void ScaleObjectMass(const std::string& object, double scale);
+  /// The grasp's holding force [N]: when the force the grasp joint carries exceeds it after a step,
+  /// the object slips out (Release) and slipped() is true for that step. nullopt (the default): the
+  /// grasp holds whatever it carries.
+  void SetGraspHoldingForce(std::optional<double> newtons);
+  /// True when the held object slipped out in the last step.
+  bool slipped() const;
+  /// Adds a 1-cosine gust (wind.h's model, its start on this world's clock) to the wind as a
+  /// velocity field; creates a still-air field when options() has none.
+  void AddWindGust(const planner::WindGust& gust);
+
   /// Largest contact force [N] between the robot and anything, in the last step.
   double last_robot_contact_force() const;
   /// What that contact was between: "<robot link> on <object>/<link>" (the other side's link name

@@ -33,6 +33,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,21 @@ struct SimulatorOptions {
   double grasp_orientation_tolerance_rad = 0.15;
   /// Tracking runaway: a position error beyond this counts as divergence [m].
   double max_position_error_m = 1.0;
+  /// The grasp's nominal holding force [N] (the fingers' squeeze, 1.125 N, times the friction of
+  /// both pads, 2 × 0.8): a grip_force fault scales it, and while one is active a held object
+  /// whose grasp load exceeds it slips out, once (the fault ends with that slip). Without one the
+  /// grasp holds any load (a fixed joint), as before. The bundled toy's load peaks at ~1.3 N as it
+  /// is lifted, ~0.6 N while carried.
+  double grasp_holding_force_n = 1.8;
+  /// Execution monitoring (SimulationContext::on_checkpoint set): a step is cut short when the base
+  /// is farther than this from its reference [m], ...
+  double monitor_position_error_m = 0.15;
+  /// ... when an object the step does not manipulate moves farther than this from where it was at
+  /// the step's start [m] (or turns by more than monitor_object_angle_rad), ...
+  double monitor_object_offset_m = 0.02;
+  double monitor_object_angle_rad = 0.2;
+  /// ... or when an object joint the step does not move changes by more than this [rad or m].
+  double monitor_joint_offset = 0.05;
   /// Physics settings (step_s and wind_W are overwritten from the task).
   PhysicsOptions physics;
   /// The flight stack's settings. Torque the generators make by tilting their thrust passes through
@@ -165,6 +181,58 @@ struct TimeSeries {
   double at(int row, int column) const { return data[row * columns.size() + column]; }
 };
 
+/// A fault of the task's `simulation.faults` that acted (or could not).
+struct AppliedFault {
+  int index = 0;        ///< In simulation.faults.
+  std::string type;     ///< planner::kFaultTypeNames.
+  double time_s = 0.0;  ///< Simulated time it acted.
+  int step = -1;        ///< The flown step (SimulationResult::steps index) it acted in, or -1.
+  bool applied = false;  ///< false: it could not act (e.g. the object was held); see message.
+  std::string message;
+};
+
+/// What the simulation measures of the world at a moment (the monitor's view): the base and arm
+/// from the robot's sensors (motion capture, encoders: with their noise), the objects and their
+/// joints as a perception system would report them (true poses), and the grasp.
+struct WorldObservation {
+  double time_s = 0.0;
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();  ///< Measured base pose.
+  std::vector<std::string> arm_joint_names;                ///< platform().arm() order.
+  Eigen::VectorXd arm_q;                                   ///< Measured [rad or m].
+  double gripper_q = 0.0;                                  ///< [m]
+  std::vector<std::string> object_names;                   ///< Scene order.
+  std::vector<Eigen::Isometry3d> X_WO;                     ///< Each object's root pose.
+  std::vector<std::string> object_joint_names;             ///< "<object>/<joint>".
+  Eigen::VectorXd object_joint_values;
+  std::string held_object;  ///< Empty when nothing is held.
+  std::string held_link;
+  /// The held link's pose in the end-effector frame (when something is held).
+  Eigen::Isometry3d X_EL = Eigen::Isometry3d::Identity();
+  double position_error_m = 0.0;  ///< Base tracking error now (true state vs reference).
+};
+
+/// A moment at which an execution may change its plan: step `flown` has just ended (or was cut
+/// short by the monitor).
+struct Checkpoint {
+  int flown = 0;             ///< Index into SimulationResult::steps.
+  int task_step = 0;         ///< The step of the task it flew (Continuation::task_steps).
+  bool succeeded = false;    ///< The step's physical check (StepSimulation::success).
+  std::string message;       ///< The check's message.
+  bool cut_short = false;    ///< The monitor stopped it before its end.
+  std::string monitor;       ///< Why the monitor stopped it (empty when not cut short).
+  bool last = false;         ///< No step is left to fly.
+  WorldObservation world;
+};
+
+/// What to fly after a checkpoint: the given steps in place of every step not yet flown (the
+/// reference continues from now), or stop.
+struct Continuation {
+  bool stop = false;                    ///< End the flight now (the steps not flown are dropped).
+  std::vector<planner::Step> steps;     ///< The steps to fly next, in order (as in a task).
+  std::vector<planner::StepPlan> plans;  ///< One successful plan per step.
+  std::vector<int> task_steps;          ///< For each, the task step it stands for (reports).
+};
+
 struct SimulationResult {
   SimulationStatus status = SimulationStatus::kSuccess;
   std::string message;
@@ -183,6 +251,10 @@ struct SimulationResult {
   bool wind_velocity =
       false;  ///< The task's wind_velocity was set (the steps' wind fields mean something).
   std::vector<std::string> warnings;
+  /// The task's faults, in the order they acted (empty without faults).
+  std::vector<AppliedFault> faults;
+  /// For each entry of `steps`, the task step it flew (0, 1, ... without an execution).
+  std::vector<int> task_steps;
 };
 
 struct SimulationContext {
@@ -190,6 +262,15 @@ struct SimulationContext {
   const std::atomic<bool>* cancel = nullptr;
   /// Called about once per simulated second: (simulated time, total time to simulate) [s]. May be empty.
   std::function<void(double simulated_s, double total_s)> on_progress;
+  /// Execution (uamp/exec/execute.h): when set, the monitor runs (SimulatorOptions' monitor_*:
+  /// a step is also cut short when its grasp fails or slips) and this is called, with the physics
+  /// paused, after every step ends or is cut short; its answer replaces the steps not yet flown or
+  /// stops the flight (nullopt: go on as planned). A step's start at a step boundary is checked
+  /// by the caller (it knows the plan's expected state). Unset: the plain simulation, unchanged.
+  std::function<std::optional<Continuation>(const Checkpoint&)> on_checkpoint;
+  /// Called when a flown step starts (index into SimulationResult::steps, its task step, the
+  /// simulated time [s]). May be empty.
+  std::function<void(int flown, int task_step, double time_s)> on_step_start;
   SimulatorOptions options;
 };
 

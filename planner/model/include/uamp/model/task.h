@@ -382,6 +382,49 @@ struct DegradedGenerator {
   double thrust_scale = 1.0;  ///< Its motors' thrust factor, in [0, 1].
 };
 
+/// What a fault (`simulation.faults`) does to the simulated world (sim/README.md, "Faults"). It acts
+/// on the physics only, between two physics steps; the plan and the controllers do not know of it.
+enum class FaultType {
+  kObjectPoseOffset,  ///< A free object's root moved by `translation_m` (world axes) and turned by
+                      ///< `yaw_rad` about the world z axis through its root, at rest afterwards.
+  kObjectJointValue,  ///< An articulated object's joint set to `value` (a door pushed), at rest.
+  kJointFriction,     ///< An object joint's Coulomb friction and damping scaled (a stiffer door).
+  kGripForce,         ///< The grasp's holding force scaled by `scale` for `duration_s`: a held object
+                      ///< whose grasp load exceeds it slips out of the hand.
+  kWindGust,          ///< A 1-cosine gust (WindGust's model) starting at the trigger.
+  kObjectMass,        ///< An object's mass (and inertia) scaled by `scale`.
+};
+
+/// "object_pose_offset", "object_joint_value", "joint_friction", "grip_force", "wind_gust",
+/// "object_mass": the `type` names of the task document, in FaultType order.
+inline constexpr std::array<std::string_view, 6> kFaultTypeNames = {
+    "object_pose_offset", "object_joint_value", "joint_friction",
+    "grip_force",         "wind_gust",          "object_mass"};
+
+inline constexpr double kMaxFaultTranslation = 10.0;  ///< [m] each component.
+inline constexpr double kMaxFaultScale = 100.0;       ///< friction, damping, mass, grip scales.
+inline constexpr int kMaxFaults = 64;
+
+/// One fault of `simulation.faults`. Exactly one trigger: `at_s` (simulated time) or `before_step`
+/// (just before the flight of that task step starts, the first time; for a goal task, an index
+/// into the derived steps).
+struct Fault {
+  FaultType type = FaultType::kObjectPoseOffset;
+  std::optional<double> at_s;      ///< [s], in [0, kMaxGustTime].
+  std::optional<int> before_step;  ///< A step index of the task.
+  std::string object;              ///< Every type but grip_force and wind_gust.
+  std::string joint;               ///< object_joint_value, joint_friction: a joint of `object`.
+  Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();  ///< object_pose_offset [m, W].
+  double yaw_rad = 0.0;                                     ///< object_pose_offset [rad].
+  double value = 0.0;            ///< object_joint_value [rad or m], within the joint's limits.
+  double friction_scale = 1.0;   ///< joint_friction, in [0, kMaxFaultScale].
+  double damping_scale = 1.0;    ///< joint_friction, in [0, kMaxFaultScale].
+  double scale = 1.0;            ///< grip_force in [0, 1]; object_mass in [kMinMismatchScale, kMaxFaultScale].
+  double duration_s = 1.0;       ///< grip_force: how long [s] (> 0); wind_gust: the gust's d.
+  double amplitude_m_s = 0.0;    ///< wind_gust: A [m/s], in [0, kMaxWindSpeed].
+  Eigen::Vector3d direction_W = Eigen::Vector3d::UnitX();  ///< wind_gust: n̂ (unit).
+};
+
 struct SimulationOptions {
   std::uint32_t seed = 0;          ///< Seed of the sensor noise.
   double duration_margin_s = 2.0;  ///< [s] simulated after the plan's end, in [0, kMaxDurationMargin].
@@ -401,6 +444,8 @@ struct SimulationOptions {
   std::optional<DegradedGenerator> degraded_generator;
   /// Factor on every sensor noise's standard deviation, in [0, kMaxNoiseScale] (with `noise` on).
   double noise_scale = 1.0;
+  /// Faults injected into the simulated world (at most kMaxFaults); empty: none.
+  std::vector<Fault> faults;
 };
 
 // ---------------------------------------------------------------------------------------------------------

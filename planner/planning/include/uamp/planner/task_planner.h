@@ -71,6 +71,14 @@ struct PlanningContext {
 /// cannot be set up (a model that fails to load) gives status kInvalidTask with the reason.
 PlanResult PlanTask(const Task& task, const PlanningContext& context = {});
 
+/// Plans every step of a validated task with steps (its goals are ignored) from `world` instead of
+/// the task's start: the state an execution measured (same objects, same order as the task's
+/// start state; InstantiateScene). The start state is checked as any step's start (kInvalidStart
+/// when it is in collision or outside the limits). Seeds and time limit as PlanTask. Never throws
+/// for planning outcomes; a world that does not fit the task gives kInvalidTask with the reason.
+PlanResult PlanTaskFrom(const Task& task, const WorldState& world,
+                        const PlanningContext& context = {});
+
 /// Plans step `step` of a validated task alone, from `world` (the state PlanTask reported for it
 /// through PlanningContext::on_step_start, or one derived from it: same objects, same order).
 /// Seeds are those PlanTask would use for that step; the task's time limit applies to this step.
