@@ -107,6 +107,7 @@ class TaskPlanner {
         return result_;
       }
       world_ = *start;
+      measured_start_ = true;
     }
     SeedOmplOnce(task_.planner.seed);
     const int total = static_cast<int>(task_.steps.size());
@@ -274,6 +275,16 @@ class TaskPlanner {
     options.allow_overlaps_at_reference = false;
     options.allowed_pairs = RobotAllowedPairs(robot_);
     for (const AllowedPair& a : allowed) options.allowed_pairs.push_back(a);
+    if (measured_start_ && step_index_ == first_step_) {
+      // The first step from a measured state may leave the contacts it starts in (computed once,
+      // at that state, without them).
+      if (!start_pairs_) {
+        measured_start_ = false;
+        start_pairs_ = StartContactPairs(*vkc, CurrentConfiguration(world_, *vkc));
+        measured_start_ = true;
+      }
+      for (const AllowedPair& a : *start_pairs_) options.allowed_pairs.push_back(a);
+    }
     if (!world_.held.empty()) {
       // The fingers close on the grasped link: they touch it for as long as it is held.
       const HeldObject& h = world_.held.back();
@@ -806,6 +817,32 @@ class TaskPlanner {
 
   // Pairs between (the held object and the hand) and every static body that the held object is
   // within the safety margin of at configuration x of the chain.
+  // Pairs between every chain link and each static body it is within the safety margin of at x:
+  // the contacts of a measured start state (PlanTaskFrom), allowed while the first segment moves
+  // away from them.
+  std::vector<AllowedPair> StartContactPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
+    std::vector<AllowedPair> pairs;
+    auto shared = std::make_shared<const Vkc>(vkc);
+    std::unique_ptr<ConfigurationChecker> checker = MakeChecker(shared, {});
+    KinematicsData data = MakeKinematicsData(vkc.model());
+    CalcForwardKinematics(vkc.model(), Eigen::Isometry3d::Identity(), x, &data);
+    CollisionWorkspace workspace(checker->world());
+    std::vector<DistancePair> distances;
+    if (!SignedDistances(checker->world(), data.X_WL, 2.0 * task_.planner.safety_distance + 1e-3,
+                         &workspace, &distances)) {
+      return pairs;
+    }
+    std::set<std::pair<std::string, std::string>> seen;
+    for (const DistancePair& d : distances) {
+      if (d.b.is_moving() || d.distance > task_.planner.safety_distance) continue;
+      const std::pair<std::string, std::string> pair{vkc.model().link(d.link_a).name,
+                                                     checker->world().static_bodies()[d.b.body].name + "/*"};
+      if (seen.insert(pair).second) pairs.push_back({pair.first, pair.second});
+
+    }
+    return pairs;
+  }
+
   std::vector<AllowedPair> TouchingPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
     std::vector<AllowedPair> pairs;
     if (world_.held.empty()) return pairs;
@@ -1052,6 +1089,11 @@ class TaskPlanner {
   int step_index_ = 0;
   int segment_index_ = 0;
   int segments_done_ = 0;
+  // PlanTaskFrom: the plan starts from a measured state; the contacts of that state (allowed
+  // during its first step, first_step_).
+  bool measured_start_ = false;
+  int first_step_ = 0;
+  std::optional<std::vector<AllowedPair>> start_pairs_;
   double clearance_sum_ = 0.0;
   int clearance_count_ = 0;
   double obstacle_min_ = kObstacleClearanceCap;

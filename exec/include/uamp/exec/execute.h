@@ -49,7 +49,7 @@ namespace uamp::exec {
 
 inline constexpr double kStartPositionTolerance = 0.02;  ///< [m]
 inline constexpr double kStartAngleTolerance = 0.2;      ///< [rad]
-inline constexpr double kStartJointTolerance = 0.05;     ///< [rad or m]
+inline constexpr double kStartJointTolerance = 0.1;      ///< [rad or m]
 inline constexpr int kMaxReplansPerStep = 100;
 inline constexpr double kMaxReplanBudget = 86400.0;  ///< [s]
 

@@ -76,10 +76,10 @@ struct SimulatorOptions {
   double monitor_position_error_m = 0.15;
   /// ... when an object the step does not manipulate moves farther than this from where it was at
   /// the step's start [m] (or turns by more than monitor_object_angle_rad), ...
-  double monitor_object_offset_m = 0.02;
+  double monitor_object_offset_m = 0.03;
   double monitor_object_angle_rad = 0.2;
   /// ... or when an object joint the step does not move changes by more than this [rad or m].
-  double monitor_joint_offset = 0.05;
+  double monitor_joint_offset = 0.15;
   /// Physics settings (step_s and wind_W are overwritten from the task).
   PhysicsOptions physics;
   /// The flight stack's settings. Torque the generators make by tilting their thrust passes through

@@ -73,8 +73,10 @@ PlanResult PlanTask(const Task& task, const PlanningContext& context = {});
 
 /// Plans every step of a validated task with steps (its goals are ignored) from `world` instead of
 /// the task's start: the state an execution measured (same objects, same order as the task's
-/// start state; InstantiateScene). The start state is checked as any step's start (kInvalidStart
-/// when it is in collision or outside the limits). Seeds and time limit as PlanTask. Never throws
+/// start state; InstantiateScene). A measured state may touch what the robot just worked on (the
+/// hand at a table after a grasp slipped): the first segment allows the contacts its start is in
+/// (every chain link within the safety distance of a scene body there) and moves away from them;
+/// a start outside the limits is kInvalidStart. Seeds and time limit as PlanTask. Never throws
 /// for planning outcomes; a world that does not fit the task gives kInvalidTask with the reason.
 PlanResult PlanTaskFrom(const Task& task, const WorldState& world,
                         const PlanningContext& context = {});
