@@ -212,35 +212,30 @@ class Executor {
     }
     if (context_.cancel && context_.cancel->load()) return sim::Continuation{.stop = true};
     std::string trigger, reason;
-    int first = 0;
+    int from = 0;  // the first planned step (flight index) still to do
     if (!c.succeeded) {
       trigger = "step_failed";
       reason = c.cut_short ? c.monitor : c.message;
-      first = c.task_step;
+      from = c.flown;
       attempt.outcome = "step_failed";
       attempt.observation = reason;
     } else if (!c.last && c.flown + 1 < static_cast<int>(expected_.size())) {
       reason = StartStateDifferences(expected_[c.flown + 1], c.world);
       if (!reason.empty()) {
         trigger = "start_state_violated";
-        first = NextTaskStep(c.flown);
+        from = c.flown + 1;
         attempt.outcome = "start_state_violated";
         attempt.observation = reason;
       }
     }
     if (trigger.empty()) return std::nullopt;
-    return Replanned(c, trigger, reason, first);
+    return Replanned(c, trigger, reason, from);
   }
 
-  // The task step the flown step after `flown` stands for (the one planned to follow it).
-  int NextTaskStep(int flown) const {
-    const std::vector<int>& planned = planned_task_steps_;
-    if (flown + 1 < static_cast<int>(planned.size())) return planned[flown + 1];
-    return std::min(static_cast<int>(flown_task_.steps.size()) - 1, flown + 1);
-  }
-
+  // Replans the steps planned from flight index `from` on (what is still to do, in its order).
   std::optional<sim::Continuation> Replanned(const sim::Checkpoint& c, const std::string& trigger,
-                                             const std::string& reason, int first) {
+                                             const std::string& reason, int from) {
+    const int first = planned_task_steps_[from];
     Replan replan;
     replan.index = static_cast<int>(result_.replans.size()) + 1;
     replan.after_flown = c.flown;
@@ -275,16 +270,16 @@ class Executor {
       e.message = trigger + ": " + reason;
       Emit(e);
     }
-    // The steps to plan: recoveries, then the remaining task steps.
+    // The steps to plan: recoveries, then the remaining steps.
+    std::vector<planner::Step> remaining(result_.flown_steps.begin() + from, result_.flown_steps.end());
+    std::vector<int> remaining_task_steps(planned_task_steps_.begin() + from, planned_task_steps_.end());
     std::vector<planner::Step> steps;
     std::vector<int> task_steps;
-    Recoveries(c.world, first, &steps, &task_steps);
-    for (int k = first; k < static_cast<int>(flown_task_.steps.size()); ++k) {
-      steps.push_back(flown_task_.steps[k]);
-      task_steps.push_back(k);
-    }
+    Recoveries(c.world, from, remaining, &steps, &task_steps);
+    steps.insert(steps.end(), remaining.begin(), remaining.end());
+    task_steps.insert(task_steps.end(), remaining_task_steps.begin(), remaining_task_steps.end());
     FixHolding(c.world.held_object, &steps, &task_steps);
-    replan.recovery_steps = static_cast<int>(steps.size()) - (static_cast<int>(flown_task_.steps.size()) - first);
+    replan.recovery_steps = static_cast<int>(steps.size() - remaining.size());
     for (const planner::Step& s : steps) replan.steps.push_back(StepLabel(s));
     replan.task_steps = task_steps;
 
@@ -342,27 +337,32 @@ class Executor {
     return next;
   }
 
-  // Completed move_joint steps whose effect is lost (the joint is back away from the value the
-  // step set): the task's steps from the pick that grasped the object through the release after
-  // the move, to make it again.
-  void Recoveries(const sim::WorldObservation& world, int first, std::vector<planner::Step>* steps,
-                  std::vector<int>* task_steps) const {
-    std::map<std::string, int> last_move;  // joint -> the last completed move_joint setting it
-    for (int m = 0; m < first; ++m) {
-      if (const auto* move = std::get_if<planner::MoveJointStep>(&flown_task_.steps[m])) {
-        last_move[move->object + "/" + move->joint] = m;
+  // Completed move_joint steps (flown before `from` and succeeded) whose effect is lost (the joint
+  // is back away from the value the step set) and that the remaining steps do not set again before
+  // anything else: the task's steps from the pick that grasped the object through the release
+  // after the move, to make it again.
+  void Recoveries(const sim::WorldObservation& world, int from, const std::vector<planner::Step>& remaining,
+                  std::vector<planner::Step>* steps, std::vector<int>* task_steps) const {
+    std::map<std::string, int> last_move;  // joint -> the task step of the last completed move_joint
+    for (int j = 0; j < from; ++j) {
+      const auto done = checkpoints_.find(j);
+      if (done == checkpoints_.end() || !done->second.success) continue;
+      if (const auto* move = std::get_if<planner::MoveJointStep>(&result_.flown_steps[j])) {
+        last_move[move->object + "/" + move->joint] = planned_task_steps_[j];
       }
     }
     for (const auto& [joint, m] : last_move) {
-      const auto& move = std::get<planner::MoveJointStep>(flown_task_.steps[m]);
+      const auto* move = std::get_if<planner::MoveJointStep>(&flown_task_.steps[m]);
+      if (move == nullptr) continue;
       const auto it = std::find(world.object_joint_names.begin(), world.object_joint_names.end(), joint);
       if (it == world.object_joint_names.end()) continue;
       const double value = world.object_joint_values[it - world.object_joint_names.begin()];
-      if (std::abs(value - move.to) <= std::max(move.tolerance, kStartJointTolerance)) continue;
+      if (std::abs(value - move->to) <= std::max(move->tolerance, kStartJointTolerance)) continue;
+      if (SetsAgainFirst(remaining, *move)) continue;
       int pick = m;
       while (pick > 0 && !std::holds_alternative<planner::PickStep>(flown_task_.steps[pick])) --pick;
       int release = m;
-      while (release + 1 < first &&
+      while (release + 1 < static_cast<int>(flown_task_.steps.size()) &&
              !std::holds_alternative<planner::ReleaseStep>(flown_task_.steps[release])) {
         ++release;
       }
@@ -371,6 +371,21 @@ class Executor {
         task_steps->push_back(k);
       }
     }
+  }
+
+  // Do the remaining steps move `move`'s joint again before doing anything but grasping and
+  // letting go of its object?
+  static bool SetsAgainFirst(const std::vector<planner::Step>& remaining, const planner::MoveJointStep& move) {
+    for (const planner::Step& step : remaining) {
+      if (const auto* m = std::get_if<planner::MoveJointStep>(&step)) {
+        return m->object == move.object && m->joint == move.joint;
+      }
+      const auto* pick = std::get_if<planner::PickStep>(&step);
+      if (pick && pick->object == move.object) continue;
+      if (std::holds_alternative<planner::ReleaseStep>(step)) continue;
+      return false;
+    }
+    return false;
   }
 
   // Makes the steps' holding consistent with the hand now holding `held`: a pick before a step

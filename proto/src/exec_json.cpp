@@ -5,6 +5,7 @@
 
 #include "uamp/model/math.h"
 #include "uamp/model/vkc.h"
+#include "uamp/proto/sim_json.h"
 
 namespace uamp::proto {
 
@@ -107,16 +108,7 @@ std::string ExecutionToJson(const exec::ExecutionResult& result, const std::stri
                            {"recovery_steps", r.recovery_steps}});
   }
   j["replans"] = std::move(replans);
-  Json faults = Json::array();
-  for (const sim::AppliedFault& f : result.simulation.faults) {
-    faults.push_back(Json{{"index", f.index},
-                          {"type", f.type},
-                          {"time_s", Number(f.time_s)},
-                          {"attempt", f.step >= 0 ? Json(f.step) : Json(nullptr)},
-                          {"applied", f.applied},
-                          {"message", f.message}});
-  }
-  j["faults"] = std::move(faults);
+  j["faults"] = Json::parse(AppliedFaultsJson(result.simulation.faults));
   return j.dump(options.indent) + "\n";
 }
 

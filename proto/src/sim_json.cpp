@@ -83,18 +83,7 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
     identity = identity && result.task_steps[k] == static_cast<int>(k);
   }
   if (!identity) j["task_steps"] = result.task_steps;
-  if (!result.faults.empty()) {
-    Json faults = Json::array();
-    for (const sim::AppliedFault& f : result.faults) {
-      faults.push_back(Json{{"index", f.index},
-                            {"type", f.type},
-                            {"time_s", Number(f.time_s)},
-                            {"step", f.step >= 0 ? Json(f.step) : Json(nullptr)},
-                            {"applied", f.applied},
-                            {"message", f.message}});
-    }
-    j["faults"] = std::move(faults);
-  }
+  if (!result.faults.empty()) j["faults"] = Json::parse(AppliedFaultsJson(result.faults));
   if (options.include_timeseries) {
     const sim::TimeSeries& ts = result.timeseries;
     Json data = Json::array();
@@ -107,6 +96,19 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
     j["timeseries"] = Json{{"rate_hz", Number(ts.rate_hz)}, {"columns", ts.columns}, {"data", std::move(data)}};
   }
   return j.dump(options.indent) + "\n";
+}
+
+std::string AppliedFaultsJson(const std::vector<sim::AppliedFault>& faults) {
+  Json out = Json::array();
+  for (const sim::AppliedFault& f : faults) {
+    out.push_back(Json{{"index", f.index},
+                       {"type", f.type},
+                       {"time_s", Number(f.time_s)},
+                       {"step", f.step >= 0 ? Json(f.step) : Json(nullptr)},
+                       {"applied", f.applied},
+                       {"message", f.message}});
+  }
+  return out.dump();
 }
 
 void WriteTimeSeriesCsv(const sim::TimeSeries& timeseries, std::ostream& out) {

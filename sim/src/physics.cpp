@@ -468,6 +468,11 @@ struct PhysicsWorld::Impl {
 
   void SetFriction(dJointID id, bool slider, double friction) {
     if (friction <= 0.0) return;
+    SetFrictionBound(id, slider, friction);
+  }
+
+  // The joint motor with zero target velocity and `friction` as its force bound (0: none).
+  static void SetFrictionBound(dJointID id, bool slider, double friction) {
     if (slider) {
       dJointSetSliderParam(id, dParamVel, 0.0);
       dJointSetSliderParam(id, dParamFMax, friction);
@@ -1355,14 +1360,7 @@ void PhysicsWorld::ScaleObjectJointFriction(const std::string& object_joint, dou
   const Joint& model_joint = instance.model->joint(joint);
   dJointID id = instance.joints[joint];
   const bool slider = instance.joint_is_slider[joint];
-  const double friction = model_joint.friction * friction_scale;
-  if (slider) {
-    dJointSetSliderParam(id, dParamVel, 0.0);
-    dJointSetSliderParam(id, dParamFMax, friction);
-  } else {
-    dJointSetHingeParam(id, dParamVel, 0.0);
-    dJointSetHingeParam(id, dParamFMax, friction);
-  }
+  Impl::SetFrictionBound(id, slider, model_joint.friction * friction_scale);
   const double damping = model_joint.damping * damping_scale;
   bool found = false;
   for (DampedJoint& d : s.damped) {

@@ -815,13 +815,11 @@ class TaskPlanner {
     return pairs;
   }
 
-  // Pairs between (the held object and the hand) and every static body that the held object is
-  // within the safety margin of at configuration x of the chain.
-  // Pairs between every chain link and each static body it is within the safety margin of at x:
-  // the contacts of a measured start state (PlanTaskFrom), allowed while the first segment moves
-  // away from them.
-  std::vector<AllowedPair> StartContactPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
-    std::vector<AllowedPair> pairs;
+  // The chain's distance pairs at configuration x closer than twice the safety margin (against the
+  // world without allowed pairs), and the names of the static bodies they index (empty when the
+  // distances cannot be computed).
+  std::vector<DistancePair> NearPairs(const Vkc& vkc, const Eigen::VectorXd& x,
+                                      std::vector<std::string>* body_names) {
     auto shared = std::make_shared<const Vkc>(vkc);
     std::unique_ptr<ConfigurationChecker> checker = MakeChecker(shared, {});
     KinematicsData data = MakeKinematicsData(vkc.model());
@@ -830,38 +828,40 @@ class TaskPlanner {
     std::vector<DistancePair> distances;
     if (!SignedDistances(checker->world(), data.X_WL, 2.0 * task_.planner.safety_distance + 1e-3,
                          &workspace, &distances)) {
-      return pairs;
+      return {};
     }
-    std::set<std::pair<std::string, std::string>> seen;
-    for (const DistancePair& d : distances) {
-      if (d.b.is_moving() || d.distance > task_.planner.safety_distance) continue;
-      const std::pair<std::string, std::string> pair{vkc.model().link(d.link_a).name,
-                                                     checker->world().static_bodies()[d.b.body].name + "/*"};
-      if (seen.insert(pair).second) pairs.push_back({pair.first, pair.second});
+    for (const auto& body : checker->world().static_bodies()) body_names->push_back(body.name);
+    return distances;
+  }
 
+  // Pairs between every chain link and each static body it is within the safety margin of at x:
+  // the contacts of a measured start state (PlanTaskFrom), allowed while the first step moves
+  // away from them.
+  std::vector<AllowedPair> StartContactPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
+    std::vector<AllowedPair> pairs;
+    std::vector<std::string> bodies;
+    std::set<std::pair<std::string, std::string>> seen;
+    for (const DistancePair& d : NearPairs(vkc, x, &bodies)) {
+      if (d.b.is_moving() || d.distance > task_.planner.safety_distance) continue;
+      const std::pair<std::string, std::string> pair{vkc.model().link(d.link_a).name, bodies[d.b.body] + "/*"};
+      if (seen.insert(pair).second) pairs.push_back({pair.first, pair.second});
     }
     return pairs;
   }
 
+  // Pairs between (the held object and the hand) and every static body that the held object is
+  // within the safety margin of at configuration x of the chain.
   std::vector<AllowedPair> TouchingPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
     std::vector<AllowedPair> pairs;
     if (world_.held.empty()) return pairs;
     const std::string held = world_.objects[world_.held.back().object].name;
-    auto shared = std::make_shared<const Vkc>(vkc);
-    std::unique_ptr<ConfigurationChecker> checker = MakeChecker(shared, {});
-    KinematicsData data = MakeKinematicsData(vkc.model());
-    CalcForwardKinematics(vkc.model(), Eigen::Isometry3d::Identity(), x, &data);
-    CollisionWorkspace workspace(checker->world());
-    std::vector<DistancePair> distances;
-    if (!SignedDistances(checker->world(), data.X_WL, 2.0 * task_.planner.safety_distance + 1e-3,
-                         &workspace, &distances)) {
-      return pairs;
-    }
+    std::vector<std::string> names;
+    const std::vector<DistancePair> distances = NearPairs(vkc, x, &names);
     std::set<std::string> bodies;
     for (const DistancePair& d : distances) {
       if (d.b.is_moving()) continue;
       const std::string& a = vkc.model().link(d.link_a).name;
-      if (a.rfind(held + "/", 0) == 0) bodies.insert(checker->world().static_bodies()[d.b.body].name);
+      if (a.rfind(held + "/", 0) == 0) bodies.insert(names[d.b.body]);
     }
     // Static links are named "<body>/<link>" (collision.h), so "<body>/*" matches every one.
     for (const std::string& body : bodies) {

@@ -26,6 +26,7 @@
 
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "uamp/sim/simulate.h"
 
@@ -44,6 +45,10 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
                              const SimulationJsonOptions& options = {});
 
 /// The time series as CSV: a header line of the column names, then one line per sample.
+/// The `faults` array of a simulation document (JSON text): per fault that acted, {index, type,
+/// time_s, step (the flown step, or null), applied, message}.
+std::string AppliedFaultsJson(const std::vector<sim::AppliedFault>& faults);
+
 void WriteTimeSeriesCsv(const sim::TimeSeries& timeseries, std::ostream& out);
 
 }  // namespace uamp::proto
