@@ -31,29 +31,39 @@ class ExecuteCommand : public Command {
         "execute",
         "Execute a task in closed loop: plan, fly step by step with monitoring, replan from the "
         "simulated world state when a step fails (the task is never started over)");
-    sub->add_option("TASK", task_path_,
-                    "Task document (JSON, format uamp.task/1); default: the bundled examples/cabinet.json");
+    sub->add_option(
+        "TASK", task_path_,
+        "Task document (JSON, format uamp.task/1); default: the bundled examples/cabinet.json");
     sub->add_option("--output,--out", out_dir_,
-                    "Folder for exec.json, plan.json, sim.json, timeseries.csv and report.html (created if needed)")
+                    "Folder for exec.json, plan.json, sim.json, timeseries.csv and report.html "
+                    "(created if needed)")
         ->capture_default_str();
     sub->add_option("--max-replans-per-step", options_.max_replans_per_step,
-                    "Replans allowed for any one task step, 0.." + std::to_string(exec::kMaxReplansPerStep) +
+                    "Replans allowed for any one task step, 0.." +
+                        std::to_string(exec::kMaxReplansPerStep) +
                         " (0: no replanning, a failed step ends the execution)")
         ->capture_default_str();
     sub->add_option("--replan-budget-s", options_.replan_budget_s,
                     "Planning time [s] all replans together may use, (0, 86400]")
         ->capture_default_str();
-    sub->add_flag("--no-timing", no_timing_,
-                  "Write the wall-clock fields (planning and replan times, real-time factor) as 0 or leave "
-                  "them out: identical files for identical inputs and seeds");
+    sub->add_flag(
+        "--no-timing", no_timing_,
+        "Write the wall-clock fields (planning and replan times, real-time factor) as 0 or leave "
+        "them out: identical files for identical inputs and seeds");
     sub->footer(
-        "Monitoring: during a step (the grasp failed or slipped, the base ran more than 0.15 m off\n"
-        "its reference, an object or object joint the step does not manipulate moved), after it (its\n"
-        "physical check) and before the next one (its expected start state: objects within 2 cm and\n"
-        "0.2 rad, joints within 0.05, the same object held). A replan plans the remaining steps from\n"
-        "the measured state, with recovery steps for a lost effect (a door pushed back) or a lost grasp.\n"
+        "Monitoring: during a step (the grasp failed or slipped, the base ran more than 0.15 m "
+        "off\n"
+        "its reference, an object or object joint the step does not manipulate moved), after it "
+        "(its\n"
+        "physical check) and before the next one (its expected start state: objects within 2 cm "
+        "and\n"
+        "0.2 rad, joints within 0.05, the same object held). A replan plans the remaining steps "
+        "from\n"
+        "the measured state, with recovery steps for a lost effect (a door pushed back) or a lost "
+        "grasp.\n"
         "Faults to try it with: the task's simulation.faults (proto/README.md, \"Faults\").\n"
-        "Exits 0 when every step was done, 1 when the execution failed (the files are still written),\n"
+        "Exits 0 when every step was done, 1 when the execution failed (the files are still "
+        "written),\n"
         "2 on bad input.");
     return sub;
   }
@@ -100,14 +110,17 @@ class ExecuteCommand : public Command {
     sim_options.include_timing = !no_timing_;
     proto::ExecJsonOptions exec_options;
     exec_options.include_timing = !no_timing_;
-    if (!WriteTextFile(plan_path, proto::PlanToJson(result.plan, task->name, plan_options), kCommand) ||
-        !WriteTextFile(exec_path, proto::ExecutionToJson(result, task->name, exec_options), kCommand)) {
+    if (!WriteTextFile(plan_path, proto::PlanToJson(result.plan, task->name, plan_options),
+                       kCommand) ||
+        !WriteTextFile(exec_path, proto::ExecutionToJson(result, task->name, exec_options),
+                       kCommand)) {
       return kExitBadInput;
     }
     const bool flown = !result.simulation.steps.empty();
     std::vector<std::string> written = {exec_path, plan_path};
     if (flown) {
-      if (!WriteTextFile(sim_path, proto::SimulationToJson(result.simulation, task->name, sim_options),
+      if (!WriteTextFile(sim_path,
+                         proto::SimulationToJson(result.simulation, task->name, sim_options),
                          kCommand)) {
         return kExitBadInput;
       }
@@ -119,8 +132,9 @@ class ExecuteCommand : public Command {
         report_options.events.push_back({m.time_s, m.label, m.detail, m.ok});
       }
       try {
-        const std::string page = report::RenderReport(exec::FlownTask(*task, result), exec::FlownPlan(result),
-                                                      &result.simulation, report_options);
+        const std::string page =
+            report::RenderReport(exec::FlownTask(*task, result), exec::FlownPlan(result),
+                                 &result.simulation, report_options);
         if (!WriteTextFile(report_path, page, kCommand)) return kExitBadInput;
       } catch (const std::exception& e) {
         std::cerr << kCommand << ": cannot render the report: " << e.what() << "\n";
@@ -143,9 +157,12 @@ class ExecuteCommand : public Command {
       std::snprintf(line, sizeof line, "%-3d %-4d %-10s %-4d %-4s %7.2f  ", a.flown, a.task_step,
                     a.action.c_str(), a.plan, a.success ? "yes" : "no", a.start_s);
       out << line << a.outcome;
-      if (a.cut_short) out << " (cut short: " << a.monitor << ")";
-      else if (!a.success) out << " (" << a.message << ")";
-      else if (!a.observation.empty()) out << " (" << a.observation << ")";
+      if (a.cut_short)
+        out << " (cut short: " << a.monitor << ")";
+      else if (!a.success)
+        out << " (" << a.message << ")";
+      else if (!a.observation.empty())
+        out << " (" << a.observation << ")";
       out << "\n";
     }
     for (const exec::Replan& r : result.replans) {
@@ -159,7 +176,8 @@ class ExecuteCommand : public Command {
       if (r.status != "success" && !r.message.empty()) out << ": " << r.message;
       out << "\n";
     }
-    out << "execution: " << exec::ExecutionStatusName(result.status) << ": " << result.message << "\n";
+    out << "execution: " << exec::ExecutionStatusName(result.status) << ": " << result.message
+        << "\n";
   }
 
   std::string task_path_;

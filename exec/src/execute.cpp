@@ -88,7 +88,8 @@ std::string StartStateDifferences(const planner::WorldState& expected,
     const planner::ObjectState& object = expected.objects[i];
     if (!object.movable) continue;
     // A held object goes where the hand goes (within the tracking error): the grasp is checked.
-    const bool held = !expected_held.empty() && object.name == expected_held && world.held_object == expected_held;
+    const bool held = !expected_held.empty() && object.name == expected_held &&
+                      world.held_object == expected_held;
     const Eigen::Isometry3d X_WO = planner::ObjectRootPose(expected, i);
     const double moved = (X_WO.translation() - world.X_WO[i].translation()).norm();
     const double turned =
@@ -102,18 +103,22 @@ std::string StartStateDifferences(const planner::WorldState& expected,
       const planner::Joint& joint = model.joint(j);
       if (joint.type == planner::JointType::kFixed || joint.mimic) continue;
       const std::string name = object.name + "/" + joint.name;
-      const auto it = std::find(world.object_joint_names.begin(), world.object_joint_names.end(), name);
+      const auto it =
+          std::find(world.object_joint_names.begin(), world.object_joint_names.end(), name);
       if (it == world.object_joint_names.end()) continue;
       const double measured = world.object_joint_values[it - world.object_joint_names.begin()];
       const double planned = object.q[joint.q_index];
       if (std::abs(measured - planned) > kStartJointTolerance) {
-        found.push_back("'" + name + "' is " + Num(measured) + ", the plan expects " + Num(planned));
+        found.push_back("'" + name + "' is " + Num(measured) + ", the plan expects " +
+                        Num(planned));
       }
     }
   }
   if (expected_held != world.held_object) {
-    found.push_back("the hand holds " + (world.held_object.empty() ? "nothing" : "'" + world.held_object + "'") +
-                    ", the plan expects " + (expected_held.empty() ? "nothing" : "'" + expected_held + "'"));
+    found.push_back("the hand holds " +
+                    (world.held_object.empty() ? "nothing" : "'" + world.held_object + "'") +
+                    ", the plan expects " +
+                    (expected_held.empty() ? "nothing" : "'" + expected_held + "'"));
   }
   std::string text;
   for (const std::string& f : found) text += (text.empty() ? "" : "; ") + f;
@@ -122,7 +127,8 @@ std::string StartStateDifferences(const planner::WorldState& expected,
 
 class Executor {
  public:
-  Executor(const planner::Task& task, const ExecutionOptions& options, const ExecutionContext& context)
+  Executor(const planner::Task& task, const ExecutionOptions& options,
+           const ExecutionContext& context)
       : task_(task), options_(options), context_(context) {}
 
   ExecutionResult Run() {
@@ -247,16 +253,16 @@ class Executor {
     const double left = options_.replan_budget_s - result_.replan_time_s;
     if (count >= options_.max_replans_per_step || left <= 0.0) {
       replan.status = "refused";
-      replan.message = options_.max_replans_per_step == 0
-                           ? "replanning is off (max_replans_per_step 0)"
-                       : count >= options_.max_replans_per_step
-                           ? "step " + std::to_string(first) + " was replanned " +
-                                 std::to_string(count) + " times already (max_replans_per_step " +
-                                 std::to_string(options_.max_replans_per_step) + ")"
-                           : "the replan budget of " + Num(options_.replan_budget_s) + " s is spent";
+      replan.message =
+          options_.max_replans_per_step == 0 ? "replanning is off (max_replans_per_step 0)"
+          : count >= options_.max_replans_per_step
+              ? "step " + std::to_string(first) + " was replanned " + std::to_string(count) +
+                    " times already (max_replans_per_step " +
+                    std::to_string(options_.max_replans_per_step) + ")"
+              : "the replan budget of " + Num(options_.replan_budget_s) + " s is spent";
       stop_message_ = "step " + std::to_string(first) + " (" +
-                      planner::StepActionName(flown_task_.steps[first]) + ") could not be recovered: " +
-                      reason + "; " + replan.message;
+                      planner::StepActionName(flown_task_.steps[first]) +
+                      ") could not be recovered: " + reason + "; " + replan.message;
       result_.replans.push_back(replan);
       return sim::Continuation{.stop = true};
     }
@@ -271,8 +277,10 @@ class Executor {
       Emit(e);
     }
     // The steps to plan: recoveries, then the remaining steps.
-    std::vector<planner::Step> remaining(result_.flown_steps.begin() + from, result_.flown_steps.end());
-    std::vector<int> remaining_task_steps(planned_task_steps_.begin() + from, planned_task_steps_.end());
+    std::vector<planner::Step> remaining(result_.flown_steps.begin() + from,
+                                         result_.flown_steps.end());
+    std::vector<int> remaining_task_steps(planned_task_steps_.begin() + from,
+                                          planned_task_steps_.end());
     std::vector<planner::Step> steps;
     std::vector<int> task_steps;
     Recoveries(c.world, from, remaining, &steps, &task_steps);
@@ -306,15 +314,17 @@ class Executor {
       e.task_step = first;
       e.time_s = c.world.time_s;
       e.success = plan.status == planner::PlanStatus::kSuccess;
-      e.message = plan.status == planner::PlanStatus::kSuccess ? "replanned " + std::to_string(steps.size()) + " steps"
-                                                               : plan.message;
+      e.message = plan.status == planner::PlanStatus::kSuccess
+                      ? "replanned " + std::to_string(steps.size()) + " steps"
+                      : plan.message;
       Emit(e);
     }
     result_.replans.push_back(replan);
     if (plan.status != planner::PlanStatus::kSuccess) {
       stop_message_ = "step " + std::to_string(first) + " (" +
-                      planner::StepActionName(flown_task_.steps[first]) + ") could not be recovered: " +
-                      reason + "; the replan failed: " + plan.message;
+                      planner::StepActionName(flown_task_.steps[first]) +
+                      ") could not be recovered: " + reason +
+                      "; the replan failed: " + plan.message;
       return sim::Continuation{.stop = true};
     }
     sim::Continuation next;
@@ -341,9 +351,11 @@ class Executor {
   // is back away from the value the step set) and that the remaining steps do not set again before
   // anything else: the task's steps from the pick that grasped the object through the release
   // after the move, to make it again.
-  void Recoveries(const sim::WorldObservation& world, int from, const std::vector<planner::Step>& remaining,
-                  std::vector<planner::Step>* steps, std::vector<int>* task_steps) const {
-    std::map<std::string, int> last_move;  // joint -> the task step of the last completed move_joint
+  void Recoveries(const sim::WorldObservation& world, int from,
+                  const std::vector<planner::Step>& remaining, std::vector<planner::Step>* steps,
+                  std::vector<int>* task_steps) const {
+    std::map<std::string, int>
+        last_move;  // joint -> the task step of the last completed move_joint
     for (int j = 0; j < from; ++j) {
       const auto done = checkpoints_.find(j);
       if (done == checkpoints_.end() || !done->second.success) continue;
@@ -354,13 +366,15 @@ class Executor {
     for (const auto& [joint, m] : last_move) {
       const auto* move = std::get_if<planner::MoveJointStep>(&flown_task_.steps[m]);
       if (move == nullptr) continue;
-      const auto it = std::find(world.object_joint_names.begin(), world.object_joint_names.end(), joint);
+      const auto it =
+          std::find(world.object_joint_names.begin(), world.object_joint_names.end(), joint);
       if (it == world.object_joint_names.end()) continue;
       const double value = world.object_joint_values[it - world.object_joint_names.begin()];
       if (std::abs(value - move->to) <= std::max(move->tolerance, kStartJointTolerance)) continue;
       if (SetsAgainFirst(remaining, *move)) continue;
       int pick = m;
-      while (pick > 0 && !std::holds_alternative<planner::PickStep>(flown_task_.steps[pick])) --pick;
+      while (pick > 0 && !std::holds_alternative<planner::PickStep>(flown_task_.steps[pick]))
+        --pick;
       int release = m;
       while (release + 1 < static_cast<int>(flown_task_.steps.size()) &&
              !std::holds_alternative<planner::ReleaseStep>(flown_task_.steps[release])) {
@@ -375,7 +389,8 @@ class Executor {
 
   // Do the remaining steps move `move`'s joint again before doing anything but grasping and
   // letting go of its object?
-  static bool SetsAgainFirst(const std::vector<planner::Step>& remaining, const planner::MoveJointStep& move) {
+  static bool SetsAgainFirst(const std::vector<planner::Step>& remaining,
+                             const planner::MoveJointStep& move) {
     for (const planner::Step& step : remaining) {
       if (const auto* m = std::get_if<planner::MoveJointStep>(&step)) {
         return m->object == move.object && m->joint == move.joint;
@@ -391,7 +406,8 @@ class Executor {
   // Makes the steps' holding consistent with the hand now holding `held`: a pick before a step
   // that needs an object the hand does not hold, a release before a pick while something is
   // held, no release with nothing held.
-  void FixHolding(std::string held, std::vector<planner::Step>* steps, std::vector<int>* task_steps) const {
+  void FixHolding(std::string held, std::vector<planner::Step>* steps,
+                  std::vector<int>* task_steps) const {
     std::vector<planner::Step> out;
     std::vector<int> out_task;
     for (std::size_t i = 0; i < steps->size(); ++i) {
@@ -417,7 +433,8 @@ class Executor {
           out_task.push_back(task_step);
           held = needed;
         }
-        if (const auto* place = std::get_if<planner::PlaceStep>(&step); place && place->release) held.clear();
+        if (const auto* place = std::get_if<planner::PlaceStep>(&step); place && place->release)
+          held.clear();
       }
       out.push_back(step);
       out_task.push_back(task_step);
@@ -430,7 +447,8 @@ class Executor {
   // object's root link.
   planner::Step PickOf(const std::string& object, int before) const {
     for (int k = std::min(before, static_cast<int>(flown_task_.steps.size())) - 1; k >= 0; --k) {
-      if (const auto* pick = std::get_if<planner::PickStep>(&flown_task_.steps[k]); pick && pick->object == object) {
+      if (const auto* pick = std::get_if<planner::PickStep>(&flown_task_.steps[k]);
+          pick && pick->object == object) {
         return *pick;
       }
     }
@@ -447,16 +465,20 @@ class Executor {
   // measures at X_measured: the measurement, but what rests where the plan put it keeps the plan's
   // height and tilt (a resting object settles a millimetre into its support and tips by a few
   // milliradians; the plan's pose is the one its grasps and clearances were made for).
-  static Eigen::Isometry3d Perceived(const Eigen::Isometry3d& X_expected, const Eigen::Isometry3d& X_measured) {
+  static Eigen::Isometry3d Perceived(const Eigen::Isometry3d& X_expected,
+                                     const Eigen::Isometry3d& X_measured) {
     Eigen::Isometry3d X = X_measured;
     if (std::abs(X_measured.translation().z() - X_expected.translation().z()) < kSettleHeight) {
       X.translation().z() = X_expected.translation().z();
     }
-    const Eigen::Vector3d z_expected = X_expected.linear().col(2), z_measured = X_measured.linear().col(2);
+    const Eigen::Vector3d z_expected = X_expected.linear().col(2),
+                          z_measured = X_measured.linear().col(2);
     if (std::acos(std::clamp(z_expected.dot(z_measured), -1.0, 1.0)) < kSettleTilt) {
       // The expected orientation turned about the world z axis by the measured change of heading.
-      const Eigen::Vector3d x_expected = X_expected.linear().col(0), x_measured = X_measured.linear().col(0);
-      const double yaw = std::atan2(x_measured.y(), x_measured.x()) - std::atan2(x_expected.y(), x_expected.x());
+      const Eigen::Vector3d x_expected = X_expected.linear().col(0),
+                            x_measured = X_measured.linear().col(0);
+      const double yaw =
+          std::atan2(x_measured.y(), x_measured.x()) - std::atan2(x_expected.y(), x_expected.x());
       X.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * X_expected.linear();
     }
     return X;
@@ -475,7 +497,8 @@ class Executor {
     for (std::size_t j = 0; j < m.arm_joint_names.size(); ++j) {
       if (const auto index = robot.FindJoint(m.arm_joint_names[j])) {
         const planner::Joint& joint = robot.joint(*index);
-        w.robot_q[joint.q_index] = std::clamp(m.arm_q[static_cast<int>(j)], joint.limits.lower, joint.limits.upper);
+        w.robot_q[joint.q_index] =
+            std::clamp(m.arm_q[static_cast<int>(j)], joint.limits.lower, joint.limits.upper);
       }
     }
     if (!scene_.robot.gripper_joint.empty()) {
@@ -493,8 +516,9 @@ class Executor {
         const std::string name = object.name + "/" + joint.name;
         const auto it = std::find(m.object_joint_names.begin(), m.object_joint_names.end(), name);
         if (it == m.object_joint_names.end()) continue;
-        object.q[joint.q_index] = std::clamp(m.object_joint_values[it - m.object_joint_names.begin()],
-                                             joint.limits.lower, joint.limits.upper);
+        object.q[joint.q_index] =
+            std::clamp(m.object_joint_values[it - m.object_joint_names.begin()], joint.limits.lower,
+                       joint.limits.upper);
       }
     }
     // The held stack: what the hand holds now.
@@ -512,11 +536,13 @@ class Executor {
       if (!object.movable || object.model->num_positions() > 0) continue;
       Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
       if (object.parent_object >= 0) {
-        planner::KinematicsData data = planner::MakeKinematicsData(*w.objects[object.parent_object].model);
+        planner::KinematicsData data =
+            planner::MakeKinematicsData(*w.objects[object.parent_object].model);
         planner::CalcObjectLinkPoses(w, object.parent_object, &data);
         X_WP = data.X_WL[object.parent_link];
       }
-      object.X_P_root = X_WP.inverse() * Perceived(planner::ObjectRootPose(w, static_cast<int>(i)), m.X_WO[i]);
+      object.X_P_root =
+          X_WP.inverse() * Perceived(planner::ObjectRootPose(w, static_cast<int>(i)), m.X_WO[i]);
     }
     if (!m.held_object.empty() && expected_held != m.held_object) {
       const int o = w.FindObject(m.held_object);

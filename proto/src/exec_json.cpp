@@ -40,21 +40,24 @@ Json World(const sim::WorldObservation& w) {
   for (std::size_t j = 0; j < w.arm_joint_names.size(); ++j) {
     arm[w.arm_joint_names[j]] = Number(w.arm_q[static_cast<int>(j)]);
   }
-  return Json{{"time_s", Number(w.time_s)},
-              {"base", Pose(w.X_WB)},
-              {"arm", std::move(arm)},
-              {"gripper_m", Number(w.gripper_q)},
-              {"held", w.held_object.empty() ? Json(nullptr) : Json(w.held_object + "/" + w.held_link)},
-              {"objects", std::move(objects)},
-              {"object_joints", std::move(joints)},
-              {"position_error_m", Number(w.position_error_m)}};
+  return Json{
+      {"time_s", Number(w.time_s)},
+      {"base", Pose(w.X_WB)},
+      {"arm", std::move(arm)},
+      {"gripper_m", Number(w.gripper_q)},
+      {"held", w.held_object.empty() ? Json(nullptr) : Json(w.held_object + "/" + w.held_link)},
+      {"objects", std::move(objects)},
+      {"object_joints", std::move(joints)},
+      {"position_error_m", Number(w.position_error_m)}};
 }
 
 }  // namespace
 
 std::string ExecutionToJson(const exec::ExecutionResult& result, const std::string& task_name,
                             const ExecJsonOptions& options) {
-  const auto timing = [&](double seconds) { return options.include_timing ? Number(seconds) : Json(0.0); };
+  const auto timing = [&](double seconds) {
+    return options.include_timing ? Number(seconds) : Json(0.0);
+  };
   Json j;
   j["format"] = kExecutionFormat;
   j["task"] = task_name;

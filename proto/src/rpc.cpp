@@ -125,15 +125,17 @@ std::optional<RpcError> ReadTaskParams(const std::string& method, SortedJson* pa
     const std::optional<std::int64_t> n =
         IntegerIn(params->at("max_replans_per_step"), 0, kMaxReplansPerStepParam);
     if (!n) {
-      return InvalidParams("/max_replans_per_step", "max_replans_per_step must be an integer from 0 to " +
-                                                        std::to_string(kMaxReplansPerStepParam));
+      return InvalidParams("/max_replans_per_step",
+                           "max_replans_per_step must be an integer from 0 to " +
+                               std::to_string(kMaxReplansPerStepParam));
     }
     out->max_replans_per_step = static_cast<int>(*n);
   }
   if (params->contains("replan_budget_s")) {
     const SortedJson& b = params->at("replan_budget_s");
     if (!b.is_number() || !(b.get<double>() > 0.0) || !(b.get<double>() <= 86400.0)) {
-      return InvalidParams("/replan_budget_s", "replan_budget_s must be a number of seconds in (0, 86400]");
+      return InvalidParams("/replan_budget_s",
+                           "replan_budget_s must be a number of seconds in (0, 86400]");
     }
     out->replan_budget_s = b.get<double>();
   }

@@ -101,15 +101,16 @@ constexpr std::string_view kSimulationKeys[] = {"seed",
                                                 "noise_scale",
                                                 "faults"};
 // Each fault type's keys beyond "type", "at_s" and "before_step" (FaultType order).
-constexpr std::string_view kFaultPoseKeys[] = {"type", "at_s", "before_step", "object",
-                                               "translation_m", "yaw_rad"};
-constexpr std::string_view kFaultJointValueKeys[] = {"type", "at_s", "before_step", "object",
-                                                     "joint", "value"};
-constexpr std::string_view kFaultFrictionKeys[] = {"type",  "at_s",           "before_step", "object",
-                                                   "joint", "friction_scale", "damping_scale"};
-constexpr std::string_view kFaultGripKeys[] = {"type", "at_s", "before_step", "scale", "duration_s"};
-constexpr std::string_view kFaultGustKeys[] = {"type", "at_s", "before_step", "amplitude_m_s",
-                                               "duration_s", "direction"};
+constexpr std::string_view kFaultPoseKeys[] = {"type",   "at_s",          "before_step",
+                                               "object", "translation_m", "yaw_rad"};
+constexpr std::string_view kFaultJointValueKeys[] = {"type",   "at_s",  "before_step",
+                                                     "object", "joint", "value"};
+constexpr std::string_view kFaultFrictionKeys[] = {
+    "type", "at_s", "before_step", "object", "joint", "friction_scale", "damping_scale"};
+constexpr std::string_view kFaultGripKeys[] = {"type", "at_s", "before_step", "scale",
+                                               "duration_s"};
+constexpr std::string_view kFaultGustKeys[] = {"type",          "at_s",       "before_step",
+                                               "amplitude_m_s", "duration_s", "direction"};
 constexpr std::string_view kFaultMassKeys[] = {"type", "at_s", "before_step", "object", "scale"};
 constexpr std::string_view kWindVelocityKeys[] = {"mean_m_s", "gust", "turbulence"};
 constexpr std::string_view kGustKeys[] = {"start_s", "duration_s", "amplitude_m_s", "direction"};
@@ -1105,15 +1106,17 @@ class TaskParser {
     }
   }
 
-  void CheckFaultObject(const planner::Fault& fault, const DraftObject& object, const std::string& pointer) {
+  void CheckFaultObject(const planner::Fault& fault, const DraftObject& object,
+                        const std::string& pointer) {
     using planner::FaultType;
     const Model* model = object.object.model.get();
     const bool articulated = model && model->num_positions() > 0;
     switch (fault.type) {
       case FaultType::kObjectPoseOffset:
         if (!object.object.movable || articulated) {
-          check_.Report(pointer + "/object", Quote(fault.object) +
-                                                 " is not a free movable object; only those can be displaced");
+          check_.Report(
+              pointer + "/object",
+              Quote(fault.object) + " is not a free movable object; only those can be displaced");
         }
         break;
       case FaultType::kObjectJointValue:
@@ -1124,16 +1127,19 @@ class TaskParser {
         }
         const Joint* joint =
             SettableJoint(*model, "object " + Quote(fault.object), fault.joint, pointer + "/joint");
-        if (joint && fault.type == FaultType::kObjectJointValue) CheckLimits(*joint, fault.value, pointer + "/value");
+        if (joint && fault.type == FaultType::kObjectJointValue)
+          CheckLimits(*joint, fault.value, pointer + "/value");
         if (joint && !object.object.movable) {
-          check_.Report(pointer + "/object", Quote(fault.object) + " is fixed: its joints are not simulated");
+          check_.Report(pointer + "/object",
+                        Quote(fault.object) + " is fixed: its joints are not simulated");
         }
         break;
       }
       case FaultType::kObjectMass:
         if (!object.object.movable) {
-          check_.Report(pointer + "/object", Quote(fault.object) +
-                                                 " is fixed (not simulated as a body); its mass does nothing");
+          check_.Report(
+              pointer + "/object",
+              Quote(fault.object) + " is fixed (not simulated as a body); its mass does nothing");
         }
         break;
       case FaultType::kGripForce:
@@ -1145,15 +1151,18 @@ class TaskParser {
   // One fault; nullopt (with the problems reported) when it is not valid.
   std::optional<planner::Fault> ParseFault(const Json& value, const std::string& pointer) {
     if (!value.is_object()) {
-      check_.Report(pointer, "expected a fault object ({\"type\": ..., \"at_s\" or \"before_step\": ...}), got " +
-                                 Describe(value));
+      check_.Report(
+          pointer,
+          "expected a fault object ({\"type\": ..., \"at_s\" or \"before_step\": ...}), got " +
+              Describe(value));
       return std::nullopt;
     }
     const std::size_t before = check_.problem_count();
     planner::Fault fault;
     const Json* type = check_.Required(value, pointer, "type", " (one of the fault types)");
     if (type == nullptr) return std::nullopt;
-    const auto name = check_.Enum(*type, pointer + "/type", planner::kFaultTypeNames, "fault type", "types");
+    const auto name =
+        check_.Enum(*type, pointer + "/type", planner::kFaultTypeNames, "fault type", "types");
     if (!name) return std::nullopt;
     for (std::size_t t = 0; t < planner::kFaultTypeNames.size(); ++t) {
       if (planner::kFaultTypeNames[t] == *name) fault.type = static_cast<planner::FaultType>(t);
@@ -1183,34 +1192,41 @@ class TaskParser {
     const Json* at = Checker::Member(value, "at_s");
     const Json* step = Checker::Member(value, "before_step");
     if ((at == nullptr) == (step == nullptr)) {
-      check_.Report(pointer, "give exactly one trigger: \"at_s\" (simulated seconds) or \"before_step\" (a step index)");
+      check_.Report(pointer,
+                    "give exactly one trigger: \"at_s\" (simulated seconds) or \"before_step\" (a "
+                    "step index)");
     }
     if (at) {
-      if (auto t = check_.NumberIn(*at, pointer + "/at_s", 0.0, planner::kMaxGustTime, " s")) fault.at_s = *t;
+      if (auto t = check_.NumberIn(*at, pointer + "/at_s", 0.0, planner::kMaxGustTime, " s"))
+        fault.at_s = *t;
     }
     if (step) {
-      const std::int64_t last = steps_.empty() ? 1000 : static_cast<std::int64_t>(steps_.size()) - 1;
+      const std::int64_t last =
+          steps_.empty() ? 1000 : static_cast<std::int64_t>(steps_.size()) - 1;
       if (auto k = check_.Integer(*step, pointer + "/before_step", 0, last)) {
         fault.before_step = static_cast<int>(*k);
       }
     }
-    const bool needs_object = fault.type != FaultType::kGripForce && fault.type != FaultType::kWindGust;
+    const bool needs_object =
+        fault.type != FaultType::kGripForce && fault.type != FaultType::kWindGust;
     if (needs_object) {
       if (const Json* o = check_.Required(value, pointer, "object", " (a scene object)")) {
         if (auto text = check_.String(*o, pointer + "/object")) fault.object = *text;
       }
     }
-    auto required_number = [&](std::string_view key, double lower, double upper, std::string_view unit,
-                               double* out) {
+    auto required_number = [&](std::string_view key, double lower, double upper,
+                               std::string_view unit, double* out) {
       if (const Json* x = check_.Required(value, pointer, key)) {
-        if (auto v = check_.NumberIn(*x, pointer + "/" + std::string(key), lower, upper, unit)) *out = *v;
+        if (auto v = check_.NumberIn(*x, pointer + "/" + std::string(key), lower, upper, unit))
+          *out = *v;
       }
     };
     switch (fault.type) {
       case FaultType::kObjectPoseOffset: {
         if (const Json* x = Checker::Member(value, "translation_m")) {
-          if (auto v = check_.Vector3In(*x, pointer + "/translation_m", -planner::kMaxFaultTranslation,
-                                        planner::kMaxFaultTranslation, " m")) {
+          if (auto v =
+                  check_.Vector3In(*x, pointer + "/translation_m", -planner::kMaxFaultTranslation,
+                                   planner::kMaxFaultTranslation, " m")) {
             fault.translation_m = *v;
           }
         }
@@ -1224,7 +1240,8 @@ class TaskParser {
           if (auto text = check_.String(*j, joint_pointer)) fault.joint = *text;
         }
         if (fault.type == FaultType::kObjectJointValue) {
-          if (const Json* x = check_.Required(value, pointer, "value", " (the joint's new value)")) {
+          if (const Json* x =
+                  check_.Required(value, pointer, "value", " (the joint's new value)")) {
             if (auto v = check_.Number(*x, pointer + "/value")) fault.value = *v;
           }
         } else {
@@ -1263,7 +1280,8 @@ class TaskParser {
         }
         break;
       case FaultType::kObjectMass:
-        required_number("scale", planner::kMinMismatchScale, planner::kMaxFaultScale, "", &fault.scale);
+        required_number("scale", planner::kMinMismatchScale, planner::kMaxFaultScale, "",
+                        &fault.scale);
         break;
     }
     if (check_.problem_count() != before) return std::nullopt;

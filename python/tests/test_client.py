@@ -100,6 +100,16 @@ def test_plan_equals_the_command_lines_plan_apart_from_timing(client, tmp_path):
     assert without_timing(plan.to_dict()) == without_timing(cli)
 
 
+def test_execute(client):
+    execution, plan, simulation = client.execute(HOP, max_replans_per_step=2, replan_budget_s=10)
+    assert execution["format"] == "uamp.exec/1"
+    assert execution["status"] == "success", execution["message"]
+    assert execution["options"] == {"max_replans_per_step": 2, "replan_budget_s": 10}
+    assert len(execution["attempts"]) == len(simulation.steps) == len(plan.steps)
+    with pytest.raises(uamp.InvalidParams):
+        client.execute(HOP, max_replans_per_step=-1)
+
+
 def test_documents_round_trip(client):
     plan, simulation = client.plan_and_simulate(HOP)
     assert uamp.Plan.from_dict(plan.to_dict()).to_dict() == plan.to_dict()

@@ -341,3 +341,13 @@ class Client:
         """(Plan, Simulation)."""
         result = self.call("plan_and_simulate", self._task_params(task, timeout_s), timeout)
         return Plan(result["plan"]), Simulation(result["simulation"])
+
+    def execute(self, task, max_replans_per_step=None, replan_budget_s=None, timeout_s=None, timeout=None):
+        """`execute`: (the uamp.exec/1 document as a dict, the first Plan, the whole flight's Simulation)."""
+        params = self._task_params(task, timeout_s)
+        if max_replans_per_step is not None:
+            params["max_replans_per_step"] = max_replans_per_step
+        if replan_budget_s is not None:
+            params["replan_budget_s"] = replan_budget_s
+        result = self.call("execute", params, timeout)
+        return result["execution"], Plan(result["plan"]), Simulation(result["simulation"])

@@ -414,7 +414,8 @@ std::string RenderReport(const planner::Task& written_task, const planner::PlanR
   if (!options.events.empty()) {
     Json events = Json::array();
     for (const TimelineEvent& e : options.events) {
-      events.push_back(Json{{"t", R4(e.time_s)}, {"label", e.label}, {"detail", e.detail}, {"ok", e.ok}});
+      events.push_back(
+          Json{{"t", R4(e.time_s)}, {"label", e.label}, {"detail", e.detail}, {"ok", e.ok}});
     }
     data["events"] = std::move(events);
   }

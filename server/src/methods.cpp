@@ -35,7 +35,7 @@ bool IsPoolMethod(const std::string& method) {
 }
 
 std::vector<std::string> MethodNames() {
-  return {"ping",      "server.info", "task.validate", "plan",   "simulate", "plan_and_simulate",
+  return {"ping",      "server.info", "task.validate", "plan",  "simulate", "plan_and_simulate",
           "bench.run", "robustness",  "execute",       "cancel"};
 }
 
@@ -124,8 +124,10 @@ std::optional<std::string> PlanText(
 
 // Simulates `plan`: the simulation document (one line), or nullopt when cancelled. `notify` (may
 // be empty) gets a step_started notification as each step's flight starts.
-std::optional<std::string> SimulationText(const planner::Task& task, const planner::PlanResult& plan,
-                                          const std::atomic<bool>& cancel, const Notify& notify = {}) {
+std::optional<std::string> SimulationText(const planner::Task& task,
+                                          const planner::PlanResult& plan,
+                                          const std::atomic<bool>& cancel,
+                                          const Notify& notify = {}) {
   sim::SimulationContext context;
   context.cancel = &cancel;
   if (notify) {
@@ -211,7 +213,8 @@ Reply Methods::Execute(const proto::TaskMethodParams& params, const std::atomic<
   context.cancel = &cancel;
   if (params.progress && notify) {
     context.on_event = [&notify](const exec::ExecutionEvent& e) {
-      json n = {{"event", e.kind}, {"step", e.flown}, {"task_step", e.task_step}, {"time_s", e.time_s}};
+      json n = {
+          {"event", e.kind}, {"step", e.flown}, {"task_step", e.task_step}, {"time_s", e.time_s}};
       if (!e.action.empty()) n["action"] = e.action;
       if (e.kind == "step_finished" || e.kind == "replanned") n["success"] = e.success;
       if (!e.message.empty()) n["message"] = e.message;
@@ -220,17 +223,19 @@ Reply Methods::Execute(const proto::TaskMethodParams& params, const std::atomic<
   }
   const planner::ThreadOmplSeeds seeds(task->planner.seed);
   const exec::ExecutionResult result = exec::Execute(*task, options, context);
-  if (result.status == exec::ExecutionStatus::kCancelled) return Reply::Error(error::kCancelled, "cancelled");
+  if (result.status == exec::ExecutionStatus::kCancelled)
+    return Reply::Error(error::kCancelled, "cancelled");
   proto::PlanJsonOptions plan_options;
   plan_options.indent = -1;
   proto::SimulationJsonOptions sim_options;
   sim_options.indent = -1;
   proto::ExecJsonOptions exec_options;
   exec_options.indent = -1;
-  return Reply::Raw(R"({"execution":)" + OneLine(proto::ExecutionToJson(result, task->name, exec_options)) +
-                    R"(,"plan":)" + OneLine(proto::PlanToJson(result.plan, task->name, plan_options)) +
-                    R"(,"simulation":)" +
-                    OneLine(proto::SimulationToJson(result.simulation, task->name, sim_options)) + "}");
+  return Reply::Raw(
+      R"({"execution":)" + OneLine(proto::ExecutionToJson(result, task->name, exec_options)) +
+      R"(,"plan":)" + OneLine(proto::PlanToJson(result.plan, task->name, plan_options)) +
+      R"(,"simulation":)" +
+      OneLine(proto::SimulationToJson(result.simulation, task->name, sim_options)) + "}");
 }
 
 std::shared_ptr<const Methods::BenchSuite> Methods::Suite(

@@ -201,7 +201,8 @@ struct PhysicsWorld::Impl {
   std::vector<std::string> object_joint_names;
   std::vector<std::pair<int, int>> object_joints;  // (instance, joint index)
   std::map<std::string, int> instance_by_name;
-  // Faults: the grasp's holding force (none: rigid), a slip in the last step, gusts added at run time.
+  // Faults: the grasp's holding force (none: rigid), a slip in the last step, gusts added at run
+  // time.
   std::optional<double> grasp_holding_force;
   bool slipped = false;
   std::vector<planner::WindGust> added_gusts;
@@ -1336,12 +1337,14 @@ void PhysicsWorld::SetObjectJoint(const std::string& object_joint, double value)
   const Model& model = *instance.model;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(model.num_positions());
   for (int j = 0; j < model.num_joints(); ++j) {
-    if (instance.joints[j] && !model.joint(j).mimic) q[model.joint(j).q_index] = s.JointValue(instance, j);
+    if (instance.joints[j] && !model.joint(j).mimic)
+      q[model.joint(j).q_index] = s.JointValue(instance, j);
   }
   q[model.joint(joint).q_index] = value;
   const Group& root = instance.groups[instance.group_of_link[model.root_link()]];
   const Eigen::Isometry3d X_WR =
-      root.body ? Eigen::Isometry3d(BodyPose(root.body) * root.X_RootBody.inverse()) : root.X_W_root_static;
+      root.body ? Eigen::Isometry3d(BodyPose(root.body) * root.X_RootBody.inverse())
+                : root.X_W_root_static;
   s.PlaceInstance(instance, X_WR, q);
   for (const Group& g : instance.groups) {
     if (g.body) dBodyEnable(g.body);

@@ -283,8 +283,8 @@ class ClosedLoop {
     // Time series columns.
     TimeSeries& ts = result_.timeseries;
     ts.rate_hz = options_.record_rate_hz;
-    ts.columns = {"t", "step", "ref_x", "ref_y", "ref_z", "ref_roll", "ref_pitch", "ref_yaw",
-                  "x", "y", "z", "roll", "pitch", "yaw"};
+    ts.columns = {"t",       "step", "ref_x", "ref_y", "ref_z", "ref_roll", "ref_pitch",
+                  "ref_yaw", "x",    "y",     "z",     "roll",  "pitch",    "yaw"};
     for (int j = 0; j < n_arm; ++j) ts.columns.push_back("ref_arm_" + std::to_string(j + 1));
     for (int j = 0; j < n_arm; ++j) ts.columns.push_back("arm_" + std::to_string(j + 1));
     for (const char* prefix : {"T_", "alpha_", "beta_"}) {
@@ -992,11 +992,13 @@ class ClosedLoop {
       }
       const Eigen::Isometry3d X_WO = physics_->ObjectLinkPose(name);
       const double moved = (X_WO.translation() - start.X_WO[o].translation()).norm();
-      const double turned = Eigen::AngleAxisd(X_WO.linear().transpose() * start.X_WO[o].linear()).angle();
+      const double turned =
+          Eigen::AngleAxisd(X_WO.linear().transpose() * start.X_WO[o].linear()).angle();
       if (moved > options_.monitor_object_offset_m || turned > options_.monitor_object_angle_rad) {
         return "'" + name + "' moved " + Mm(moved) + " and turned " + Num(turned) +
-               " rad since the step started (monitor limits " + Mm(options_.monitor_object_offset_m) +
-               ", " + Num(options_.monitor_object_angle_rad) + " rad)";
+               " rad since the step started (monitor limits " +
+               Mm(options_.monitor_object_offset_m) + ", " +
+               Num(options_.monitor_object_angle_rad) + " rad)";
       }
     }
     physics_->ObjectJointValues(object_q_);
@@ -1004,11 +1006,12 @@ class ClosedLoop {
       const std::string& name = physics_->object_joint_names()[j];
       if (track.variables.Find(name) >= 0) continue;  // the step moves it
       const std::string object = name.substr(0, name.find('/'));
-      if (object == held_by_plan || object == physics_->held_object() || object == released) continue;
+      if (object == held_by_plan || object == physics_->held_object() || object == released)
+        continue;
       const double change = std::abs(object_q_[j] - start.object_joint_values[j]);
       if (change > options_.monitor_joint_offset) {
-        return "'" + name + "' changed by " + Num(change) + " since the step started (monitor limit " +
-               Num(options_.monitor_joint_offset) + ")";
+        return "'" + name + "' changed by " + Num(change) +
+               " since the step started (monitor limit " + Num(options_.monitor_joint_offset) + ")";
       }
     }
     return "";
@@ -1098,7 +1101,8 @@ class ClosedLoop {
   void ApplyTimedFaults(double t, int k) {
     for (std::size_t f = 0; f < faults_.size(); ++f) {
       const planner::Fault& fault = faults_[f];
-      if (!fault_done_[f] && fault.at_s && t + 1e-12 >= *fault.at_s) ApplyFault(static_cast<int>(f), t, k);
+      if (!fault_done_[f] && fault.at_s && t + 1e-12 >= *fault.at_s)
+        ApplyFault(static_cast<int>(f), t, k);
     }
     if (grip_until_ >= 0.0 && t >= grip_until_) {
       physics_->SetGraspHoldingForce(std::nullopt);
@@ -1120,7 +1124,8 @@ class ClosedLoop {
         case planner::FaultType::kObjectPoseOffset: {
           const Eigen::Isometry3d X_WO = physics_->ObjectLinkPose(fault.object);
           Eigen::Isometry3d moved = X_WO;
-          moved.linear() = Eigen::AngleAxisd(fault.yaw_rad, Eigen::Vector3d::UnitZ()) * X_WO.linear();
+          moved.linear() =
+              Eigen::AngleAxisd(fault.yaw_rad, Eigen::Vector3d::UnitZ()) * X_WO.linear();
           moved.translation() += fault.translation_m;
           physics_->SetObjectPose(fault.object, moved);
           applied.message = "'" + fault.object + "' moved by " + Mm(fault.translation_m.norm()) +
@@ -1140,8 +1145,9 @@ class ClosedLoop {
         case planner::FaultType::kGripForce:
           physics_->SetGraspHoldingForce(options_.grasp_holding_force_n * fault.scale);
           grip_until_ = t + fault.duration_s;
-          applied.message = "grasp holding force " + Num(options_.grasp_holding_force_n * fault.scale) +
-                            " N for " + Num(fault.duration_s) + " s";
+          applied.message = "grasp holding force " +
+                            Num(options_.grasp_holding_force_n * fault.scale) + " N for " +
+                            Num(fault.duration_s) + " s";
           break;
         case planner::FaultType::kWindGust: {
           planner::WindGust gust;
@@ -1151,7 +1157,8 @@ class ClosedLoop {
           gust.direction_W = fault.direction_W;
           physics_->AddWindGust(gust);
           result_.wind_velocity = true;
-          applied.message = "a " + Num(fault.amplitude_m_s) + " m/s gust over " + Num(fault.duration_s) + " s";
+          applied.message =
+              "a " + Num(fault.amplitude_m_s) + " m/s gust over " + Num(fault.duration_s) + " s";
           break;
         }
         case planner::FaultType::kObjectMass:
@@ -1264,7 +1271,7 @@ class ClosedLoop {
   double grip_until_ = -1.0;  // The active grip_force fault ends then [s]; < 0: none.
   bool stopped_ = false;      // A checkpoint stopped the flight.
   int started_step_ = -1;
-  std::string held_link_;     // The grasped link while something is held.
+  std::string held_link_;  // The grasped link while something is held.
   std::vector<StepSimulation> step_results_;
   std::map<int, std::string> grasp_messages_, seat_messages_;
   int exclusion_step_ = -1;

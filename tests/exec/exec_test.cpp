@@ -43,7 +43,8 @@ planner::Task CabinetWith(const json& faults) {
   document["simulation"]["faults"] = faults;
   const proto::TaskParseResult parsed =
       proto::ParseTask(document.dump(), proto::TaskFileContext(CabinetPath()));
-  EXPECT_TRUE(parsed.ok()) << (parsed.problems.empty() ? "" : proto::FormatProblem(parsed.problems[0]));
+  EXPECT_TRUE(parsed.ok()) << (parsed.problems.empty() ? ""
+                                                       : proto::FormatProblem(parsed.problems[0]));
   return *parsed.task;
 }
 
@@ -66,12 +67,14 @@ sim::SimulationResult FixedPlan(const planner::Task& task) {
 std::string Describe(const exec::ExecutionResult& r) {
   std::string text = std::string(exec::ExecutionStatusName(r.status)) + ": " + r.message + "\n";
   for (const exec::Attempt& a : r.attempts) {
-    text += "  attempt " + std::to_string(a.flown) + " step " + std::to_string(a.task_step) + " " + a.action +
-            (a.success ? " ok" : " FAILED") + " [" + std::to_string(a.start_s) + ", " + std::to_string(a.end_s) +
-            "] " + a.outcome + (a.cut_short ? " cut short: " + a.monitor : "") + " " + a.message + "\n";
+    text += "  attempt " + std::to_string(a.flown) + " step " + std::to_string(a.task_step) + " " +
+            a.action + (a.success ? " ok" : " FAILED") + " [" + std::to_string(a.start_s) + ", " +
+            std::to_string(a.end_s) + "] " + a.outcome +
+            (a.cut_short ? " cut short: " + a.monitor : "") + " " + a.message + "\n";
   }
   for (const exec::Replan& p : r.replans) {
-    text += "  replan " + std::to_string(p.index) + " " + p.trigger + " -> " + p.status + " " + p.message + "\n";
+    text += "  replan " + std::to_string(p.index) + " " + p.trigger + " -> " + p.status + " " +
+            p.message + "\n";
   }
   return text;
 }
@@ -121,9 +124,11 @@ TEST_P(ToyMoved, FailsWithoutReplanningCompletesWithIt) {
 INSTANTIATE_TEST_SUITE_P(Seeds, ToyMoved, ::testing::Values(1u, 2u, 3u));
 
 TEST(Execute, DoorPushedHalfClosedAfterTheRelease) {
-  const planner::Task task = CabinetWith(json::array(
-      {{{"type", "object_joint_value"}, {"before_step", 3}, {"object", "cabinet"}, {"joint", "door_hinge"},
-        {"value", 0.8}}}));
+  const planner::Task task = CabinetWith(json::array({{{"type", "object_joint_value"},
+                                                       {"before_step", 3},
+                                                       {"object", "cabinet"},
+                                                       {"joint", "door_hinge"},
+                                                       {"value", 0.8}}}));
   const sim::SimulationResult fixed = FixedPlan(task);
   EXPECT_NE(fixed.status, sim::SimulationStatus::kSuccess) << fixed.message;
   EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
@@ -145,8 +150,8 @@ TEST(Execute, DoorPushedHalfClosedAfterTheRelease) {
 }
 
 TEST(Execute, GripHalvedDuringACarry) {
-  const planner::Task task =
-      CabinetWith(json::array({{{"type", "grip_force"}, {"before_step", 3}, {"scale", 0.5}, {"duration_s", 20}}}));
+  const planner::Task task = CabinetWith(json::array(
+      {{{"type", "grip_force"}, {"before_step", 3}, {"scale", 0.5}, {"duration_s", 20}}}));
   const sim::SimulationResult fixed = FixedPlan(task);
   EXPECT_NE(fixed.status, sim::SimulationStatus::kSuccess) << fixed.message;
   const exec::ExecutionResult off = ExecuteTask(task, 0);
@@ -154,15 +159,18 @@ TEST(Execute, GripHalvedDuringACarry) {
   const exec::ExecutionResult on = ExecuteTask(task, 3);
   ExpectCompletedWithReplans(on);
   bool slipped = false;
-  for (const exec::Attempt& a : on.attempts) slipped = slipped || a.monitor.find("slipped") != std::string::npos;
+  for (const exec::Attempt& a : on.attempts)
+    slipped = slipped || a.monitor.find("slipped") != std::string::npos;
   EXPECT_TRUE(slipped) << Describe(on);
 }
 
 // The toy moved below the floor: no pick can reach it. The execution ends failed after its
 // bounded replans, saying why; it does not hang (the test's timeout would catch that).
 TEST(Execute, ImpossibleFaultFailsClearlyWithinTheBudget) {
-  const planner::Task task = CabinetWith(json::array(
-      {{{"type", "object_pose_offset"}, {"before_step", 3}, {"object", "toy"}, {"translation_m", {0.0, 0.0, -1.2}}}}));
+  const planner::Task task = CabinetWith(json::array({{{"type", "object_pose_offset"},
+                                                       {"before_step", 3},
+                                                       {"object", "toy"},
+                                                       {"translation_m", {0.0, 0.0, -1.2}}}}));
   const exec::ExecutionResult r = ExecuteTask(task, 2);
   EXPECT_EQ(r.status, exec::ExecutionStatus::kFailed) << Describe(r);
   EXPECT_NE(r.message.find("could not be recovered"), std::string::npos) << r.message;
@@ -201,25 +209,36 @@ TEST(Faults, BadValuesArePointedAt) {
       {json::object(), "/simulation/faults"},
       {json::array({{{"type", "earthquake"}, {"at_s", 1}}}), "/simulation/faults/0/type"},
       {json::array({{{"type", "grip_force"}, {"scale", 0.5}}}), "/simulation/faults/0"},
-      {json::array({{{"type", "grip_force"}, {"scale", 1.5}, {"at_s", 1}}}), "/simulation/faults/0/scale"},
+      {json::array({{{"type", "grip_force"}, {"scale", 1.5}, {"at_s", 1}}}),
+       "/simulation/faults/0/scale"},
       {json::array({{{"type", "object_pose_offset"}, {"object", "unicorn"}, {"at_s", 1}}}),
        "/simulation/faults/0/object"},
       {json::array({{{"type", "object_pose_offset"}, {"object", "cabinet"}, {"at_s", 1}}}),
        "/simulation/faults/0/object"},
-      {json::array({{{"type", "object_joint_value"}, {"object", "cabinet"}, {"joint", "door_hinge"},
-                     {"value", 9.0}, {"before_step", 3}}}),
+      {json::array({{{"type", "object_joint_value"},
+                     {"object", "cabinet"},
+                     {"joint", "door_hinge"},
+                     {"value", 9.0},
+                     {"before_step", 3}}}),
        "/simulation/faults/0/value"},
-      {json::array({{{"type", "object_joint_value"}, {"object", "cabinet"}, {"joint", "lid"},
-                     {"value", 0.1}, {"before_step", 3}}}),
+      {json::array({{{"type", "object_joint_value"},
+                     {"object", "cabinet"},
+                     {"joint", "lid"},
+                     {"value", 0.1},
+                     {"before_step", 3}}}),
        "/simulation/faults/0/joint"},
       {json::array({{{"type", "wind_gust"}, {"amplitude_m_s", 3}, {"before_step", 99}}}),
        "/simulation/faults/0/before_step"},
-      {json::array({{{"type", "wind_gust"}, {"amplitude_m_s", 3}, {"at_s", 1}, {"direction", {0, 0, 0}}}}),
+      {json::array(
+           {{{"type", "wind_gust"}, {"amplitude_m_s", 3}, {"at_s", 1}, {"direction", {0, 0, 0}}}}),
        "/simulation/faults/0/direction"},
       {json::array({{{"type", "object_mass"}, {"object", "toy"}, {"scale", 0.0}, {"at_s", 1}}}),
        "/simulation/faults/0/scale"},
-      {json::array({{{"type", "joint_friction"}, {"object", "cabinet"}, {"joint", "door_hinge"},
-                     {"friction_scale", -1}, {"at_s", 1}}}),
+      {json::array({{{"type", "joint_friction"},
+                     {"object", "cabinet"},
+                     {"joint", "door_hinge"},
+                     {"friction_scale", -1},
+                     {"at_s", 1}}}),
        "/simulation/faults/0/friction_scale"},
       {json::array({{{"type", "grip_force"}, {"scale", 0.5}, {"at_s", 1}, {"colour", "red"}}}),
        "/simulation/faults/0/colour"},
@@ -239,13 +258,28 @@ TEST(Faults, BadValuesArePointedAt) {
 // Every fault type parses, is written back by TaskToJson and acts in the simulation.
 TEST(Faults, EveryTypeActs) {
   const planner::Task task = CabinetWith(json::array({
-      {{"type", "object_pose_offset"}, {"at_s", 0.5}, {"object", "toy"}, {"translation_m", {0.02, 0, 0}},
+      {{"type", "object_pose_offset"},
+       {"at_s", 0.5},
+       {"object", "toy"},
+       {"translation_m", {0.02, 0, 0}},
        {"yaw_rad", 0.3}},
-      {{"type", "object_joint_value"}, {"at_s", 0.6}, {"object", "cabinet"}, {"joint", "door_hinge"}, {"value", 0.2}},
-      {{"type", "joint_friction"}, {"at_s", 0.7}, {"object", "cabinet"}, {"joint", "door_hinge"},
-       {"friction_scale", 3}, {"damping_scale", 2}},
+      {{"type", "object_joint_value"},
+       {"at_s", 0.6},
+       {"object", "cabinet"},
+       {"joint", "door_hinge"},
+       {"value", 0.2}},
+      {{"type", "joint_friction"},
+       {"at_s", 0.7},
+       {"object", "cabinet"},
+       {"joint", "door_hinge"},
+       {"friction_scale", 3},
+       {"damping_scale", 2}},
       {{"type", "grip_force"}, {"at_s", 0.8}, {"scale", 0.9}, {"duration_s", 0.5}},
-      {{"type", "wind_gust"}, {"at_s", 0.9}, {"amplitude_m_s", 2}, {"duration_s", 0.5}, {"direction", {0, 1, 0}}},
+      {{"type", "wind_gust"},
+       {"at_s", 0.9},
+       {"amplitude_m_s", 2},
+       {"duration_s", 0.5},
+       {"direction", {0, 1, 0}}},
       {{"type", "object_mass"}, {"at_s", 1.0}, {"object", "toy"}, {"scale", 2}},
   }));
   ASSERT_EQ(task.simulation.faults.size(), 6u);
@@ -263,11 +297,13 @@ TEST(Faults, EveryTypeActs) {
     planner::Task flown = first;
     const sim::SimulationResult result = sim::Simulate(flown, plan);
     ASSERT_EQ(result.faults.size(), 6u) << result.message;
-    for (const sim::AppliedFault& f : result.faults) EXPECT_TRUE(f.applied) << f.type << ": " << f.message;
+    for (const sim::AppliedFault& f : result.faults)
+      EXPECT_TRUE(f.applied) << f.type << ": " << f.message;
     // The toy was moved and turned; the door set to 0.2 rad (then resting, with its friction).
-    const int door = static_cast<int>(std::find(result.timeseries.columns.begin(), result.timeseries.columns.end(),
-                                                "cabinet/door_hinge") -
-                                      result.timeseries.columns.begin());
+    const int door =
+        static_cast<int>(std::find(result.timeseries.columns.begin(),
+                                   result.timeseries.columns.end(), "cabinet/door_hinge") -
+                         result.timeseries.columns.begin());
     ASSERT_LT(door, static_cast<int>(result.timeseries.columns.size()));
     const int row = static_cast<int>(0.65 * result.timeseries.rate_hz) + 1;
     EXPECT_NEAR(result.timeseries.at(row, door), 0.2, 0.02);

@@ -5,8 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <algorithm>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -18,7 +18,8 @@ namespace uamp::server {
 namespace {
 
 // Reads lines until the answer of `id`: the notifications before it, and the answer.
-std::vector<json> UntilAnswer(RpcClient& client, const json& id, json* answer, double timeout_s = 240.0) {
+std::vector<json> UntilAnswer(RpcClient& client, const json& id, json* answer,
+                              double timeout_s = 240.0) {
   std::vector<json> notifications;
   for (;;) {
     const json line = client.Receive(timeout_s);
@@ -47,7 +48,8 @@ TEST(ServerExecute, StreamsProgressAndAnswersTheExecution) {
   const std::vector<json> notifications = UntilAnswer(client, "e", &answer);
   ASSERT_TRUE(IsResult(answer, "e"));
   EXPECT_EQ(answer["result"]["execution"]["format"], "uamp.exec/1");
-  EXPECT_EQ(answer["result"]["execution"]["status"], "success") << answer["result"]["execution"]["message"];
+  EXPECT_EQ(answer["result"]["execution"]["status"], "success")
+      << answer["result"]["execution"]["message"];
   EXPECT_EQ(answer["result"]["plan"]["format"], "uamp.plan/1");
   EXPECT_EQ(answer["result"]["simulation"]["format"], "uamp.sim/1");
   EXPECT_EQ(Events(notifications), (std::vector<std::string>{"step_started", "step_finished"}));
@@ -66,7 +68,8 @@ TEST(ServerExecute, StreamsProgressAndAnswersTheExecution) {
 TEST(ServerExecute, PlanAndSimulateStreamsProgressWhenAsked) {
   TestServer server(Options(1, 4));
   RpcClient client(server.port());
-  client.Send(test::Request("plan_and_simulate", {{"task", test::SmallTask()}, {"progress", true}}, 7));
+  client.Send(
+      test::Request("plan_and_simulate", {{"task", test::SmallTask()}, {"progress", true}}, 7));
   json answer;
   const std::vector<json> notifications = UntilAnswer(client, 7, &answer);
   ASSERT_TRUE(IsResult(answer, 7));
@@ -84,9 +87,9 @@ TEST(ServerExecute, AnnouncesAReplan) {
   std::ifstream file(test::SourceDir() + "/examples/cabinet.json");
   json task = json::parse(file);
   task["simulation"] = {{"faults", json::array({{{"type", "object_pose_offset"},
-                                                   {"before_step", 3},
-                                                   {"object", "toy"},
-                                                   {"translation_m", {0.0, 0.07, 0.0}}}})}};
+                                                 {"before_step", 3},
+                                                 {"object", "toy"},
+                                                 {"translation_m", {0.0, 0.07, 0.0}}}})}};
   client.Send(test::Request("execute", {{"task", task}, {"progress", true}}, "r"));
   json answer;
   const std::vector<json> notifications = UntilAnswer(client, "r", &answer);

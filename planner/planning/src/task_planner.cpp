@@ -843,7 +843,8 @@ class TaskPlanner {
     std::set<std::pair<std::string, std::string>> seen;
     for (const DistancePair& d : NearPairs(vkc, x, &bodies)) {
       if (d.b.is_moving() || d.distance > task_.planner.safety_distance) continue;
-      const std::pair<std::string, std::string> pair{vkc.model().link(d.link_a).name, bodies[d.b.body] + "/*"};
+      const std::pair<std::string, std::string> pair{vkc.model().link(d.link_a).name,
+                                                     bodies[d.b.body] + "/*"};
       if (seen.insert(pair).second) pairs.push_back({pair.first, pair.second});
     }
     return pairs;

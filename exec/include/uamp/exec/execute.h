@@ -66,16 +66,16 @@ void ValidateExecutionOptions(const ExecutionOptions& options);
 
 /// One flown step (an attempt of a task step).
 struct Attempt {
-  int flown = 0;        ///< Index into the simulation's steps.
-  int task_step = 0;    ///< The task step it flew.
-  std::string action;   ///< "pick", "place", ...
-  int plan = 0;         ///< 0: the initial plan; r > 0: replan r's.
+  int flown = 0;         ///< Index into the simulation's steps.
+  int task_step = 0;     ///< The task step it flew.
+  std::string action;    ///< "pick", "place", ...
+  int plan = 0;          ///< 0: the initial plan; r > 0: replan r's.
   double start_s = 0.0;  ///< Simulated time.
   double end_s = 0.0;
   bool success = false;
-  std::string message;   ///< The step's physical check.
+  std::string message;  ///< The step's physical check.
   bool cut_short = false;
-  std::string monitor;   ///< Why the monitor cut it short.
+  std::string monitor;  ///< Why the monitor cut it short.
   /// What was observed at its end: "ok", "step_failed", "start_state_violated" (of the next
   /// step), with the differences found in `observation`.
   std::string outcome;
@@ -85,14 +85,14 @@ struct Attempt {
 
 /// One replan.
 struct Replan {
-  int index = 1;           ///< 1, 2, ...
-  int after_flown = 0;     ///< The attempt it follows.
-  int task_step = 0;       ///< The first task step it replans.
-  std::string trigger;     ///< "step_failed" or "start_state_violated".
-  std::string reason;      ///< What was seen.
-  double time_s = 0.0;     ///< Simulated time.
+  int index = 1;                 ///< 1, 2, ...
+  int after_flown = 0;           ///< The attempt it follows.
+  int task_step = 0;             ///< The first task step it replans.
+  std::string trigger;           ///< "step_failed" or "start_state_violated".
+  std::string reason;            ///< What was seen.
+  double time_s = 0.0;           ///< Simulated time.
   double planning_time_s = 0.0;  ///< Wall time of the planner (a timing field).
-  std::string status;      ///< The plan's status ("success", ...) or "refused" (a bound).
+  std::string status;            ///< The plan's status ("success", ...) or "refused" (a bound).
   std::string message;
   std::vector<std::string> steps;  ///< The planned steps, e.g. "pick(toy)".
   std::vector<int> task_steps;     ///< The task step each stands for.
@@ -100,9 +100,9 @@ struct Replan {
 };
 
 enum class ExecutionStatus {
-  kSuccess,       ///< Every task step ended done (its last attempt succeeded).
-  kFailed,        ///< A step failed and could not be recovered within the bounds.
-  kPlanFailed,    ///< The initial plan failed (nothing was flown).
+  kSuccess,     ///< Every task step ended done (its last attempt succeeded).
+  kFailed,      ///< A step failed and could not be recovered within the bounds.
+  kPlanFailed,  ///< The initial plan failed (nothing was flown).
   kCancelled,
   kInvalidTask,
 };
@@ -113,7 +113,7 @@ struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::kSuccess;
   std::string message;
   ExecutionOptions options;
-  planner::PlanResult plan;        ///< The initial plan.
+  planner::PlanResult plan;          ///< The initial plan.
   sim::SimulationResult simulation;  ///< The whole flight (every attempt is one of its steps).
   std::vector<Attempt> attempts;
   std::vector<Replan> replans;
@@ -132,7 +132,7 @@ struct ExecutionEvent {
   int flown = -1;
   int task_step = -1;
   std::string action;
-  double time_s = 0.0;  ///< Simulated.
+  double time_s = 0.0;   ///< Simulated.
   bool success = false;  ///< step_finished; replanned: the replan succeeded.
   std::string message;
 };

@@ -24,8 +24,8 @@
 ///    does not take (task.validate: task; simulate: task, plan, timeout_s; plan and
 ///    plan_and_simulate: task, timeout_s, plus plan_and_simulate's progress; execute: task,
 ///    max_replans_per_step, replan_budget_s, progress, timeout_s; robustness: task, plan, trials,
-///    params, seed, timeout_s), lack `task` (or simulate's `plan`, robustness's `trials`), have a `timeout_s`
-///    that is not a number > 0, or (robustness) `trials` that is not an integer 1 …
+///    params, seed, timeout_s), lack `task` (or simulate's `plan`, robustness's `trials`), have a
+///    `timeout_s` that is not a number > 0, or (robustness) `trials` that is not an integer 1 …
 ///    kMaxRobustnessRequestTrials or a `seed` that is not an integer 0 … 4294967295; `bench.run`
 ///    whose params are not an object or have a `timeout_s` that is not a number > 0 (the rest of
 ///    its params is read on a worker).

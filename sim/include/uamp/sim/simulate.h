@@ -183,10 +183,10 @@ struct TimeSeries {
 
 /// A fault of the task's `simulation.faults` that acted (or could not).
 struct AppliedFault {
-  int index = 0;        ///< In simulation.faults.
-  std::string type;     ///< planner::kFaultTypeNames.
-  double time_s = 0.0;  ///< Simulated time it acted.
-  int step = -1;        ///< The flown step (SimulationResult::steps index) it acted in, or -1.
+  int index = 0;         ///< In simulation.faults.
+  std::string type;      ///< planner::kFaultTypeNames.
+  double time_s = 0.0;   ///< Simulated time it acted.
+  int step = -1;         ///< The flown step (SimulationResult::steps index) it acted in, or -1.
   bool applied = false;  ///< false: it could not act (e.g. the object was held); see message.
   std::string message;
 };
@@ -214,23 +214,23 @@ struct WorldObservation {
 /// A moment at which an execution may change its plan: step `flown` has just ended (or was cut
 /// short by the monitor).
 struct Checkpoint {
-  int flown = 0;             ///< Index into SimulationResult::steps.
-  int task_step = 0;         ///< The step of the task it flew (Continuation::task_steps).
-  bool succeeded = false;    ///< The step's physical check (StepSimulation::success).
-  std::string message;       ///< The check's message.
-  bool cut_short = false;    ///< The monitor stopped it before its end.
-  std::string monitor;       ///< Why the monitor stopped it (empty when not cut short).
-  bool last = false;         ///< No step is left to fly.
+  int flown = 0;           ///< Index into SimulationResult::steps.
+  int task_step = 0;       ///< The step of the task it flew (Continuation::task_steps).
+  bool succeeded = false;  ///< The step's physical check (StepSimulation::success).
+  std::string message;     ///< The check's message.
+  bool cut_short = false;  ///< The monitor stopped it before its end.
+  std::string monitor;     ///< Why the monitor stopped it (empty when not cut short).
+  bool last = false;       ///< No step is left to fly.
   WorldObservation world;
 };
 
 /// What to fly after a checkpoint: the given steps in place of every step not yet flown (the
 /// reference continues from now), or stop.
 struct Continuation {
-  bool stop = false;                    ///< End the flight now (the steps not flown are dropped).
-  std::vector<planner::Step> steps;     ///< The steps to fly next, in order (as in a task).
+  bool stop = false;                     ///< End the flight now (the steps not flown are dropped).
+  std::vector<planner::Step> steps;      ///< The steps to fly next, in order (as in a task).
   std::vector<planner::StepPlan> plans;  ///< One successful plan per step.
-  std::vector<int> task_steps;          ///< For each, the task step it stands for (reports).
+  std::vector<int> task_steps;           ///< For each, the task step it stands for (reports).
 };
 
 struct SimulationResult {

@@ -382,17 +382,18 @@ struct DegradedGenerator {
   double thrust_scale = 1.0;  ///< Its motors' thrust factor, in [0, 1].
 };
 
-/// What a fault (`simulation.faults`) does to the simulated world (sim/README.md, "Faults"). It acts
-/// on the physics only, between two physics steps; the plan and the controllers do not know of it.
+/// What a fault (`simulation.faults`) does to the simulated world (sim/README.md, "Faults"). It
+/// acts on the physics only, between two physics steps; the plan and the controllers do not know of
+/// it.
 enum class FaultType {
   kObjectPoseOffset,  ///< A free object's root moved by `translation_m` (world axes) and turned by
                       ///< `yaw_rad` about the world z axis through its root, at rest afterwards.
   kObjectJointValue,  ///< An articulated object's joint set to `value` (a door pushed), at rest.
   kJointFriction,     ///< An object joint's Coulomb friction and damping scaled (a stiffer door).
-  kGripForce,         ///< The grasp's holding force scaled by `scale` for `duration_s`: a held object
-                      ///< whose grasp load exceeds it slips out of the hand.
-  kWindGust,          ///< A 1-cosine gust (WindGust's model) starting at the trigger.
-  kObjectMass,        ///< An object's mass (and inertia) scaled by `scale`.
+  kGripForce,   ///< The grasp's holding force scaled by `scale` for `duration_s`: a held object
+                ///< whose grasp load exceeds it slips out of the hand.
+  kWindGust,    ///< A 1-cosine gust (WindGust's model) starting at the trigger.
+  kObjectMass,  ///< An object's mass (and inertia) scaled by `scale`.
 };
 
 /// "object_pose_offset", "object_joint_value", "joint_friction", "grip_force", "wind_gust",
@@ -416,12 +417,13 @@ struct Fault {
   std::string joint;               ///< object_joint_value, joint_friction: a joint of `object`.
   Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();  ///< object_pose_offset [m, W].
   double yaw_rad = 0.0;                                     ///< object_pose_offset [rad].
-  double value = 0.0;            ///< object_joint_value [rad or m], within the joint's limits.
-  double friction_scale = 1.0;   ///< joint_friction, in [0, kMaxFaultScale].
-  double damping_scale = 1.0;    ///< joint_friction, in [0, kMaxFaultScale].
-  double scale = 1.0;            ///< grip_force in [0, 1]; object_mass in [kMinMismatchScale, kMaxFaultScale].
-  double duration_s = 1.0;       ///< grip_force: how long [s] (> 0); wind_gust: the gust's d.
-  double amplitude_m_s = 0.0;    ///< wind_gust: A [m/s], in [0, kMaxWindSpeed].
+  double value = 0.0;           ///< object_joint_value [rad or m], within the joint's limits.
+  double friction_scale = 1.0;  ///< joint_friction, in [0, kMaxFaultScale].
+  double damping_scale = 1.0;   ///< joint_friction, in [0, kMaxFaultScale].
+  double scale =
+      1.0;  ///< grip_force in [0, 1]; object_mass in [kMinMismatchScale, kMaxFaultScale].
+  double duration_s = 1.0;     ///< grip_force: how long [s] (> 0); wind_gust: the gust's d.
+  double amplitude_m_s = 0.0;  ///< wind_gust: A [m/s], in [0, kMaxWindSpeed].
   Eigen::Vector3d direction_W = Eigen::Vector3d::UnitX();  ///< wind_gust: n̂ (unit).
 };
 
