@@ -604,7 +604,8 @@
     const regions = { view: rectOf(canvas) };
     plots.forEach((p, i) => (regions['plot' + i + ': ' + p.name] = rectOf(p.u.over)));
     return { webgl: !!renderer, regions: regions, scrubber: rectOf(scrub), time: now, t0: t0, t1: t1,
-             simulation: !!simSeries, height: document.documentElement.scrollHeight };
+             simulation: !!simSeries, height: document.documentElement.scrollHeight,
+             events: document.querySelectorAll('#markers .m.event').length };
   }
 
   // ------------------------------------------------------------------ start

@@ -807,12 +807,12 @@ class ClosedLoop {
         if (stopped_) break;
         total = static_cast<long>(std::ceil(total_time_ / h - 1e-9));
         k = StepAt(t);
-        if (k >= 0 && k != started_step_) {
-          started_step_ = k;
-          // The monitor compares with the world as the step found it (before a fault acts).
-          tracks_[k].monitor_start = Observe(t);
-          if (context_.on_step_start) context_.on_step_start(k, task_step_of_[k], t);
-        }
+        // The monitor compares with the world as the step found it (before a fault acts).
+        if (k >= 0 && k != started_step_) tracks_[k].monitor_start = Observe(t);
+      }
+      if (k >= 0 && k != started_step_) {
+        started_step_ = k;
+        if (context_.on_step_start) context_.on_step_start(k, task_step_of_[k], t);
       }
       if (!faults_.empty() && k >= 0) StartStepFaults(k, t);
       if (k >= 0) {

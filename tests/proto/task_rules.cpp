@@ -278,7 +278,7 @@ std::vector<RuleCase> MakeCases() {
   c.push_back(
       {"simulation_unknown_key",
        Set("/simulation/gravity", -9.81),
-       {R"(/simulation/gravity: unknown key "gravity" (valid keys: seed, duration_margin_s, noise, delay_s, wind, physics_step_s, allocation, downwash, wind_velocity, mismatch, degraded_generator, noise_scale))"}});
+       {R"(/simulation/gravity: unknown key "gravity" (valid keys: seed, duration_margin_s, noise, delay_s, wind, physics_step_s, allocation, downwash, wind_velocity, mismatch, degraded_generator, noise_scale, faults))"}});
   // The wind as a velocity field, the model mismatch, the degraded generator, the noise scale.
   c.push_back({"wind_velocity_not_object",
                Set("/simulation/wind_velocity", 3),

@@ -106,5 +106,18 @@ TEST_F(BrowserTest, SimulatedPageWorksOffline) {
   EXPECT_EQ(r["notice"].get<std::string>(), "");
 }
 
+// An execution's page: its replans are markers of their own on the timeline (uamp execute).
+TEST_F(BrowserTest, ReplanMarkersOnTheTimeline) {
+  const auto& p = test::PlannedCabinet();
+  const sim::SimulationResult simulation = test::SyntheticSimulation(p.task, p.plan);
+  ReportOptions options;
+  options.events = {{5.0, "R1", "replan 1 (step_failed at step 3): success", true},
+                    {12.0, "R2", "replan 2 (step_failed at step 5): infeasible", false},
+                    {1e6, "R3", "after the end: not drawn", true}};
+  const nlohmann::json r = CheckInBrowser(RenderReport(p.task, p.plan, &simulation, options), "replans");
+  ExpectWorkingPage(r, 8);
+  EXPECT_EQ(r["layout"]["events"], 2) << r["layout"].dump();
+}
+
 }  // namespace
 }  // namespace uamp::report
