@@ -75,6 +75,15 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
     steps.push_back(std::move(step));
   }
   j["steps"] = std::move(steps);
+  // An execution's steps stand for task steps other than their index (a retried step, a
+  // recovery): written only then, and the faults only when the task had some, so a plain
+  // simulation's document is unchanged.
+  bool identity = true;
+  for (std::size_t k = 0; k < result.task_steps.size(); ++k) {
+    identity = identity && result.task_steps[k] == static_cast<int>(k);
+  }
+  if (!identity) j["task_steps"] = result.task_steps;
+  if (!result.faults.empty()) j["faults"] = Json::parse(AppliedFaultsJson(result.faults));
   if (options.include_timeseries) {
     const sim::TimeSeries& ts = result.timeseries;
     Json data = Json::array();
@@ -87,6 +96,19 @@ std::string SimulationToJson(const sim::SimulationResult& result, const std::str
     j["timeseries"] = Json{{"rate_hz", Number(ts.rate_hz)}, {"columns", ts.columns}, {"data", std::move(data)}};
   }
   return j.dump(options.indent) + "\n";
+}
+
+std::string AppliedFaultsJson(const std::vector<sim::AppliedFault>& faults) {
+  Json out = Json::array();
+  for (const sim::AppliedFault& f : faults) {
+    out.push_back(Json{{"index", f.index},
+                       {"type", f.type},
+                       {"time_s", Number(f.time_s)},
+                       {"step", f.step >= 0 ? Json(f.step) : Json(nullptr)},
+                       {"applied", f.applied},
+                       {"message", f.message}});
+  }
+  return out.dump();
 }
 
 void WriteTimeSeriesCsv(const sim::TimeSeries& timeseries, std::ostream& out) {

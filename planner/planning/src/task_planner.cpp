@@ -91,13 +91,23 @@ class TaskPlanner {
   TaskPlanner(const Task& task, const PlanningContext& context)
       : task_(task), context_(context), start_time_(Clock::now()) {}
 
-  PlanResult Run() {
+  PlanResult Run(const WorldState* start = nullptr) {
     try {
       SetUp();
     } catch (const std::exception& e) {
       result_.status = PlanStatus::kInvalidTask;
       result_.message = e.what();
       return result_;
+    }
+    if (start) {
+      if (start->objects.size() != world_.objects.size()) {
+        result_.status = PlanStatus::kInvalidTask;
+        result_.message = "the world state has " + std::to_string(start->objects.size()) +
+                          " objects, the task " + std::to_string(world_.objects.size());
+        return result_;
+      }
+      world_ = *start;
+      measured_start_ = true;
     }
     SeedOmplOnce(task_.planner.seed);
     const int total = static_cast<int>(task_.steps.size());
@@ -265,6 +275,16 @@ class TaskPlanner {
     options.allow_overlaps_at_reference = false;
     options.allowed_pairs = RobotAllowedPairs(robot_);
     for (const AllowedPair& a : allowed) options.allowed_pairs.push_back(a);
+    if (measured_start_ && step_index_ == first_step_) {
+      // The first step from a measured state may leave the contacts it starts in (computed once,
+      // at that state, without them).
+      if (!start_pairs_) {
+        measured_start_ = false;
+        start_pairs_ = StartContactPairs(*vkc, CurrentConfiguration(world_, *vkc));
+        measured_start_ = true;
+      }
+      for (const AllowedPair& a : *start_pairs_) options.allowed_pairs.push_back(a);
+    }
     if (!world_.held.empty()) {
       // The fingers close on the grasped link: they touch it for as long as it is held.
       const HeldObject& h = world_.held.back();
@@ -884,12 +904,11 @@ class TaskPlanner {
     return pairs;
   }
 
-  // Pairs between (the held object and the hand) and every static body that the held object is
-  // within the safety margin of at configuration x of the chain.
-  std::vector<AllowedPair> TouchingPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
-    std::vector<AllowedPair> pairs;
-    if (world_.held.empty()) return pairs;
-    const std::string held = world_.objects[world_.held.back().object].name;
+  // The chain's distance pairs at configuration x closer than twice the safety margin (against the
+  // world without allowed pairs), and the names of the static bodies they index (empty when the
+  // distances cannot be computed).
+  std::vector<DistancePair> NearPairs(const Vkc& vkc, const Eigen::VectorXd& x,
+                                      std::vector<std::string>* body_names) {
     auto shared = std::make_shared<const Vkc>(vkc);
     std::unique_ptr<ConfigurationChecker> checker = MakeChecker(shared, {});
     KinematicsData data = MakeKinematicsData(vkc.model());
@@ -898,13 +917,41 @@ class TaskPlanner {
     std::vector<DistancePair> distances;
     if (!SignedDistances(checker->world(), data.X_WL, 2.0 * task_.planner.safety_distance + 1e-3,
                          &workspace, &distances)) {
-      return pairs;
+      return {};
     }
+    for (const auto& body : checker->world().static_bodies()) body_names->push_back(body.name);
+    return distances;
+  }
+
+  // Pairs between every chain link and each static body it is within the safety margin of at x:
+  // the contacts of a measured start state (PlanTaskFrom), allowed while the first step moves
+  // away from them.
+  std::vector<AllowedPair> StartContactPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
+    std::vector<AllowedPair> pairs;
+    std::vector<std::string> bodies;
+    std::set<std::pair<std::string, std::string>> seen;
+    for (const DistancePair& d : NearPairs(vkc, x, &bodies)) {
+      if (d.b.is_moving() || d.distance > task_.planner.safety_distance) continue;
+      const std::pair<std::string, std::string> pair{vkc.model().link(d.link_a).name,
+                                                     bodies[d.b.body] + "/*"};
+      if (seen.insert(pair).second) pairs.push_back({pair.first, pair.second});
+    }
+    return pairs;
+  }
+
+  // Pairs between (the held object and the hand) and every static body that the held object is
+  // within the safety margin of at configuration x of the chain.
+  std::vector<AllowedPair> TouchingPairs(const Vkc& vkc, const Eigen::VectorXd& x) {
+    std::vector<AllowedPair> pairs;
+    if (world_.held.empty()) return pairs;
+    const std::string held = world_.objects[world_.held.back().object].name;
+    std::vector<std::string> names;
+    const std::vector<DistancePair> distances = NearPairs(vkc, x, &names);
     std::set<std::string> bodies;
     for (const DistancePair& d : distances) {
       if (d.b.is_moving()) continue;
       const std::string& a = vkc.model().link(d.link_a).name;
-      if (a.rfind(held + "/", 0) == 0) bodies.insert(checker->world().static_bodies()[d.b.body].name);
+      if (a.rfind(held + "/", 0) == 0) bodies.insert(names[d.b.body]);
     }
     // Static links are named "<body>/<link>" (collision.h), so "<body>/*" matches every one.
     for (const std::string& body : bodies) {
@@ -1139,6 +1186,11 @@ class TaskPlanner {
   int step_index_ = 0;
   int segment_index_ = 0;
   int segments_done_ = 0;
+  // PlanTaskFrom: the plan starts from a measured state; the contacts of that state (allowed
+  // during its first step, first_step_).
+  bool measured_start_ = false;
+  int first_step_ = 0;
+  std::optional<std::vector<AllowedPair>> start_pairs_;
   double clearance_sum_ = 0.0;
   int clearance_count_ = 0;
   double obstacle_min_ = kObstacleClearanceCap;
@@ -1152,6 +1204,11 @@ PlanResult PlanTask(const Task& task, const PlanningContext& context) {
   if (!task.goals.empty()) return PlanGoalTask(task, context);
   TaskPlanner planner(task, context);
   return planner.Run();
+}
+
+PlanResult PlanTaskFrom(const Task& task, const WorldState& world, const PlanningContext& context) {
+  TaskPlanner planner(task, context);
+  return planner.Run(&world);
 }
 
 StepPlan PlanTaskStep(const Task& task, const WorldState& world, int step,
