@@ -43,7 +43,6 @@ Json Metrics(const planner::StepMetrics& m) {
               {"min_clearance_m", Number(m.min_clearance_m)},
               {"max_chain_error", Number(m.max_chain_error)},
               {"goal_error", Number(m.goal_error)},
-              {"goal_error_fraction", Number(m.goal_error_fraction)},
               {"waypoints", m.waypoints},
               {"retries", m.retries},
               {"approach_candidates", m.approach_candidates},

@@ -264,10 +264,8 @@ TEST(CliSimulate, PlanAndSimulateTheBundledCabinetWritesThreeFiles) {
   EXPECT_EQ(again_text.find("\"timing\""), std::string::npos);
 }
 
-// The cabinet task with a 1-cosine gust over the door-handle grasp (t = 4.85 … 6.85 s, peak at the
-// grasp at 5.853 s since the pick ends on its goal): 2 m/s still succeeds; 6 m/s blows the hand out
-// of the grasp tolerance (sim/README.md has the sweep, measured with the grasp at 5.925 s and
-// t₀ = 4.9 s).
+// The cabinet task with a 1-cosine gust over the door-handle grasp (t = 4.9 … 6.9 s, peak at the grasp):
+// 2 m/s still succeeds; 6 m/s blows the hand out of the grasp tolerance (sim/README.md has the sweep).
 TEST(CliSimulate, TheBundledCabinetRidesOutAModerateGustAndNotAStrongOne) {
   const fs::path dir = ScratchDir();
   const std::string plan_task = ShellQuote(test::SourceDir() + "/examples/cabinet.json");
@@ -276,7 +274,7 @@ TEST(CliSimulate, TheBundledCabinetRidesOutAModerateGustAndNotAStrongOne) {
   test::Json task = test::Json::parse(test::ReadFile(test::SourceDir() + "/examples/cabinet.json"));
   for (const double amplitude : {2.0, 6.0}) {
     task["simulation"]["wind_velocity"] = test::Json::parse(
-        R"({"gust": {"start_s": 4.85, "duration_s": 2.0, "direction": [1, 0, 0], "amplitude_m_s": )" +
+        R"({"gust": {"start_s": 4.9, "duration_s": 2.0, "direction": [1, 0, 0], "amplitude_m_s": )" +
         std::to_string(amplitude) + "}}");
     std::ofstream(dir / "gust.json") << task.dump(1);
     const Output run = Uamp("simulate gust.json plan.json -o sim.json --no-timing", dir);

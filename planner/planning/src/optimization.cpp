@@ -2,7 +2,6 @@
 
 #include "uamp/planner/optimization.h"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -68,64 +67,6 @@ void ProjectOntoChain(const Vkc& vkc, const StepGoal& goal, std::vector<Eigen::V
     const IkResult result = SolveIk(model, targets, fixed, options, &x, &workspace);
     if (result.converged && (x - (*path)[t]).cwiseAbs().maxCoeff() < 0.05) (*path)[t] = x;
   }
-}
-
-// The optimiser stops anywhere inside the goal's tolerance band (it aims for s × the tolerance,
-// and a shorter path lies at the band's edge), which would leave the tracking controller only the
-// rest of the tolerance. The path is moved onto the goal instead: the last waypoint is projected
-// (variable targets set exactly, then IK from there on the goal's pose targets and the closed
-// chain, the variable targets held), and the correction Δ is blended in over the last
-// kBlendWaypoints waypoints (x_t += w(s) Δ, w = s²(3 − 2s) rising from 0 to 1), each projected
-// back onto the closed chain, so that it costs little travel and no kink. Returns false (and
-// leaves the path) when an IK does not converge or a waypoint would move by more than kMaxMove:
-// inside the band the goal is at most a tolerance away, a larger move is another IK branch.
-bool ProjectOntoGoal(const Vkc& vkc, const StepGoal& goal, std::vector<Eigen::VectorXd>* path) {
-  constexpr int kBlendWaypoints = 8;
-  constexpr double kMaxMove = 0.05;
-  const int T = static_cast<int>(path->size());
-  if (T < 2 || (goal.pose_targets.empty() && goal.variable_targets.empty())) return false;
-  const Model& model = vkc.model();
-  const Eigen::VectorXd lower = model.PositionLowerLimits();
-  const Eigen::VectorXd upper = model.PositionUpperLimits();
-  Eigen::VectorXd x = path->back();
-  std::vector<bool> fixed(model.num_positions(), false);
-  for (const auto& [index, value] : goal.variable_targets) {
-    x[index] = std::clamp(value, lower[index], upper[index]);
-    fixed[index] = true;
-  }
-  std::vector<PoseTarget> targets = goal.pose_targets;
-  std::vector<PoseTarget> chain_target;
-  if (const auto& chain = vkc.closed_chain()) {
-    chain_target.push_back(PoseTarget{chain->link, chain->X_WB_fixed, chain->weights});
-    targets.push_back(chain_target.back());
-  }
-  IkWorkspace workspace(model);
-  // (IK's default tolerance: the rotation residual has a floor near 1e-8.)
-  IkOptions options;
-  options.max_iterations = 30;
-  if (!targets.empty() && !SolveIk(model, targets, fixed, options, &x, &workspace).converged) {
-    return false;
-  }
-  const Eigen::VectorXd delta = x - path->back();
-  if (delta.cwiseAbs().maxCoeff() > kMaxMove || delta.isZero(0.0)) return false;
-  std::vector<Eigen::VectorXd> blended = *path;
-  blended.back() = x;
-  // Inner waypoints keep the blended values of every variable that Δ moves along the chain's
-  // own freedom (the variable targets); the chain closes through the others.
-  const int blend = std::min(kBlendWaypoints, T - 1);
-  for (int j = 1; j < blend; ++j) {
-    const int t = T - 1 - blend + j;
-    const double s = static_cast<double>(j) / blend;
-    Eigen::VectorXd y = (*path)[t] + s * s * (3.0 - 2.0 * s) * delta;
-    if (!chain_target.empty() &&
-        !SolveIk(model, chain_target, fixed, options, &y, &workspace).converged) {
-      return false;
-    }
-    if ((y - (*path)[t]).cwiseAbs().maxCoeff() > kMaxMove) return false;
-    blended[t] = std::move(y);
-  }
-  *path = std::move(blended);
-  return true;
 }
 
 // The closest checked pair at x, for messages.
@@ -267,7 +208,7 @@ TrajectoryMeasures CheckTrajectory(const ConfigurationChecker& checker,
         }
       }
     }
-    if (!GoalReached(vkc, goal, path.back(), &m.goal_error, &m.goal_error_fraction)) {
+    if (!GoalReached(vkc, goal, path.back(), &m.goal_error)) {
       fail(Format("the last waypoint misses the goal by %.3g", m.goal_error));
     }
     m.min_clearance = std::numeric_limits<double>::infinity();
@@ -427,19 +368,6 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
       r.check_time_s += Seconds(began_check);
       return m;
     };
-    // Candidate k of a solve, re-checked and at or below the seed's objective, is the answer.
-    auto finish_optimized = [&](std::vector<Eigen::VectorXd> path, TrajectoryMeasures m,
-                                double objective, std::size_t k) {
-      r.path = std::move(path);
-      r.measures = std::move(m);
-      r.objective_after = objective;
-      std::ostringstream s;
-      s << "optimized (" << r.algorithm << ", " << r.evaluations << " evaluations";
-      if (generated_rows > 0) s << ", " << generated_rows << " segment points added";
-      if (k > 0) s << "; the best feasible iterate, as " << why;
-      s << ")";
-      return finish(OptimizationStatus::kOptimized, s.str());
-    };
     for (int solve = 0; solve < kMaxSolves; ++solve) {
       OptimizationOptions budget = resolved;
       budget.time_limit_s = options.time_limit_s - Seconds(solving);
@@ -474,27 +402,6 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
       std::vector<std::pair<int, double>> colliding;
       for (std::size_t k = 0; k < candidates.size(); ++k) {
         std::vector<Eigen::VectorXd> path = problem.Unpack(candidates[k]);
-        // Ended on the goal when that passes the re-check. Above the seed's objective it is the
-        // seed, which ends on the goal too, that is better (NLopt's gain was the goal band: a
-        // straight seed, or a closed chain that stops short); only as NLopt left it — ending
-        // anywhere in the band — when the projection fails or does not pass the re-check.
-        std::vector<Eigen::VectorXd> projected = path;
-        if (ProjectOntoGoal(vkc, goal, &projected)) {
-          TrajectoryMeasures m = check(projected, max_step, max_step_change);
-          if (m.valid) {
-            const double objective = problem.Objective(problem.Pack(projected), none);
-            if (objective <= r.objective_before) {
-              return finish_optimized(std::move(projected), std::move(m), objective, k);
-            }
-            if (!worse) {
-              worse.emplace(std::move(projected), std::move(m), objective);
-              why = (k == 0 ? "NLopt's answer" : "the best feasible iterate") +
-                    Format(" ended on the goal has the objective %.6g, above the seed's %.6g",
-                           objective, r.objective_before);
-            }
-            continue;
-          }
-        }
         TrajectoryMeasures m = check(path, max_step, max_step_change);
         if (m.valid) {
           const double objective = problem.Objective(candidates[k], none);
@@ -510,7 +417,15 @@ OptimizationResult OptimizeTrajectory(const ConfigurationChecker& checker,
             }
             continue;
           }
-          return finish_optimized(std::move(path), std::move(m), objective, k);
+          r.path = std::move(path);
+          r.measures = std::move(m);
+          r.objective_after = objective;
+          std::ostringstream s;
+          s << "optimized (" << r.algorithm << ", " << r.evaluations << " evaluations";
+          if (generated_rows > 0) s << ", " << generated_rows << " segment points added";
+          if (k > 0) s << "; the best feasible iterate, as " << why;
+          s << ")";
+          return finish(OptimizationStatus::kOptimized, s.str());
         }
         if (k == 0) {
           why = "NLopt's answer fails the re-check: " + m.problem;

@@ -418,8 +418,7 @@ int TrajectoryProblem::num_equality_constraints() const {
 
 void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
                                             Eigen::Ref<Eigen::VectorXd> c,
-                                            Eigen::Ref<RowMajorMatrixXd> jacobian,
-                                            std::vector<JacobianBlock>* written) {
+                                            Eigen::Ref<RowMajorMatrixXd> jacobian) {
   const int m = num_equality_constraints();
   UAMP_DEMAND(c.size() == m, "equality constraint vector size");
   const bool want_jacobian = jacobian.size() > 0;
@@ -427,7 +426,7 @@ void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::Vector
               "equality Jacobian size");
   if (m == 0) return;
   Update(z);
-  if (want_jacobian && !written) jacobian.setZero();
+  if (want_jacobian) jacobian.setZero();
   const int k = static_cast<int>(chain_axes_.size());
   for (int t = 1; t < num_waypoints_; ++t) {
     const WaypointCache& w = *cache_[t];
@@ -436,7 +435,6 @@ void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::Vector
       c[row] = w.chain_h[chain_axes_[j]];
       if (want_jacobian) {
         jacobian.row(row).segment((t - 1) * n_, n_) = w.chain_J.row(chain_axes_[j]);
-        if (written) written->push_back({row, (t - 1) * n_, n_});
       }
     }
   }
@@ -460,8 +458,7 @@ double TrajectoryProblem::StepLimitValue(const StepLimitRow& row,
 
 void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
                                               Eigen::Ref<Eigen::VectorXd> c,
-                                              Eigen::Ref<RowMajorMatrixXd> jacobian,
-                                              std::vector<JacobianBlock>* written) {
+                                              Eigen::Ref<RowMajorMatrixXd> jacobian) {
   const int m = num_inequality_constraints();
   UAMP_DEMAND(c.size() == m, "inequality constraint vector size");
   const bool want_jacobian = jacobian.size() > 0;
@@ -469,10 +466,7 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
               "inequality Jacobian size");
   if (m == 0) return;
   Update(z);
-  if (want_jacobian && !written) jacobian.setZero();
-  auto note = [&](int row, int column, int length) {
-    if (written) written->push_back({row, column, length});
-  };
+  if (want_jacobian) jacobian.setZero();
   int row = 0;
   const int last = (num_waypoints_ - 2) * n_;  // column of x_{T−1}
   for (const GoalRow& g : goal_rows_) {
@@ -482,7 +476,6 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
     if (want_jacobian) {
       jacobian.row(row).segment(last, n_) =
           (e.transpose() * goal_jacobian_[g.target].middleRows<3>(offset)) / g.radius;
-      note(row, last, n_);
     }
     ++row;
   }
@@ -493,17 +486,14 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
       if (want_jacobian) {
         if (p.fraction == 0.0) {
           jacobian.row(row).segment((p.step - 1) * n_, n_) = p.row_gradients.col(j).transpose();
-          note(row, (p.step - 1) * n_, n_);
         } else {
           // x(s) = (1 − s) x_t + s x_{t+1}.
           if (p.step >= 1) {
             jacobian.row(row).segment((p.step - 1) * n_, n_) =
                 (1.0 - p.fraction) * p.row_gradients.col(j).transpose();
-            note(row, (p.step - 1) * n_, n_);
           }
           jacobian.row(row).segment(p.step * n_, n_) =
               p.fraction * p.row_gradients.col(j).transpose();
-          note(row, p.step * n_, n_);
         }
       }
       ++row;
@@ -516,23 +506,14 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
       if (s.kind == StepLimitRow::Kind::kVelocity) {
         const double g = (WaypointValue(z, t + 1, i) - WaypointValue(z, t, i)) / max_step_;
         jacobian(row, t * n_ + i) += g;
-        note(row, t * n_ + i, 1);
-        if (t >= 1) {
-          jacobian(row, (t - 1) * n_ + i) -= g;
-          note(row, (t - 1) * n_ + i, 1);
-        }
+        if (t >= 1) jacobian(row, (t - 1) * n_ + i) -= g;
       } else {
         const double g = (WaypointValue(z, t + 1, i) - 2.0 * WaypointValue(z, t, i) +
                           WaypointValue(z, t - 1, i)) /
                          max_step_change_;
         jacobian(row, t * n_ + i) += g;
         jacobian(row, (t - 1) * n_ + i) -= 2.0 * g;
-        note(row, t * n_ + i, 1);
-        note(row, (t - 1) * n_ + i, 1);
-        if (t >= 2) {
-          jacobian(row, (t - 2) * n_ + i) += g;
-          note(row, (t - 2) * n_ + i, 1);
-        }
+        if (t >= 2) jacobian(row, (t - 2) * n_ + i) += g;
       }
     }
     ++row;

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <limits>
 #include <map>
 #include <mutex>
 #include <ompl/base/Constraint.h>
@@ -248,14 +247,8 @@ ob::PlannerPtr MakePlanner(const std::string& name, const ob::SpaceInformationPt
 
 }  // namespace
 
-bool GoalReached(const Vkc& vkc, const StepGoal& goal, const Eigen::VectorXd& x, double* error,
-                 double* fraction) {
+bool GoalReached(const Vkc& vkc, const StepGoal& goal, const Eigen::VectorXd& x, double* error) {
   double worst = 0.0;
-  double worst_fraction = 0.0;
-  auto relative = [](double e, double tolerance) {
-    return tolerance > 0.0 ? e / tolerance
-                           : (e > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
-  };
   bool reached = true;
   KinematicsData data = MakeKinematicsData(vkc.model());
   CalcForwardKinematics(vkc.model(), Eigen::Isometry3d::Identity(), x, &data);
@@ -266,17 +259,13 @@ bool GoalReached(const Vkc& vkc, const StepGoal& goal, const Eigen::VectorXd& x,
     reached = reached && dp.norm() <= goal.position_tolerance &&
               dr.norm() <= goal.orientation_tolerance;
     worst = std::max({worst, dp.norm(), dr.norm()});
-    worst_fraction = std::max({worst_fraction, relative(dp.norm(), goal.position_tolerance),
-                               relative(dr.norm(), goal.orientation_tolerance)});
   }
   for (const auto& [variable, value] : goal.variable_targets) {
     const double e = std::abs(x[variable] - value);
     reached = reached && e <= goal.variable_tolerance;
     worst = std::max(worst, e);
-    worst_fraction = std::max(worst_fraction, relative(e, goal.variable_tolerance));
   }
   if (error) *error = worst;
-  if (fraction) *fraction = worst_fraction;
   return reached;
 }
 

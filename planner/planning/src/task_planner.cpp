@@ -600,11 +600,9 @@ class TaskPlanner {
     }
 
     // Measured quality of what is returned.
-    double goal_error = 0.0, goal_error_fraction = 0.0;
-    GoalReached(*vkc, segment.goal, plan.path.back(), &goal_error, &goal_error_fraction);
+    double goal_error = 0.0;
+    GoalReached(*vkc, segment.goal, plan.path.back(), &goal_error);
     step->metrics.goal_error = std::max(step->metrics.goal_error, goal_error);
-    step->metrics.goal_error_fraction =
-        std::max(step->metrics.goal_error_fraction, goal_error_fraction);
     double min_clearance = std::numeric_limits<double>::infinity();
     {
       KinematicsData data = MakeKinematicsData(vkc->model());

@@ -75,10 +75,6 @@ struct StepMetrics {
   std::int64_t invalid_motions = 0;  ///< And that failed.
   double max_chain_error = 0.0;      ///< Largest closed-chain residual at a waypoint [m or rad].
   double goal_error = 0.0;           ///< Largest goal error at the end [m or rad].
-  /// The same as a fraction of the goal's tolerance: the largest of the position, orientation and
-  /// variable errors, each over its own tolerance (≤ 1 when the goal is met; the optimisation
-  /// stage ends on the goal, so a small fraction of it).
-  double goal_error_fraction = 0.0;
   int waypoints = 0;
   int retries = 0;                   ///< Attempts beyond the first.
   /// Pick and place: the final configurations of the approach (IK solutions of the grasp or

@@ -20,14 +20,10 @@
 /// step, penetration into the band) and its limit r: in the quantity's units, with a gradient of
 /// unit length in v at the boundary, so that rows and objective are comparably scaled.
 ///
-/// After every solve the last waypoint of each candidate is projected onto the goal (variable
-/// targets set exactly, then IK on the pose targets and the chain), so that a step ends on its goal
-/// and not at the edge of the band s·tol the optimiser stopped in; the projected candidate is
-/// taken when it passes the re-check and its objective stays at or below the seed's, else the
-/// candidate as NLopt left it. The result is re-checked independently — chain error, goal,
-/// bounds, step limits, and collisions densely between waypoints — and an infeasible optimum is
-/// replaced by the best feasible candidate (the best feasible iterate seen, else the resampled
-/// seed, else the seed as given), which the result says.
+/// After every solve the result is re-checked independently — chain error, goal, bounds, step
+/// limits, and collisions densely between waypoints — and an infeasible optimum is replaced by the
+/// best feasible candidate (the best feasible iterate seen, else the resampled seed, else the
+/// seed as given), which the result says.
 
 #include <Eigen/Core>
 #include <array>
@@ -205,8 +201,7 @@ struct TrajectoryMeasures {
   /// Largest chain residual component at the midpoints between waypoints (straight segments cut
   /// the manifold's curvature; reported, not required).
   double max_midpoint_chain_error = 0.0;
-  double goal_error = 0.0;           ///< Largest goal error at the last waypoint (GoalReached).
-  double goal_error_fraction = 0.0;  ///< The same over its tolerance (GoalReached).
+  double goal_error = 0.0;     ///< Largest goal error at the last waypoint (GoalReached).
   /// Smallest signed distance [m] at the waypoints and the segments' midpoints.
   double min_clearance = 0.0;
   double max_step = 0.0;         ///< Largest ‖Δx‖∞ [m or rad].
@@ -260,9 +255,7 @@ struct OptimizationResult {
 /// (TrajectoryProblem::RelaxToSeed), solves it with options.algorithm against the checker's
 /// collision world (signed distances within the safety distance + margin + band), and re-checks
 /// the answer (CheckTrajectory). The first candidate that passes is returned: NLopt's answer, the
-/// best feasible iterate (each ended on the goal when that passes the re-check and keeps the
-/// objective at or below the seed's, the resampled seed being preferred when it does not; else
-/// as NLopt left it), the resampled seed, the seed as given — except that an optimised
+/// best feasible iterate, the resampled seed, the seed as given — except that an optimised
 /// candidate whose objective is above the resampled seed's is passed over for that seed when the
 /// seed passes the re-check (status kSeedKept, the message gives both objectives), so that
 /// objective_after ≤ objective_before whenever the resampled seed is feasible. With kNone the seed
@@ -340,33 +333,19 @@ class TrajectoryProblem {
   /// The objective; `gradient` (size num_variables, or size 0 to skip) receives its gradient.
   double Objective(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> gradient);
 
-  /// A run of a constraint Jacobian's row that may hold non-zero entries: `length` columns from
-  /// `column` in row `row`.
-  struct JacobianBlock {
-    int row = 0;
-    int column = 0;
-    int length = 0;
-  };
-
   /// Equality constraints c(z) = 0 (the closed chain's weighted residual, per waypoint t ≥ 1).
   int num_equality_constraints() const;
   /// Fills c (size num_equality_constraints) and, unless it is 0 × 0, the Jacobian
-  /// (num_equality_constraints × num_variables). With `written` (may be null), the Jacobian must
-  /// be all zero on entry and only the entries inside the blocks appended to `written` are
-  /// written (the rows are sparse: a caller that keeps the matrix can clear just those blocks for
-  /// the next call instead of the whole matrix); without it, every entry is written.
-  void EqualityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
-                           Eigen::Ref<Eigen::VectorXd> c, Eigen::Ref<RowMajorMatrixXd> jacobian,
-                           std::vector<JacobianBlock>* written = nullptr);
+  /// (num_equality_constraints × num_variables).
+  void EqualityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> c,
+                           Eigen::Ref<RowMajorMatrixXd> jacobian);
   /// Inequality constraints c(z) ≤ 0: goal rows, then the clearance rows of every clearance point
   /// (waypoints t ≥ 1, then segment points; per point one row per tracked pair and one for all
   /// other pairs), then the enabled step-limit rows. The count changes only in RelaxToSeed,
   /// TrackClearancePairs, AddSegmentClearance and the Enable… calls.
   int num_inequality_constraints() const;
-  /// `written` as for EqualityConstraints.
   void InequalityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
-                             Eigen::Ref<Eigen::VectorXd> c, Eigen::Ref<RowMajorMatrixXd> jacobian,
-                             std::vector<JacobianBlock>* written = nullptr);
+                             Eigen::Ref<Eigen::VectorXd> c, Eigen::Ref<RowMajorMatrixXd> jacobian);
   /// A readable name of an equality or inequality row, for messages ("chain t=4 rz", "goal pose 0
   /// position", "clearance t=7: gen1_rotor — pillar", "velocity t=3 x[5]").
   std::string EqualityName(int row) const;

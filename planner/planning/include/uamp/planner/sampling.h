@@ -118,11 +118,9 @@ std::vector<Eigen::VectorXd> SampleGoalConfigurations(const ConfigurationChecker
                                                       int attempts, std::uint32_t rng_seed,
                                                       std::string* why_none = nullptr);
 
-/// Does configuration x meet the goal (within its tolerances)? `error` (may be null) receives the
-/// largest goal error [m or rad], `fraction` (may be null) the largest error over its own
-/// tolerance (position, orientation and variable errors alike; ≤ 1 when the goal is met).
+/// Does configuration x meet the goal (within its tolerances)?
 bool GoalReached(const Vkc& vkc, const StepGoal& goal, const Eigen::VectorXd& x,
-                 double* error = nullptr, double* fraction = nullptr);
+                 double* error = nullptr);
 
 /// The sampling stage: IK goals, OMPL path, dense re-validation. Never throws: failures are a
 /// status with a message.
