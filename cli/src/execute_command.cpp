@@ -79,12 +79,7 @@ class ExecuteCommand : public Command {
     if (task_path_.empty()) task_path_ = planner::PackageRoot() + "/examples/cabinet.json";
     std::optional<planner::Task> task = LoadTask(task_path_, std::cerr);
     if (!task) return kExitBadInput;
-    std::error_code error;
-    std::filesystem::create_directories(out_dir_, error);
-    if (error) {
-      std::cerr << kCommand << ": cannot create " << out_dir_ << ": " << error.message() << "\n";
-      return kExitBadInput;
-    }
+    if (!CreateOutputFolder(out_dir_, kCommand, std::cerr)) return kExitBadInput;
     exec::ExecutionContext context;
     if (isatty(STDERR_FILENO) != 0) {
       context.on_event = [](const exec::ExecutionEvent& e) {

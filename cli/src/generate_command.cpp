@@ -47,12 +47,7 @@ class GenerateCommand : public Command {
 
   int Run() override {
     const planner::GeneratorTemplates templates = LoadGeneratorTemplates(std::cerr);
-    std::error_code ec;
-    fs::create_directories(fs::path(out_), ec);
-    if (ec) {
-      std::cerr << "uamp generate: cannot create " << out_ << ": " << ec.message() << "\n";
-      return kExitBadInput;
-    }
+    if (!CreateOutputFolder(out_, "uamp generate", std::cerr)) return kExitBadInput;
     int status = kExitSuccess;
     for (int k = 0; k < count_; ++k) {
       const planner::GeneratedTask generated =

@@ -200,10 +200,8 @@ bool Write(const fs::path& path, const std::string& text) {
 
 int RunGeneratedSuite(const GeneratedSuiteOptions& options) {
   const planner::GeneratorTemplates templates = LoadGeneratorTemplates(std::cerr);
-  std::error_code ec;
-  fs::create_directories(fs::path(options.out) / "tasks", ec);
-  if (ec) {
-    std::cerr << "uamp bench: cannot create " << options.out << ": " << ec.message() << "\n";
+  if (!CreateOutputFolder(options.out, "uamp bench", std::cerr) ||
+      !CreateOutputFolder((fs::path(options.out) / "tasks").string(), "uamp bench", std::cerr)) {
     return kExitBadInput;
   }
   const auto start = std::chrono::steady_clock::now();

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <ostream>
 
 namespace uamp::cli {
 namespace {
@@ -57,6 +58,13 @@ std::optional<std::string> WriteFileAtomically(const std::string& path, std::str
   }
   SyncFolder(path);
   return std::nullopt;
+}
+
+bool CreateOutputFolder(const std::string& path, std::string_view command, std::ostream& err) {
+  std::error_code error;
+  std::filesystem::create_directories(path, error);
+  if (error) err << command << ": cannot create " << path << ": " << error.message() << "\n";
+  return !error;
 }
 
 }  // namespace uamp::cli

@@ -3,6 +3,7 @@
 // Output files that are never half-written.
 
 #include <optional>
+#include <ostream>
 #include <string>
 #include <string_view>
 
@@ -18,5 +19,10 @@ namespace uamp::cli {
 /// path and the system's reason ("plan.json: No space left on device"). Never throws for an I/O
 /// failure. Safe to call from several threads for different paths.
 std::optional<std::string> WriteFileAtomically(const std::string& path, std::string_view text);
+
+/// Creates the output folder `path` and its parents (nothing to do when it exists). Returns true
+/// when it exists afterwards; otherwise writes "<command>: cannot create <path>: <reason>" to `err`
+/// and returns false.
+bool CreateOutputFolder(const std::string& path, std::string_view command, std::ostream& err);
 
 }  // namespace uamp::cli

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "command.h"
+#include "output_file.h"
 #include "plan_summary.h"
 #include "sim_summary.h"
 #include "task_input.h"
@@ -40,12 +41,7 @@ class PlanAndSimulateCommand : public Command {
     if (task_path_.empty()) task_path_ = planner::PackageRoot() + "/examples/cabinet.json";
     std::optional<planner::Task> task = LoadTask(task_path_, std::cerr);
     if (!task) return kExitBadInput;
-    std::error_code error;
-    std::filesystem::create_directories(out_dir_, error);
-    if (error) {
-      std::cerr << "uamp plan-and-simulate: cannot create " << out_dir_ << ": " << error.message() << "\n";
-      return kExitBadInput;
-    }
+    if (!CreateOutputFolder(out_dir_, "uamp plan-and-simulate", std::cerr)) return kExitBadInput;
     const bool terminal = isatty(STDERR_FILENO) != 0;
     planner::PlanningContext planning;
     if (terminal) {

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "command.h"
+#include "output_file.h"
 #include "progress.h"
 #include "sim_summary.h"
 #include "task_input.h"
@@ -194,12 +195,7 @@ class RobustnessCommand : public Command {
       return kExitBadInput;
     }
 
-    std::error_code error;
-    std::filesystem::create_directories(out_dir_, error);
-    if (error) {
-      std::cerr << kName << ": cannot create " << out_dir_ << ": " << error.message() << "\n";
-      return kExitBadInput;
-    }
+    if (!CreateOutputFolder(out_dir_, kName, std::cerr)) return kExitBadInput;
     std::string plan_path = plan_path_;
     if (plan_path.empty()) {
       plan_path = (std::filesystem::path(out_dir_) / "plan.json").string();
