@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
-"""Execution with replanning under seeded faults: `uamp execute` on the bundled cabinet task, N
-seeded faults per family, each run with replanning (--max-replans-per-step 3) and without it (0),
-in J worker processes. Reports per family the completion rate of both (Wilson 95 % intervals), the
-replans per run, the replan latency (the planner's wall time of each replan: p50, p95, max) and the
-task restarts (always 0 by construction; counted from the documents).
+"""Execution with replanning under seeded faults: `uamp execute` on the bundled cabinet task
+(examples/cabinet.json, steps) and its goal version (examples/cabinet_goal.json, replanned from its
+goals), N seeded faults per family, each run with replanning (--max-replans-per-step 3) and without
+it (0), in J worker processes (each execution is one process on one core). Reports per task and
+family the completion rate of both (Wilson 95 % intervals), the replans per run, the replan latency
+(each replan's latency_s: how long the robot waits before it flies on, p50, p95, max), the replans'
+whole planning time (planning_time_s, p50 and p95) and the task restarts (always 0 by construction;
+counted from the documents).
 
 Families (the fault's parameters drawn from the run's seed with Python's random.Random):
   toy_moved    the toy moved 5-10 cm in a random horizontal direction just before its pick
@@ -12,7 +15,7 @@ Families (the fault's parameters drawn from the run's seed with Python's random.
                picked (it slips out as it is lifted)
 Every run also has its own sensor-noise seed (the run's seed).
 
-Usage: exec_bench.py UAMP [--runs N] [--jobs J] [--families a,b] [--out DIR]
+Usage: exec_bench.py UAMP [--runs N] [--jobs J] [--families a,b] [--tasks cabinet,cabinet_goal] [--out DIR]
 Writes DIR/runs.jsonl (one line per run) and DIR/summary.md; prints the summary.
 """
 import argparse
@@ -44,10 +47,10 @@ def fault_of(family, seed):
     raise ValueError(family)
 
 
-def run_one(uamp, family, seed, replans, tmp):
-    task = json.load(open(os.path.join(SOURCE, "examples", "cabinet.json")))
+def run_one(uamp, task_name, family, seed, replans, tmp):
+    task = json.load(open(os.path.join(SOURCE, "examples", task_name + ".json")))
     task["simulation"] = {"seed": seed, "faults": [fault_of(family, seed)]}
-    out = os.path.join(tmp, f"{family}-{seed}-{replans}")
+    out = os.path.join(tmp, f"{task_name}-{family}-{seed}-{replans}")
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "task.json")
     json.dump(task, open(path, "w"))
@@ -58,11 +61,12 @@ def run_one(uamp, family, seed, replans, tmp):
     try:
         doc = json.load(open(os.path.join(out, "exec.json")))
     except (OSError, ValueError):
-        return {"family": family, "seed": seed, "replanning": replans > 0, "status": "error", "exit": r.returncode,
+        return {"task": task_name, "family": family, "seed": seed, "replanning": replans > 0, "status": "error", "exit": r.returncode,
                 "stderr": r.stderr[-500:], "wall_s": wall, "replans": [], "restarts": 0}
-    return {"family": family, "seed": seed, "replanning": replans > 0, "status": doc["status"],
+    return {"task": task_name, "family": family, "seed": seed, "replanning": replans > 0, "status": doc["status"],
             "message": doc["message"], "exit": r.returncode, "wall_s": wall,
-            "replans": [{"status": p["status"], "planning_time_s": p["planning_time_s"], "steps": len(p["steps"])}
+            "replans": [{"status": p["status"], "mode": p["mode"], "planning_time_s": p["planning_time_s"],
+                         "latency_s": p["latency_s"], "steps": len(p["steps"])}
                         for p in doc["replans"]],
             "restarts": doc["totals"]["task_restarts"], "attempts": doc["totals"]["attempts"]}
 
@@ -92,50 +96,58 @@ def main():
     ap.add_argument("--runs", type=int, default=50)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--families", default="toy_moved,door_pushed,grip_lost")
+    ap.add_argument("--tasks", default="cabinet,cabinet_goal")
     ap.add_argument("--out", default="exec-bench")
     args = ap.parse_args()
     families = args.families.split(",")
+    tasks = args.tasks.split(",")
     os.makedirs(args.out, exist_ok=True)
     results = []
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        futures = [pool.submit(run_one, args.uamp, f, s, r, tmp)
-                   for f in families for s in range(1, args.runs + 1) for r in (3, 0)]
+        futures = [pool.submit(run_one, args.uamp, t, f, s, r, tmp)
+                   for t in tasks for f in families for s in range(1, args.runs + 1) for r in (3, 0)]
         for future in concurrent.futures.as_completed(futures):
             results.append(future.result())
     total_wall = time.monotonic() - t0
-    results.sort(key=lambda r: (r["family"], r["seed"], not r["replanning"]))
+    results.sort(key=lambda r: (r["task"], r["family"], r["seed"], not r["replanning"]))
     with open(os.path.join(args.out, "runs.jsonl"), "w") as f:
         for r in results:
             f.write(json.dumps(r) + "\n")
-    lines = [f"`exec_bench.py --runs {args.runs} --jobs {args.jobs}`: {len(results)} executions in {total_wall:.0f} s wall",
+    lines = [f"`exec_bench.py --runs {args.runs} --jobs {args.jobs} --tasks {args.tasks}`: {len(results)} executions in {total_wall:.0f} s wall",
              "",
-             "| family | runs | completed with replanning | without | replans per run (mean) | replan latency p50 / p95 / max [s] | restarts |",
-             "|---|---|---|---|---|---|---|"]
-    all_latencies = []
-    for family in families:
-        on = [r for r in results if r["family"] == family and r["replanning"]]
-        off = [r for r in results if r["family"] == family and not r["replanning"]]
-        k_on = sum(r["status"] == "success" for r in on)
-        k_off = sum(r["status"] == "success" for r in off)
-        lat = [p["planning_time_s"] for r in on for p in r["replans"]]
-        all_latencies += lat
-        lo_on, hi_on = wilson(k_on, len(on))
-        lo_off, hi_off = wilson(k_off, len(off))
-        lines.append(f"| {family} | {len(on)} | {k_on}/{len(on)} = {100 * k_on / max(1, len(on)):.0f} % "
-                     f"[{100 * lo_on:.0f}, {100 * hi_on:.0f}] | {k_off}/{len(off)} = {100 * k_off / max(1, len(off)):.0f} % "
-                     f"[{100 * lo_off:.0f}, {100 * hi_off:.0f}] | {sum(len(r['replans']) for r in on) / max(1, len(on)):.2f} | "
-                     f"{quantile(lat, 0.5):.2f} / {quantile(lat, 0.95):.2f} / {max(lat) if lat else float('nan'):.2f} | "
-                     f"{sum(r['restarts'] for r in on + off)} |")
+             "| task | family | runs | completed with replanning | without | replans per run (mean) | replan latency p50 / p95 / max [s] | replan planning time p50 / p95 [s] | restarts |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    all_latencies, all_planning = [], []
+    for task in tasks:
+        for family in families:
+            on = [r for r in results if r["task"] == task and r["family"] == family and r["replanning"]]
+            off = [r for r in results if r["task"] == task and r["family"] == family and not r["replanning"]]
+            k_on = sum(r["status"] == "success" for r in on)
+            k_off = sum(r["status"] == "success" for r in off)
+            done = [p for r in on for p in r["replans"] if p["status"] != "refused"]
+            lat = [p["latency_s"] for p in done]
+            plan = [p["planning_time_s"] for p in done]
+            all_latencies += lat
+            all_planning += plan
+            lo_on, hi_on = wilson(k_on, len(on))
+            lo_off, hi_off = wilson(k_off, len(off))
+            lines.append(f"| {task} | {family} | {len(on)} | {k_on}/{len(on)} = {100 * k_on / max(1, len(on)):.0f} % "
+                         f"[{100 * lo_on:.0f}, {100 * hi_on:.0f}] | {k_off}/{len(off)} = {100 * k_off / max(1, len(off)):.0f} % "
+                         f"[{100 * lo_off:.0f}, {100 * hi_off:.0f}] | {len(done) / max(1, len(on)):.2f} | "
+                         f"{quantile(lat, 0.5):.3f} / {quantile(lat, 0.95):.3f} / {max(lat) if lat else float('nan'):.3f} | "
+                         f"{quantile(plan, 0.5):.2f} / {quantile(plan, 0.95):.2f} | "
+                         f"{sum(r['restarts'] for r in on + off)} |")
     lines.append("")
-    lines.append(f"All replans: {len(all_latencies)}, latency p50 {quantile(all_latencies, 0.5):.2f} s, "
-                 f"p95 {quantile(all_latencies, 0.95):.2f} s, max {max(all_latencies) if all_latencies else float('nan'):.2f} s.")
+    lines.append(f"All replans: {len(all_latencies)}, latency p50 {quantile(all_latencies, 0.5):.3f} s, "
+                 f"p95 {quantile(all_latencies, 0.95):.3f} s, max {max(all_latencies) if all_latencies else float('nan'):.3f} s; "
+                 f"whole planning time p50 {quantile(all_planning, 0.5):.2f} s, p95 {quantile(all_planning, 0.95):.2f} s.")
     failed = [r for r in results if r["replanning"] and r["status"] != "success"]
     if failed:
         lines.append("")
         lines.append("Runs not completed with replanning:")
         for r in failed:
-            lines.append(f"- {r['family']} seed {r['seed']}: {r['status']}: {r.get('message', r.get('stderr', ''))[:300]}")
+            lines.append(f"- {r['task']} {r['family']} seed {r['seed']}: {r['status']}: {r.get('message', r.get('stderr', ''))[:300]}")
     text = "\n".join(lines) + "\n"
     open(os.path.join(args.out, "summary.md"), "w").write(text)
     print(text)

@@ -145,7 +145,7 @@ class ExecuteCommand : public Command {
   }
 
  private:
-  static void PrintSummary(const exec::ExecutionResult& result, std::ostream& out) {
+  void PrintSummary(const exec::ExecutionResult& result, std::ostream& out) const {
     out << "#   step action     plan ok   t [s]    outcome\n";
     for (const exec::Attempt& a : result.attempts) {
       char line[160];
@@ -166,7 +166,16 @@ class ExecuteCommand : public Command {
                     r.after_flown, r.time_s, r.trigger.c_str(), r.status.c_str());
       out << line;
       if (!r.steps.empty() && r.status == "success") {
-        out << ", " << r.steps.size() << " steps (" << r.recovery_steps << " recovery)";
+        if (r.mode == "goals") {
+          out << ", " << r.steps.size() << " steps derived from the goals";
+        } else {
+          out << ", " << r.steps.size() << " steps (" << r.recovery_steps << " recovery)";
+        }
+        if (!no_timing_) {
+          std::snprintf(line, sizeof line, "; waited %.3f s, planned in %.3f s", r.latency_s,
+                        r.planning_time_s);
+          out << line;
+        }
       }
       if (r.status != "success" && !r.message.empty()) out << ": " << r.message;
       out << "\n";

@@ -10,6 +10,7 @@
 #include "uamp/model/kinematics.h"
 #include "uamp/model/world.h"
 #include "uamp/model_io/scene.h"
+#include "uamp/planner/goal_planner.h"
 #include "uamp/planner/task_planner.h"
 
 namespace uamp::exec {
@@ -156,6 +157,7 @@ class Executor {
       return std::move(result_);
     }
     flown_task_ = planner::WithDerivedSteps(task_, result_.plan);
+    steps_of_task_ = flown_task_.steps;
     result_.flown_steps = flown_task_.steps;
     result_.flown_plans = result_.plan.steps;
     for (std::size_t k = 0; k < flown_task_.steps.size(); ++k) {
@@ -180,8 +182,8 @@ class Executor {
       e.kind = "step_started";
       e.flown = flown;
       e.task_step = task_step;
-      e.action = task_step >= 0 && task_step < static_cast<int>(flown_task_.steps.size())
-                     ? planner::StepActionName(flown_task_.steps[task_step])
+      e.action = task_step >= 0 && task_step < static_cast<int>(steps_of_task_.size())
+                     ? planner::StepActionName(steps_of_task_[task_step])
                      : "";
       e.time_s = time_s;
       Emit(e);
@@ -210,7 +212,9 @@ class Executor {
       e.kind = "step_finished";
       e.flown = c.flown;
       e.task_step = c.task_step;
-      e.action = planner::StepActionName(flown_task_.steps[c.task_step]);
+      e.action = c.task_step >= 0 && c.task_step < static_cast<int>(steps_of_task_.size())
+                     ? planner::StepActionName(steps_of_task_[c.task_step])
+                     : "";
       e.time_s = c.world.time_s;
       e.success = c.succeeded;
       e.message = c.cut_short ? c.monitor : c.message;
@@ -238,10 +242,13 @@ class Executor {
     return Replanned(c, trigger, reason, from);
   }
 
-  // Replans the steps planned from flight index `from` on (what is still to do, in its order).
+  // Replans what is still to do after checkpoint c, from flight index `from` on: the remaining
+  // steps (a task with steps) or the task's goals (a task with goals), from the measured world.
   std::optional<sim::Continuation> Replanned(const sim::Checkpoint& c, const std::string& trigger,
                                              const std::string& reason, int from) {
+    const bool goals = !task_.goals.empty();
     const int first = planned_task_steps_[from];
+    const std::string first_label = StepLabel(steps_of_task_[first]);
     Replan replan;
     replan.index = static_cast<int>(result_.replans.size()) + 1;
     replan.after_flown = c.flown;
@@ -249,19 +256,22 @@ class Executor {
     replan.trigger = trigger;
     replan.reason = reason;
     replan.time_s = c.world.time_s;
-    int& count = replans_of_step_[first];
+    replan.mode = goals ? "goals" : "steps";
+    // A task with goals derives new steps at every replan: its replans are counted per action.
+    int& count = replans_of_step_[goals ? first_label : "step " + std::to_string(first)];
+    const std::string what = goals ? first_label : "step " + std::to_string(first);
     const double left = options_.replan_budget_s - result_.replan_time_s;
     if (count >= options_.max_replans_per_step || left <= 0.0) {
       replan.status = "refused";
       replan.message =
           options_.max_replans_per_step == 0 ? "replanning is off (max_replans_per_step 0)"
           : count >= options_.max_replans_per_step
-              ? "step " + std::to_string(first) + " was replanned " + std::to_string(count) +
+              ? what + " was replanned " + std::to_string(count) +
                     " times already (max_replans_per_step " +
                     std::to_string(options_.max_replans_per_step) + ")"
               : "the replan budget of " + Num(options_.replan_budget_s) + " s is spent";
       stop_message_ = "step " + std::to_string(first) + " (" +
-                      planner::StepActionName(flown_task_.steps[first]) +
+                      planner::StepActionName(steps_of_task_[first]) +
                       ") could not be recovered: " + reason + "; " + replan.message;
       result_.replans.push_back(replan);
       return sim::Continuation{.stop = true};
@@ -276,37 +286,59 @@ class Executor {
       e.message = trigger + ": " + reason;
       Emit(e);
     }
-    // The steps to plan: recoveries, then the remaining steps.
-    std::vector<planner::Step> remaining(result_.flown_steps.begin() + from,
-                                         result_.flown_steps.end());
-    std::vector<int> remaining_task_steps(planned_task_steps_.begin() + from,
-                                          planned_task_steps_.end());
     std::vector<planner::Step> steps;
     std::vector<int> task_steps;
-    Recoveries(c.world, from, remaining, &steps, &task_steps);
-    steps.insert(steps.end(), remaining.begin(), remaining.end());
-    task_steps.insert(task_steps.end(), remaining_task_steps.begin(), remaining_task_steps.end());
-    FixHolding(c.world.held_object, &steps, &task_steps);
-    replan.recovery_steps = static_cast<int>(steps.size() - remaining.size());
-    for (const planner::Step& s : steps) replan.steps.push_back(StepLabel(s));
-    replan.task_steps = task_steps;
-
-    planner::Task task = flown_task_;
-    task.steps = steps;
-    task.goals.clear();
+    planner::Task task;
+    if (goals) {
+      task = task_;
+    } else {
+      // The steps to plan: recoveries, then the remaining steps.
+      std::vector<planner::Step> remaining(result_.flown_steps.begin() + from,
+                                           result_.flown_steps.end());
+      std::vector<int> remaining_task_steps(planned_task_steps_.begin() + from,
+                                            planned_task_steps_.end());
+      Recoveries(c.world, from, remaining, &steps, &task_steps);
+      steps.insert(steps.end(), remaining.begin(), remaining.end());
+      task_steps.insert(task_steps.end(), remaining_task_steps.begin(),
+                        remaining_task_steps.end());
+      FixHolding(c.world.held_object, &steps, &task_steps);
+      replan.recovery_steps = static_cast<int>(steps.size() - remaining.size());
+      task = flown_task_;
+      task.steps = steps;
+      task.goals.clear();
+    }
     task.planner.time_limit_s = std::min(task.planner.time_limit_s, left);
     planner::PlanningContext planning;
     planning.cancel = context_.cancel;
     std::map<int, planner::WorldState> starts;
     planning.on_step_start = [&starts](int step, const planner::WorldState& world) {
+      if (step == 0) starts.clear();  // a goal replan's next symbolic plan
       starts[step] = world;
     };
     const Clock::time_point t0 = Clock::now();
-    const planner::PlanResult plan = planner::PlanTaskFrom(task, MeasuredWorld(c), planning);
+    std::vector<double> ready;  // when each step's plan was done [s after t0]
+    planning.on_step = [&ready, t0](int step, int, const planner::StepPlan&) {
+      if (step == 0) ready.clear();
+      ready.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    };
+    const planner::PlanResult plan = goals
+                                         ? planner::PlanGoalTaskFrom(task, MeasuredWorld(c), planning)
+                                         : planner::PlanTaskFrom(task, MeasuredWorld(c), planning);
     replan.planning_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     result_.replan_time_s += replan.planning_time_s;
     replan.status = planner::PlanStatusName(plan.status);
     replan.message = plan.message;
+    if (goals && plan.goal_planning) {
+      steps = plan.goal_planning->steps;
+      for (std::size_t i = 0; i < steps.size(); ++i) {
+        task_steps.push_back(static_cast<int>(steps_of_task_.size() + i));
+      }
+    }
+    for (const planner::Step& s : steps) replan.steps.push_back(StepLabel(s));
+    replan.task_steps = task_steps;
+    replan.latency_s = plan.status == planner::PlanStatus::kSuccess
+                           ? ResumeLatency(ready, plan, replan.planning_time_s)
+                           : replan.planning_time_s;
     {
       ExecutionEvent e;
       e.kind = "replanned";
@@ -320,13 +352,14 @@ class Executor {
       Emit(e);
     }
     result_.replans.push_back(replan);
-    if (plan.status != planner::PlanStatus::kSuccess) {
+    if (plan.status != planner::PlanStatus::kSuccess || steps.size() != plan.steps.size()) {
       stop_message_ = "step " + std::to_string(first) + " (" +
-                      planner::StepActionName(flown_task_.steps[first]) +
+                      planner::StepActionName(steps_of_task_[first]) +
                       ") could not be recovered: " + reason +
                       "; the replan failed: " + plan.message;
       return sim::Continuation{.stop = true};
     }
+    if (goals) steps_of_task_.insert(steps_of_task_.end(), steps.begin(), steps.end());
     sim::Continuation next;
     next.steps = steps;
     next.plans = plan.steps;
@@ -345,6 +378,27 @@ class Executor {
       planned_task_steps_.push_back(task_steps[i]);
     }
     return next;
+  }
+
+  // How long the robot waits for a successful replan before it flies on: the planner hands over
+  // each step as soon as it is planned (`ready`: the times [s] each step's plan was done), the
+  // first flies at once, and step k flies when step k−1's flight is over or when it is planned,
+  // whichever is later. The wait is the first step's planning time plus every such stall, i.e.
+  // the hover time a real-time execution spends on this replan. `total` when `ready` does not
+  // match the plan's steps.
+  static double ResumeLatency(const std::vector<double>& ready, const planner::PlanResult& plan,
+                              double total) {
+    if (ready.empty() || ready.size() != plan.steps.size()) return total;
+    double t = ready[0];  // [s after the replan began] the flight of step k may start
+    double waited = ready[0];
+    for (std::size_t k = 0; k < plan.steps.size(); ++k) {
+      if (ready[k] > t) {
+        waited += ready[k] - t;
+        t = ready[k];
+      }
+      t += plan.steps[k].trajectory ? plan.steps[k].trajectory->duration() : 0.0;
+    }
+    return waited;
   }
 
   // Completed move_joint steps (flown before `from` and succeeded) whose effect is lost (the joint
@@ -619,7 +673,11 @@ class Executor {
   std::vector<int> plan_of_;
   std::vector<int> planned_task_steps_;
   std::map<int, Attempt> checkpoints_;
-  std::map<int, int> replans_of_step_;
+  // Replans so far per task step ("step 3"), or, for a task with goals, per action ("pick(toy)").
+  std::map<std::string, int> replans_of_step_;
+  // The task's steps: the first plan's, and, for a task with goals, those every goal replan
+  // derived (Attempt::task_step and Replan::task_steps index this).
+  std::vector<planner::Step> steps_of_task_;
   std::string stop_message_;
 };
 

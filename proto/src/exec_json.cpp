@@ -104,6 +104,8 @@ std::string ExecutionToJson(const exec::ExecutionResult& result, const std::stri
                            {"reason", r.reason},
                            {"time_s", Number(r.time_s)},
                            {"planning_time_s", timing(r.planning_time_s)},
+                           {"latency_s", timing(r.latency_s)},
+                           {"mode", r.mode},
                            {"status", r.status},
                            {"message", r.message},
                            {"steps", r.steps},

@@ -28,21 +28,24 @@ namespace {
 
 using json = nlohmann::json;
 
-std::string CabinetPath() { return std::string(UAMP_TEST_SOURCE_DIR) + "/examples/cabinet.json"; }
+std::string CabinetPath(const std::string& name = "cabinet") {
+  return std::string(UAMP_TEST_SOURCE_DIR) + "/examples/" + name + ".json";
+}
 
-json CabinetJson() {
-  std::ifstream file(CabinetPath());
+json CabinetJson(const std::string& name = "cabinet") {
+  std::ifstream file(CabinetPath(name));
   std::stringstream text;
   text << file.rdbuf();
   return json::parse(text.str());
 }
 
-// The cabinet task with `faults` in its simulation options.
-planner::Task CabinetWith(const json& faults) {
-  json document = CabinetJson();
+// The cabinet task (examples/<name>.json: "cabinet", or "cabinet_goal" with goals) with `faults`
+// in its simulation options.
+planner::Task CabinetWith(const json& faults, const std::string& name = "cabinet") {
+  json document = CabinetJson(name);
   document["simulation"]["faults"] = faults;
   const proto::TaskParseResult parsed =
-      proto::ParseTask(document.dump(), proto::TaskFileContext(CabinetPath()));
+      proto::ParseTask(document.dump(), proto::TaskFileContext(CabinetPath(name)));
   EXPECT_TRUE(parsed.ok()) << (parsed.problems.empty() ? ""
                                                        : proto::FormatProblem(parsed.problems[0]));
   return *parsed.task;
@@ -136,6 +139,12 @@ TEST(Execute, DoorPushedHalfClosedAfterTheRelease) {
   ExpectCompletedWithReplans(on);
   // The door's opening is made again: the replan has recovery steps (grasp, open, release).
   EXPECT_GE(on.replans[0].recovery_steps, 3) << Describe(on);
+  // The flight waits for the first replanned step only (the rest is planned while it flies).
+  for (const exec::Replan& p : on.replans) {
+    EXPECT_EQ(p.mode, "steps");
+    EXPECT_GT(p.latency_s, 0.0);
+    EXPECT_LE(p.latency_s, p.planning_time_s + 1e-9) << Describe(on);
+  }
   // The documents follow their schemas.
   const std::string schemas = std::string(UAMP_TEST_SOURCE_DIR) + "/proto/schema/";
   EXPECT_EQ(test::JsonSchema::FromFile(schemas + "exec.schema.json")
@@ -188,6 +197,77 @@ TEST(Execute, SameInputsGiveTheSameDocument) {
   const std::string b = proto::ExecutionToJson(ExecuteTask(task, 3), task.name, options);
   EXPECT_EQ(a, b);
   EXPECT_NE(a.find("\"replans\""), std::string::npos);
+}
+
+// The measured end of the execution meets the cabinet goal's facts: the toy inside the shelf
+// (within its floor's footprint, resting on it) and the door shut.
+void ExpectCabinetGoalMet(const exec::ExecutionResult& r) {
+  ASSERT_FALSE(r.attempts.empty());
+  const sim::WorldObservation& world = r.attempts.back().world;
+  bool toy = false, door = false;
+  for (std::size_t i = 0; i < world.object_names.size(); ++i) {
+    if (world.object_names[i] != "toy") continue;
+    toy = true;
+    const Eigen::Vector3d p = world.X_WO[i].translation();
+    EXPECT_NEAR(p.x(), 0.9, 0.12) << Describe(r);
+    EXPECT_NEAR(p.y(), 0.0, 0.15) << Describe(r);
+    EXPECT_NEAR(p.z(), 0.55, 0.05) << Describe(r);
+  }
+  for (std::size_t j = 0; j < world.object_joint_names.size(); ++j) {
+    if (world.object_joint_names[j] != "cabinet/door_hinge") continue;
+    door = true;
+    EXPECT_NEAR(world.object_joint_values[static_cast<int>(j)], 0.0, 0.1) << Describe(r);
+  }
+  EXPECT_TRUE(toy && door);
+}
+
+// A task with goals is replanned from its goals: the symbolic plan is searched again from what
+// holds in the measured world. The door pushed half shut before the toy's pick: the new steps open
+// it again, put the toy in, close it.
+TEST(ExecuteGoals, DoorPushedIsReopenedFromTheGoals) {
+  const planner::Task task = CabinetWith(json::array({{{"type", "object_joint_value"},
+                                                       {"before_step", 3},
+                                                       {"object", "cabinet"},
+                                                       {"joint", "door_hinge"},
+                                                       {"value", 0.5}}}),
+                                         "cabinet_goal");
+  ASSERT_FALSE(task.goals.empty());
+  EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
+  const exec::ExecutionResult on = ExecuteTask(task, 3);
+  ASSERT_EQ(on.status, exec::ExecutionStatus::kSuccess) << Describe(on);
+  ASSERT_GE(on.replans.size(), 1u);
+  const exec::Replan& first = on.replans[0];
+  EXPECT_EQ(first.mode, "goals");
+  EXPECT_EQ(first.status, "success") << Describe(on);
+  ASSERT_GE(first.steps.size(), 3u) << Describe(on);
+  EXPECT_EQ(first.steps[0], "pick(cabinet/door_handle)") << Describe(on);
+  EXPECT_EQ(first.steps[1], "move_joint(cabinet/door_hinge)") << Describe(on);
+  // Derived steps are numbered after the first plan's 8.
+  EXPECT_EQ(first.task_steps[0], 8);
+  EXPECT_LE(first.latency_s, first.planning_time_s + 1e-9);
+  EXPECT_EQ(on.task_restarts, 0);
+  ExpectCabinetGoalMet(on);
+  const std::string schemas = std::string(UAMP_TEST_SOURCE_DIR) + "/proto/schema/";
+  EXPECT_EQ(test::JsonSchema::FromFile(schemas + "exec.schema.json")
+                .Validate(nlohmann::ordered_json::parse(proto::ExecutionToJson(on, task.name))),
+            std::vector<std::string>{});
+}
+
+// The toy moved 8 cm before its pick, in a task with goals: the goals replanned from where the toy
+// is now (still on the table) pick it there.
+TEST(ExecuteGoals, ToyMovedIsPickedWhereItIs) {
+  const planner::Task task = CabinetWith(json::array({{{"type", "object_pose_offset"},
+                                                       {"before_step", 3},
+                                                       {"object", "toy"},
+                                                       {"translation_m", {-0.05, 0.06, 0.0}}}}),
+                                         "cabinet_goal");
+  const exec::ExecutionResult on = ExecuteTask(task, 3);
+  ASSERT_EQ(on.status, exec::ExecutionStatus::kSuccess) << Describe(on);
+  ASSERT_GE(on.replans.size(), 1u);
+  EXPECT_EQ(on.replans[0].mode, "goals");
+  ASSERT_FALSE(on.replans[0].steps.empty());
+  EXPECT_EQ(on.replans[0].steps[0], "pick(toy)") << Describe(on);
+  ExpectCabinetGoalMet(on);
 }
 
 TEST(Execute, OptionsOutOfRangeAreRefused) {

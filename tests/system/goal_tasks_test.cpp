@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <variant>
 
 #include "test_util.h"
 #include "uamp/planner/goal_planner.h"
@@ -145,6 +147,60 @@ TEST(GoalFeedback, UnreachableGoalNamesTheUnmetFacts) {
   EXPECT_TRUE(plan.goal_planning->attempts.empty());
   EXPECT_TRUE(plan.steps.empty());
   EXPECT_FALSE(plan.goal_planning->unreachable.empty());
+}
+
+// Planning the goals again from a state part-way through the plan (PlanGoalTaskFrom, as an
+// execution does after a failure): from the world at the start of every derived step of the
+// cabinet goal, the facts that hold there give exactly the steps still to do, including where the
+// hand holds the door's handle (holding) or the toy (held).
+TEST(GoalReplan, FromEveryIntermediateStateDerivesTheRestOfThePlan) {
+  const Task task = Load("cabinet_goal");
+  std::map<int, WorldState> starts;
+  PlanningContext context;
+  context.on_step_start = [&starts](int step, const WorldState& world) { starts[step] = world; };
+  const PlanResult plan = PlanTask(task, context);
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  ASSERT_TRUE(plan.goal_planning);
+  const std::vector<Step>& steps = plan.goal_planning->steps;
+  ASSERT_EQ(starts.size(), steps.size());
+  for (std::size_t k = 1; k < steps.size(); ++k) {
+    const PlanResult rest = PlanGoalTaskFrom(task, starts[static_cast<int>(k)]);
+    ASSERT_EQ(rest.status, PlanStatus::kSuccess) << "from step " << k << ": " << rest.message;
+    ASSERT_TRUE(rest.goal_planning);
+    std::vector<std::string> expected, derived;
+    for (std::size_t i = k; i < steps.size(); ++i) expected.push_back(StepActionName(steps[i]));
+    for (const Step& s : rest.goal_planning->steps) derived.push_back(StepActionName(s));
+    EXPECT_EQ(derived, expected) << "from step " << k;
+    ASSERT_EQ(rest.steps.size(), rest.goal_planning->steps.size());
+  }
+}
+
+// A door pushed shut again after it was opened: the goals planned from that state open it again
+// before the toy goes in, and close it at the end.
+TEST(GoalReplan, DoorPushedShutIsOpenedAgain) {
+  const Task task = Load("cabinet_goal");
+  std::map<int, WorldState> starts;
+  PlanningContext context;
+  context.on_step_start = [&starts](int step, const WorldState& world) { starts[step] = world; };
+  const PlanResult plan = PlanTask(task, context);
+  ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+  ASSERT_TRUE(plan.goal_planning);
+  ASSERT_TRUE(std::holds_alternative<PickStep>(plan.goal_planning->steps.at(3)));
+  WorldState world = starts.at(3);  // the door open, the hand empty, the toy on the table
+  const int cabinet = world.FindObject("cabinet");
+  ASSERT_GE(cabinet, 0);
+  const std::optional<int> hinge = world.objects[cabinet].model->FindJoint("door_hinge");
+  ASSERT_TRUE(hinge);
+  world.objects[cabinet].q[world.objects[cabinet].model->joint(*hinge).q_index] = 0.0;
+  const PlanResult rest = PlanGoalTaskFrom(task, world);
+  ASSERT_EQ(rest.status, PlanStatus::kSuccess) << rest.message;
+  std::vector<std::string> derived;
+  for (const Step& s : rest.goal_planning->steps) derived.push_back(StepActionName(s));
+  EXPECT_EQ(derived, (std::vector<std::string>{"pick", "move_joint", "release", "pick", "place",
+                                               "pick", "move_joint", "release"}));
+  const auto* open = std::get_if<MoveJointStep>(&rest.goal_planning->steps.at(1));
+  ASSERT_NE(open, nullptr);
+  EXPECT_GT(std::abs(open->to), 0.5);
 }
 
 // The scene as the symbolic layer sees it.

@@ -120,7 +120,8 @@ struct JointInfo {
 
 struct Derived {
   GoalDomain domain;
-  WorldState start;
+  WorldState start;       // the state planned from: the task's start or a measured one
+  WorldState task_start;  // the task's start (objects' reference orientations)
   std::vector<PlaceInfo> places;
   std::vector<JointInfo> joints;
   std::map<std::string, Eigen::Isometry3d> base_poses;  // goal base poses by symbolic name
@@ -147,11 +148,21 @@ bool IsFree(const SceneObject& object, const Model& model) {
 
 class Deriver {
  public:
-  explicit Deriver(const Task& task) : task_(task) {}
+  // `world`: the state to plan from (PlanGoalTaskFrom), or null for the task's start.
+  Deriver(const Task& task, const WorldState* world) : task_(task), world_(world) {}
 
   Derived Run() {
     SceneInstance scene = InstantiateScene(task_);
+    d_.task_start = scene.start;
     d_.start = scene.start;
+    if (world_ != nullptr) {
+      if (world_->objects.size() != scene.start.objects.size()) {
+        throw std::invalid_argument("the world state has " + std::to_string(world_->objects.size()) +
+                                    " objects, the task " +
+                                    std::to_string(scene.start.objects.size()));
+      }
+      d_.start = *world_;
+    }
     const WorldState& w = d_.start;
     kin_.resize(w.objects.size());
     for (std::size_t i = 0; i < w.objects.size(); ++i) {
@@ -175,11 +186,22 @@ class Deriver {
         AddSurface(Index(g.target_object));
       }
     }
-    // Initial places of the free objects.
+    // Initial places of the free objects; what the hand holds.
+    const int held = w.held.empty() ? -1 : w.held.back().object;
     for (const std::string& o : d_.domain.spec.objects) {
-      d_.domain.spec.object_place[o] = InitialPlace(Index(o));
+      d_.domain.spec.object_place[o] = Index(o) == held ? "held" : InitialPlace(Index(o));
     }
     Goals();
+    if (held >= 0 && !IsFree(task_.scene[held], ModelOf(held))) {
+      // The handle of one of its joints is in the hand.
+      for (const JointInfo& j : d_.joints) {
+        if (j.object == held) d_.domain.spec.holding = j.name;
+      }
+      if (d_.domain.spec.holding.empty()) {
+        throw std::invalid_argument("the hand holds \"" + task_.scene[held].name +
+                                    "\", whose joints no container or goal names");
+      }
+    }
     for (JointInfo& j : d_.joints) {
       symbolic::JointSpec spec;
       spec.name = j.name;
@@ -474,6 +496,7 @@ class Deriver {
   }
 
   const Task& task_;
+  const WorldState* world_ = nullptr;
   Derived d_;
   std::vector<KinematicsData> kin_;
   std::map<std::string, int> capacity_;
@@ -636,13 +659,15 @@ class Bindings {
       step.into_object = task_.scene[place.object].name;
       step.into_link = ModelOf(place.object).link(place.link).name;
     }
-    // The object's start orientation, resting on its lowest point.
+    // The object's orientation at the task's start, resting on its lowest point (not the one it
+    // has now: a held object hangs tilted in the hand).
     const Eigen::Isometry3d X_WO_start = ObjectRootPose(d_->start, o);
+    const Eigen::Isometry3d X_WO_task = ObjectRootPose(d_->task_start, o);
     Eigen::AlignedBox3d box_O;
     const Model& model = ModelOf(o);
     for (int l = 0; l < model.num_links(); ++l) box_O.extend(LinkBox_L(model.link(l)));
     if (box_O.isEmpty()) box_O.extend(Eigen::Vector3d::Zero());
-    const Eigen::Matrix3d R_WO = X_WO_start.rotation();
+    const Eigen::Matrix3d R_WO = X_WO_task.rotation();
     const Eigen::AlignedBox3d box_rotated = Transformed(box_O, Eigen::Isometry3d(R_WO));
     const double rest = -box_rotated.min().z() + kRestClearance;
     const Eigen::Vector2d half_xy(
@@ -734,9 +759,12 @@ std::vector<std::string> FactNames(const symbolic::Problem& problem,
 
 }  // namespace
 
-GoalDomain DeriveGoalDomain(const Task& task) { return Deriver(task).Run().domain; }
+GoalDomain DeriveGoalDomain(const Task& task) { return Deriver(task, nullptr).Run().domain; }
 
-PlanResult PlanGoalTask(const Task& task, const PlanningContext& context) {
+namespace {
+
+// PlanGoalTask (world null) and PlanGoalTaskFrom.
+PlanResult PlanGoals(const Task& task, const WorldState* world, const PlanningContext& context) {
   const Clock::time_point start = Clock::now();
   PlanResult result;
   GoalPlanning planning;
@@ -744,7 +772,7 @@ PlanResult PlanGoalTask(const Task& task, const PlanningContext& context) {
   Derived derived;
   symbolic::GroundedProblem ground;
   try {
-    derived = Deriver(task).Run();
+    derived = Deriver(task, world).Run();
     ground = symbolic::Ground(derived.domain.spec, derived.domain.goal);
   } catch (const std::exception& e) {
     result.status = PlanStatus::kInvalidTask;
@@ -794,7 +822,8 @@ PlanResult PlanGoalTask(const Task& task, const PlanningContext& context) {
     steps_task.places.clear();
     steps_task.steps = record.steps;
     steps_task.planner.time_limit_s = remaining;
-    PlanResult plan = PlanTask(steps_task, context);
+    PlanResult plan = world != nullptr ? PlanTaskFrom(steps_task, *world, context)
+                                       : PlanTask(steps_task, context);
     planning.steps = record.steps;
     if (plan.status == PlanStatus::kSuccess) {
       record.accepted = true;
@@ -844,6 +873,17 @@ PlanResult PlanGoalTask(const Task& task, const PlanningContext& context) {
   result.planning_time_s = SecondsSince(start);
   result.goal_planning = std::move(planning);
   return result;
+}
+
+}  // namespace
+
+PlanResult PlanGoalTask(const Task& task, const PlanningContext& context) {
+  return PlanGoals(task, nullptr, context);
+}
+
+PlanResult PlanGoalTaskFrom(const Task& task, const WorldState& world,
+                            const PlanningContext& context) {
+  return PlanGoals(task, &world, context);
 }
 
 }  // namespace uamp::planner

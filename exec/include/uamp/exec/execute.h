@@ -16,9 +16,12 @@
 ///   - before the next step: its expected start state (the planner's world state for that step)
 ///     against the measured one: each object's root within kStartPositionTolerance /
 ///     kStartAngleTolerance, each object joint within kStartJointTolerance, the same object held.
-/// Replanning (planner::PlanTaskFrom) starts from the measured world: the base pose and arm joints
-/// as the robot's sensors give them, the objects where they are, the object joints' values, what
-/// is held. The steps planned:
+/// Replanning starts from the measured world: the base pose and arm joints as the robot's sensors
+/// give them, the objects where they are, the object joints' values, what is held. A task with
+/// goals (Task::goals) is replanned from its goals (planner::PlanGoalTaskFrom: the symbolic plan is
+/// searched again from the facts that now hold, e.g. a door pushed shut must be opened again, a
+/// dropped toy is picked from where it fell), deriving new steps. A task with steps is replanned
+/// by planner::PlanTaskFrom; the steps planned:
 ///   - the remaining task steps, from the failed step (or from the step whose start state was
 ///     violated);
 ///   - before them, for every completed move_joint whose joint is no longer within its tolerance
@@ -26,7 +29,10 @@
 ///     handle through the release after it (the effect is made again);
 ///   - a pick of the object a remaining place or move_joint needs when the hand no longer holds it
 ///     (a slipped grasp), and no release when nothing is held.
-/// Bounds: at most ExecutionOptions::max_replans_per_step replans for any one task step, and the
+/// Latency: the planner hands a replan's steps over one by one, so the flight resumes once the
+/// first is planned; Replan::latency_s is that wait plus any stall of a later step (see there).
+/// Bounds: at most ExecutionOptions::max_replans_per_step replans for any one task step (for a
+/// task with goals: for any one action, e.g. pick(toy), since its steps are derived anew), and the
 /// replans' planning time within ExecutionOptions::replan_budget_s (each replan's planner time
 /// limit is what is left of it). When a bound is reached, or a replan fails, the flight stops and
 /// the execution fails with the reason.
@@ -92,6 +98,14 @@ struct Replan {
   std::string reason;            ///< What was seen.
   double time_s = 0.0;           ///< Simulated time.
   double planning_time_s = 0.0;  ///< Wall time of the planner (a timing field).
+  /// The time [s] the robot waits for this replan before it flies on (a timing field): the
+  /// planning time of its first step, plus any stall where a later step was planned after the
+  /// flight of the one before it would have ended (the planner hands over each step as soon as it
+  /// is planned). Equal to planning_time_s when the replan failed.
+  double latency_s = 0.0;
+  /// "steps": the remaining steps were planned again (a task with steps); "goals": the task's
+  /// goals were planned again from the measured world, deriving new steps (a task with goals).
+  std::string mode = "steps";
   std::string status;            ///< The plan's status ("success", ...) or "refused" (a bound).
   std::string message;
   std::vector<std::string> steps;  ///< The planned steps, e.g. "pick(toy)".

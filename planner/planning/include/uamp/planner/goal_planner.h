@@ -61,4 +61,14 @@ GoalDomain DeriveGoalDomain(const Task& task);
 /// steps. Never throws for planning outcomes. PlanTask calls this for a task with goals.
 PlanResult PlanGoalTask(const Task& task, const PlanningContext& context = {});
 
+/// PlanGoalTask from `world` instead of the task's start (an execution's measured state; same
+/// objects, same order as the task's start state): the facts are read from `world` (where the
+/// objects are now, the joints' values, what the hand holds: a free object is `held`, an
+/// articulated object's handle `holding` its joint), and the derived steps are planned by
+/// PlanTaskFrom. Place poses keep each object's orientation at the task's start. A world whose
+/// hand holds an articulated object none of whose joints a container or goal names gives
+/// kInvalidTask.
+PlanResult PlanGoalTaskFrom(const Task& task, const WorldState& world,
+                            const PlanningContext& context = {});
+
 }  // namespace uamp::planner
