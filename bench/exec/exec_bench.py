@@ -8,10 +8,14 @@ family the completion rate of both (Wilson 95 % intervals), the replans per run,
 whole planning time (planning_time_s, p50 and p95) and the task restarts (always 0 by construction;
 counted from the documents).
 
+Tasks: cabinet, drawer, bulb (examples/<task>.json) and their goal versions (<task>_goal).
 Families (the fault's parameters drawn from the run's seed with Python's random.Random):
-  toy_moved    the toy moved 5-10 cm in a random horizontal direction just before its pick
-  door_pushed  the door pushed back to a value uniform in [0.4, 1.1] rad just after its release
-  grip_lost    the grip's holding force scaled by a value uniform in [0.3, 0.6] as the toy is
+  toy_moved    the carried object (the toy; the bulb) moved 5-10 cm in a random horizontal
+               direction just before its pick
+  door_pushed  the operated joint pushed back after its release, before the toy's pick: the
+               cabinet door to a value uniform in [0.4, 1.1] rad, the drawer to [0.05, 0.18] m
+               (not for the bulb)
+  grip_lost    the grip's holding force scaled by a value uniform in [0.3, 0.6] as the object is
                picked (it slips out as it is lifted)
 Every run also has its own sensor-noise seed (the run's seed).
 
@@ -33,23 +37,42 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.dirname(os.path.dirname(HERE))
 
 
-def fault_of(family, seed):
+# Per bundled task: the object moved or dropped and the step that picks it; the operated joint (its
+# object, name and the range it is pushed back into after its release before that pick).
+TASKS = {
+    "cabinet": {"object": "toy", "pick": 3, "joint": ("cabinet", "door_hinge", 0.4, 1.1)},
+    "drawer": {"object": "toy", "pick": 3, "joint": ("chest", "drawer_slider", 0.05, 0.18)},
+    "bulb": {"object": "bulb", "pick": 0, "joint": None},
+}
+
+
+def task_info(task_name):
+    return TASKS[task_name[:-len("_goal")] if task_name.endswith("_goal") else task_name]
+
+
+def fault_of(task_name, family, seed):
+    """The fault of `family` for run `seed` of `task_name`, or None when the task has no such fault."""
+    info = task_info(task_name)
     rng = random.Random(f"{family}:{seed}")
     if family == "toy_moved":
         a, d = rng.uniform(-math.pi, math.pi), rng.uniform(0.05, 0.10)
-        return {"type": "object_pose_offset", "before_step": 3, "object": "toy",
+        return {"type": "object_pose_offset", "before_step": info["pick"], "object": info["object"],
                 "translation_m": [round(d * math.cos(a), 6), round(d * math.sin(a), 6), 0.0]}
     if family == "door_pushed":
-        return {"type": "object_joint_value", "before_step": 3, "object": "cabinet", "joint": "door_hinge",
-                "value": round(rng.uniform(0.4, 1.1), 6)}
+        if info["joint"] is None:
+            return None
+        obj, joint, lo, hi = info["joint"]
+        return {"type": "object_joint_value", "before_step": info["pick"], "object": obj, "joint": joint,
+                "value": round(rng.uniform(lo, hi), 6)}
     if family == "grip_lost":
-        return {"type": "grip_force", "before_step": 3, "scale": round(rng.uniform(0.3, 0.6), 6), "duration_s": 20}
+        return {"type": "grip_force", "before_step": info["pick"], "scale": round(rng.uniform(0.3, 0.6), 6),
+                "duration_s": 20}
     raise ValueError(family)
 
 
 def run_one(uamp, task_name, family, seed, replans, tmp):
     task = json.load(open(os.path.join(SOURCE, "examples", task_name + ".json")))
-    task["simulation"] = {"seed": seed, "faults": [fault_of(family, seed)]}
+    task["simulation"] = {"seed": seed, "faults": [fault_of(task_name, family, seed)]}
     out = os.path.join(tmp, f"{task_name}-{family}-{seed}-{replans}")
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "task.json")
@@ -106,7 +129,8 @@ def main():
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         futures = [pool.submit(run_one, args.uamp, t, f, s, r, tmp)
-                   for t in tasks for f in families for s in range(1, args.runs + 1) for r in (3, 0)]
+                   for t in tasks for f in families if fault_of(t, f, 1) is not None
+                   for s in range(1, args.runs + 1) for r in (3, 0)]
         for future in concurrent.futures.as_completed(futures):
             results.append(future.result())
     total_wall = time.monotonic() - t0
@@ -121,6 +145,8 @@ def main():
     all_latencies, all_planning = [], []
     for task in tasks:
         for family in families:
+            if fault_of(task, family, 1) is None:
+                continue
             on = [r for r in results if r["task"] == task and r["family"] == family and r["replanning"]]
             off = [r for r in results if r["task"] == task and r["family"] == family and not r["replanning"]]
             k_on = sum(r["status"] == "success" for r in on)

@@ -101,6 +101,8 @@ struct StepTrack {
   bool slipped = false;
   bool grasp_failed = false;
   std::optional<WorldObservation> monitor_start;
+  // The articulated objects' link poses at the same time: (object, link) -> X_WL.
+  std::map<std::pair<std::string, std::string>, Eigen::Isometry3d> monitor_links;
   // The planned end-effector position at the step's attach event (picks only).
   std::optional<Eigen::Vector3d> p_WE_planned_attach;
   // The reference offset (see ClosedLoop::ReferenceOffset): from offset_start (world) at the step's
@@ -825,7 +827,7 @@ class ClosedLoop {
         total = static_cast<long>(std::ceil(total_time_ / h - 1e-9));
         k = StepAt(t);
         // The monitor compares with the world as the step found it (before a fault acts).
-        if (k >= 0 && k != started_step_) tracks_[k].monitor_start = Observe(t);
+        if (k >= 0 && k != started_step_) StartMonitor(&tracks_[k], t);
       }
       if (k >= 0 && k != started_step_) {
         started_step_ = k;
@@ -975,8 +977,47 @@ class ClosedLoop {
     return static_cast<long>(std::lround(t / h)) < *total;
   }
 
+  // The monitor's reference for a step: the world now and the articulated objects' link poses.
+  void StartMonitor(StepTrack* track, double t) {
+    track->monitor_start = Observe(t);
+    track->monitor_links.clear();
+    for (const planner::ObjectState& object : scene_.start.objects) {
+      const planner::Model& model = *object.model;
+      if (model.num_positions() == 0) continue;
+      for (int l = 0; l < model.num_links(); ++l) {
+        track->monitor_links[{object.name, model.link(l).name}] =
+            physics_->ObjectLinkPose(object.name, model.link(l).name);
+      }
+    }
+  }
+
+  // Did object `name` (from X_WO_start to X_WO) move with a link of another object, staying where
+  // it was on it (a toy inside a drawer that is being closed)?
+  bool CarriedByALink(const StepTrack& track, const std::string& name,
+                      const Eigen::Isometry3d& X_WO_start, const Eigen::Isometry3d& X_WO) const {
+    for (const auto& [key, X_WL_start] : track.monitor_links) {
+      if (key.first == name) continue;
+      const Eigen::Isometry3d X_WL = physics_->ObjectLinkPose(key.first, key.second);
+      if ((X_WL.translation() - X_WL_start.translation()).norm() <=
+          options_.monitor_object_offset_m) {
+        continue;  // the link stayed: moving relative to it is moving
+      }
+      const Eigen::Isometry3d X_LO_start = X_WL_start.inverse() * X_WO_start;
+      const Eigen::Isometry3d X_LO = X_WL.inverse() * X_WO;
+      const double moved = (X_LO.translation() - X_LO_start.translation()).norm();
+      const double turned =
+          Eigen::AngleAxisd(X_LO.linear().transpose() * X_LO_start.linear()).angle();
+      if (moved <= options_.monitor_object_offset_m &&
+          turned <= options_.monitor_object_angle_rad) {
+        return true;
+      }
+    }
+    return false;
+  }
+
   // What the monitor sees wrong with step k now (empty: nothing): the grasp failed or slipped, the
-  // base ran off its reference, an object or an object joint the step does not manipulate moved.
+  // base ran off its reference, an object or an object joint the step does not manipulate moved
+  // (an object that moves with a link of another, as a toy in a drawer being closed, is carried).
   std::string Monitor(int k) {
     StepTrack& track = tracks_[k];
     if (track.slipped) return "the held object slipped out of the grasp";
@@ -988,7 +1029,7 @@ class ClosedLoop {
              Mm(options_.monitor_position_error_m) + ")";
     }
     if (!track.monitor_start) {
-      track.monitor_start = Observe(result_.simulated_time_s);
+      StartMonitor(&track, result_.simulated_time_s);
       return "";
     }
     const WorldObservation& start = *track.monitor_start;
@@ -1011,7 +1052,9 @@ class ClosedLoop {
       const double moved = (X_WO.translation() - start.X_WO[o].translation()).norm();
       const double turned =
           Eigen::AngleAxisd(X_WO.linear().transpose() * start.X_WO[o].linear()).angle();
-      if (moved > options_.monitor_object_offset_m || turned > options_.monitor_object_angle_rad) {
+      if ((moved > options_.monitor_object_offset_m ||
+           turned > options_.monitor_object_angle_rad) &&
+          !CarriedByALink(track, name, start.X_WO[o], X_WO)) {
         return "'" + name + "' moved " + Mm(moved) + " and turned " + Num(turned) +
                " rad since the step started (monitor limits " +
                Mm(options_.monitor_object_offset_m) + ", " +

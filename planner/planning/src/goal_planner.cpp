@@ -189,7 +189,13 @@ class Deriver {
     // Initial places of the free objects; what the hand holds.
     const int held = w.held.empty() ? -1 : w.held.back().object;
     for (const std::string& o : d_.domain.spec.objects) {
-      d_.domain.spec.object_place[o] = Index(o) == held ? "held" : InitialPlace(Index(o));
+      d_.domain.spec.object_place[o] =
+          Index(o) == held ? "held" : InitialPlace(Index(o), d_.start);
+    }
+    if (world_ != nullptr) {
+      // The places the objects started on in the task stay places (somewhere to put a held
+      // object down while a door is opened again).
+      for (const std::string& o : d_.domain.spec.objects) InitialPlace(Index(o), d_.task_start);
     }
     Goals();
     if (held >= 0 && !IsFree(task_.scene[held], ModelOf(held))) {
@@ -329,9 +335,11 @@ class Deriver {
     return name;
   }
 
+  // Is v open: at or beyond the open threshold, within a move_joint's default tolerance (a joint
+  // opened by a step stops within its tolerance of the value asked for).
   static bool CountsOpen(const JointInfo& j, double v) {
     const double direction = j.open_threshold >= j.closed ? 1.0 : -1.0;
-    return direction * (v - j.open_threshold) >= -1e-9;
+    return direction * (v - j.open_threshold) >= -kDefaultJointTolerance;
   }
 
   // The level of value v, adding a level when it is neither closed nor open. An open start value
@@ -362,8 +370,10 @@ class Deriver {
     return model.link(model.joint(joint).child_link).name;
   }
 
-  std::string InitialPlace(int object) {
-    const Eigen::Vector3d p_WO = ObjectRootPose(d_.start, object).translation();
+  // The place `object` is in or on in `world` (the places' poses are those of d_.start), adding
+  // it when new.
+  std::string InitialPlace(int object, const WorldState& world) {
+    const Eigen::Vector3d p_WO = ObjectRootPose(world, object).translation();
     for (const PlaceInfo& p : d_.places) {
       if (p.link < 0) continue;
       const Link& link = ModelOf(p.object).link(p.link);
@@ -400,6 +410,7 @@ class Deriver {
       return task_.scene[best].name;
     }
     const std::string own = "start(" + task_.scene[object].name + ")";
+    if (HasPlace(own)) return own;
     PlaceInfo place;
     place.name = own;
     place.object = object;

@@ -75,7 +75,9 @@ struct SimulatorOptions {
   /// is farther than this from its reference [m], ...
   double monitor_position_error_m = 0.15;
   /// ... when an object the step does not manipulate moves farther than this from where it was at
-  /// the step's start [m] (or turns by more than monitor_object_angle_rad), ...
+  /// the step's start [m] (or turns by more than monitor_object_angle_rad) — unless it stayed
+  /// within those limits on a link of an articulated object that moved (a toy inside a drawer
+  /// being closed is carried, not moved), ...
   double monitor_object_offset_m = 0.03;
   double monitor_object_angle_rad = 0.2;
   /// ... or when an object joint the step does not move changes by more than this [rad or m].
