@@ -270,6 +270,43 @@ TEST(ExecuteGoals, ToyMovedIsPickedWhereItIs) {
   ExpectCabinetGoalMet(on);
 }
 
+// The drawer task (steps) with its toy moved 7 cm before the pick: the pick is replanned where
+// the toy is; closing the drawer with the toy inside is not taken for the toy moving.
+TEST(ExecuteDrawer, ToyMovedBeforeItsPick) {
+  const planner::Task task = CabinetWith(json::array({{{"type", "object_pose_offset"},
+                                                       {"before_step", 3},
+                                                       {"object", "toy"},
+                                                       {"translation_m", {0.05, -0.05, 0.0}}}}),
+                                         "drawer");
+  EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
+  const exec::ExecutionResult on = ExecuteTask(task, 3);
+  ExpectCompletedWithReplans(on);
+  EXPECT_EQ(on.replans[0].task_step, 3) << Describe(on);
+}
+
+// The drawer goal with the drawer pushed back to 0.12 m while the toy is picked: the goals planned
+// from the hand holding the toy put it down, open the drawer again, and finish.
+TEST(ExecuteDrawer, DrawerPushedWhileTheToyIsHeldIsReopenedFromTheGoals) {
+  const planner::Task task = CabinetWith(json::array({{{"type", "object_joint_value"},
+                                                       {"before_step", 3},
+                                                       {"object", "chest"},
+                                                       {"joint", "drawer_slider"},
+                                                       {"value", 0.12}}}),
+                                         "drawer_goal");
+  EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
+  const exec::ExecutionResult on = ExecuteTask(task, 3);
+  ASSERT_EQ(on.status, exec::ExecutionStatus::kSuccess) << Describe(on);
+  ASSERT_GE(on.replans.size(), 1u);
+  EXPECT_EQ(on.replans[0].mode, "goals");
+  const sim::WorldObservation& world = on.attempts.back().world;
+  for (std::size_t j = 0; j < world.object_joint_names.size(); ++j) {
+    if (world.object_joint_names[j] == "chest/drawer_slider") {
+      EXPECT_NEAR(world.object_joint_values[static_cast<int>(j)], 0.0, 0.02) << Describe(on);
+    }
+  }
+  EXPECT_TRUE(world.held_object.empty()) << Describe(on);
+}
+
 TEST(Execute, OptionsOutOfRangeAreRefused) {
   exec::ExecutionOptions options;
   options.max_replans_per_step = -1;
