@@ -39,8 +39,8 @@ class ExecuteCommand : public Command {
                     "(created if needed)")
         ->capture_default_str();
     sub->add_option("--max-replans-per-step", options_.max_replans_per_step,
-                    "Replans allowed for any one task step, 0.." +
-                        std::to_string(exec::kMaxReplansPerStep) +
+                    "Replans allowed for any one task step (a task with goals: for any one action), "
+                    "0.." + std::to_string(exec::kMaxReplansPerStep) +
                         " (0: no replanning, a failed step ends the execution)")
         ->capture_default_str();
     sub->add_option("--replan-budget-s", options_.replan_budget_s,
@@ -51,19 +51,16 @@ class ExecuteCommand : public Command {
         "Write the wall-clock fields (planning and replan times, real-time factor) as 0 or leave "
         "them out: identical files for identical inputs and seeds");
     sub->footer(
-        "Monitoring: during a step (the grasp failed or slipped, the base ran more than 0.15 m "
-        "off\n"
-        "its reference, an object or object joint the step does not manipulate moved), after it "
-        "(its\n"
-        "physical check) and before the next one (its expected start state: objects within 2 cm "
-        "and\n"
-        "0.2 rad, joints within 0.05, the same object held). A replan plans the remaining steps "
-        "from\n"
-        "the measured state, with recovery steps for a lost effect (a door pushed back) or a lost "
-        "grasp.\n"
+        "Monitoring: during a step (the grasp failed or slipped, the base ran more than 0.15 m off\n"
+        "its reference, an object or object joint the step does not manipulate moved), after it (its\n"
+        "physical check) and before the next one (its expected start state: objects within 2 cm and\n"
+        "0.2 rad, joints within 0.1 rad or 2 cm, the same object held). A task with steps replans\n"
+        "its remaining steps from the measured state, with recovery steps for a lost effect (a door\n"
+        "pushed back) or a lost grasp; a task with goals replans from its goals (a new symbolic plan\n"
+        "from the facts that hold now). The flight resumes once a replan's first step is planned\n"
+        "(latency_s).\n"
         "Faults to try it with: the task's simulation.faults (proto/README.md, \"Faults\").\n"
-        "Exits 0 when every step was done, 1 when the execution failed (the files are still "
-        "written),\n"
+        "Exits 0 when every step was done, 1 when the execution failed (the files are still written),\n"
         "2 on bad input.");
     return sub;
   }

@@ -78,6 +78,12 @@ std::string NeedsHeld(const planner::Step& step) {
   return "";
 }
 
+// How far an object joint may be from the plan's value at a step's start [rad or m].
+double StartTolerance(const planner::Joint& joint) {
+  return joint.type == planner::JointType::kPrismatic ? kStartSlideTolerance
+                                                      : kStartJointTolerance;
+}
+
 // The differences between the expected world `expected` and the observation (empty: none).
 std::string StartStateDifferences(const planner::WorldState& expected,
                                   const sim::WorldObservation& world) {
@@ -109,7 +115,7 @@ std::string StartStateDifferences(const planner::WorldState& expected,
       if (it == world.object_joint_names.end()) continue;
       const double measured = world.object_joint_values[it - world.object_joint_names.begin()];
       const double planned = object.q[joint.q_index];
-      if (std::abs(measured - planned) > kStartJointTolerance) {
+      if (std::abs(measured - planned) > StartTolerance(joint)) {
         found.push_back("'" + name + "' is " + Num(measured) + ", the plan expects " +
                         Num(planned));
       }
@@ -424,7 +430,12 @@ class Executor {
           std::find(world.object_joint_names.begin(), world.object_joint_names.end(), joint);
       if (it == world.object_joint_names.end()) continue;
       const double value = world.object_joint_values[it - world.object_joint_names.begin()];
-      if (std::abs(value - move->to) <= std::max(move->tolerance, kStartJointTolerance)) continue;
+      double tolerance = kStartJointTolerance;
+      if (const planner::SceneObject* o = flown_task_.FindObject(move->object); o && o->model) {
+        if (const auto j = o->model->FindJoint(move->joint))
+          tolerance = StartTolerance(o->model->joint(*j));
+      }
+      if (std::abs(value - move->to) <= std::max(move->tolerance, tolerance)) continue;
       if (SetsAgainFirst(remaining, *move)) continue;
       int pick = m;
       while (pick > 0 && !std::holds_alternative<planner::PickStep>(flown_task_.steps[pick]))
@@ -472,7 +483,7 @@ class Executor {
         held.clear();
       } else if (const auto* pick = std::get_if<planner::PickStep>(&step)) {
         if (!held.empty()) {
-          out.push_back(planner::ReleaseStep{});
+          out.push_back(PutDown(held));
           out_task.push_back(task_step);
         }
         held = pick->object;
@@ -480,7 +491,7 @@ class Executor {
         const std::string needed = NeedsHeld(step);
         if (!needed.empty() && needed != held) {
           if (!held.empty()) {
-            out.push_back(planner::ReleaseStep{});
+            out.push_back(PutDown(held));
             out_task.push_back(task_step);
           }
           out.push_back(PickOf(needed, task_step));
@@ -495,6 +506,30 @@ class Executor {
     }
     *steps = std::move(out);
     *task_steps = std::move(out_task);
+  }
+
+  // Letting go of the held `object`: placed back where the last flown pick of it found it (into the
+  // container it was in then), or, when no flown pick of it is known, released where it is.
+  planner::Step PutDown(const std::string& object) const {
+    for (int j = static_cast<int>(result_.flown_steps.size()) - 1; j >= 0; --j) {
+      const auto* pick = std::get_if<planner::PickStep>(&result_.flown_steps[j]);
+      if (pick == nullptr || pick->object != object) continue;
+      if (j >= static_cast<int>(expected_.size()) || expected_[j].objects.empty()) break;
+      const planner::WorldState& before = expected_[j];
+      const int o = before.FindObject(object);
+      if (o < 0) break;
+      planner::PlaceStep place;
+      place.object = object;
+      place.X_WO = planner::ObjectRootPose(before, o);
+      const planner::ObjectState& state = before.objects[o];
+      if (state.parent_object >= 0) {
+        const planner::ObjectState& parent = before.objects[state.parent_object];
+        place.into_object = parent.name;
+        place.into_link = parent.model->link(state.parent_link).name;
+      }
+      return place;
+    }
+    return planner::ReleaseStep{};
   }
 
   // The task's last pick of `object` before step `before` (its link and grasp), or a pick of the

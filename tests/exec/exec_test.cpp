@@ -189,15 +189,21 @@ TEST(Execute, ImpossibleFaultFailsClearlyWithinTheBudget) {
   EXPECT_EQ(r.task_restarts, 0);
 }
 
-TEST(Execute, SameInputsGiveTheSameDocument) {
-  const planner::Task task = CabinetWith(ToyMovedFaults(7));
+class SameInputs : public ::testing::TestWithParam<std::string> {};
+
+// The same inputs give the same document, for a task with steps and one with goals.
+TEST_P(SameInputs, GiveTheSameDocument) {
+  const planner::Task task = CabinetWith(ToyMovedFaults(7), GetParam());
   proto::ExecJsonOptions options;
   options.include_timing = false;
-  const std::string a = proto::ExecutionToJson(ExecuteTask(task, 3), task.name, options);
+  const exec::ExecutionResult first = ExecuteTask(task, 3);
+  ASSERT_FALSE(first.replans.empty()) << Describe(first);
+  const std::string a = proto::ExecutionToJson(first, task.name, options);
   const std::string b = proto::ExecutionToJson(ExecuteTask(task, 3), task.name, options);
   EXPECT_EQ(a, b);
-  EXPECT_NE(a.find("\"replans\""), std::string::npos);
 }
+
+INSTANTIATE_TEST_SUITE_P(Tasks, SameInputs, ::testing::Values("cabinet", "cabinet_goal"));
 
 // The measured end of the execution meets the cabinet goal's facts: the toy inside the shelf
 // (within its floor's footprint, resting on it) and the door shut.

@@ -328,9 +328,17 @@ class Deriver {
                                   info.handle + "\" (the handle of " + name + ")");
     }
     info.X_HE = c.X_HE;
-    // The start value's level.
+    // The start value's level. In a measured state (PlanGoalTaskFrom) a joint counts open only as
+    // far open as the value it would be opened to (its first candidate, within the default
+    // tolerance): a door pushed part of the way back is opened again, not worked through.
     const double q0 = d_.start.objects[object].q[joint.q_index];
-    initial_level_[name] = LevelOf(&info, q0, /*goal=*/false);
+    const double direction = info.open_threshold >= info.closed ? 1.0 : -1.0;
+    if (world_ != nullptr && CountsOpen(info, q0) &&
+        direction * (q0 - info.open_candidates.front()) < -kDefaultJointTolerance) {
+      initial_level_[name] = AddLevel(&info, q0);
+    } else {
+      initial_level_[name] = LevelOf(&info, q0, /*goal=*/false);
+    }
     d_.joints.push_back(info);
     return name;
   }
@@ -354,6 +362,11 @@ class Deriver {
       }
       return j->open_level;
     }
+    return AddLevel(j, v);
+  }
+
+  // The level of exactly v beside closed and open, adding it when new.
+  static int AddLevel(JointInfo* j, double v) {
     for (std::size_t l = 2; l < j->level_values.size(); ++l) {
       if (std::abs(j->level_values[l] - v) <= 1e-9) return static_cast<int>(l);
     }

@@ -15,7 +15,8 @@
 ///   - after a step: its physical check (StepSimulation::success);
 ///   - before the next step: its expected start state (the planner's world state for that step)
 ///     against the measured one: each object's root within kStartPositionTolerance /
-///     kStartAngleTolerance, each object joint within kStartJointTolerance, the same object held.
+///     kStartAngleTolerance, each object joint within kStartJointTolerance (a prismatic one:
+///     kStartSlideTolerance), the same object held.
 /// Replanning starts from the measured world: the base pose and arm joints as the robot's sensors
 /// give them, the objects where they are, the object joints' values, what is held. A task with
 /// goals (Task::goals) is replanned from its goals (planner::PlanGoalTaskFrom: the symbolic plan is
@@ -28,7 +29,9 @@
 ///     of the value it set (a door pushed back), the task's steps from the pick that grasped its
 ///     handle through the release after it (the effect is made again);
 ///   - a pick of the object a remaining place or move_joint needs when the hand no longer holds it
-///     (a slipped grasp), and no release when nothing is held.
+///     (a slipped grasp), and no release when nothing is held; when the hand holds an object it
+///     must let go of first (to grasp a handle again), the object is put back where it was picked
+///     from (a place step), not dropped where the hand is.
 /// Latency: the planner hands a replan's steps over one by one, so the flight resumes once the
 /// first is planned; Replan::latency_s is that wait plus any stall of a later step (see there).
 /// Bounds: at most ExecutionOptions::max_replans_per_step replans for any one task step (for a
@@ -55,7 +58,8 @@ namespace uamp::exec {
 
 inline constexpr double kStartPositionTolerance = 0.02;  ///< [m]
 inline constexpr double kStartAngleTolerance = 0.2;      ///< [rad]
-inline constexpr double kStartJointTolerance = 0.1;      ///< [rad or m]
+inline constexpr double kStartJointTolerance = 0.1;      ///< [rad] a revolute object joint
+inline constexpr double kStartSlideTolerance = 0.02;     ///< [m] a prismatic object joint
 inline constexpr int kMaxReplansPerStep = 100;
 inline constexpr double kMaxReplanBudget = 86400.0;  ///< [s]
 
