@@ -88,6 +88,35 @@ TEST(Kinematics, PoseResidualJacobianMatchesCentralDifferences) {
 
 // Forward kinematics along one link's path gives that link's pose, the path joints' axes and
 // origins, and the pose residual with its Jacobian exactly as the full forward kinematics.
+// Forward kinematics skips factors that are exactly the identity (X_PJ, X_JC, a fixed joint's
+// motion, a rotation's zero translation): every link pose must still be X_WR times the product of
+// JointTransform along its path, for every joint type, with and without identity offsets.
+TEST(Kinematics, ForwardKinematicsIsTheProductOfJointTransforms) {
+  std::mt19937 rng(17);
+  int identity_factors = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    test::RandomTreeOptions options;
+    options.identity_parent_offsets = trial % 2 == 0;
+    const Model model = RandomTree(rng, 3 + trial % 12, options);
+    const Eigen::VectorXd q = test::RandomConfiguration(rng, model);
+    const Eigen::Isometry3d X_WR = RandomPose(rng, 1.0);
+    KinematicsData data = MakeKinematicsData(model);
+    CalcForwardKinematics(model, X_WR, q, &data);
+    for (int link = 0; link < model.num_links(); ++link) {
+      Eigen::Isometry3d X_WL = X_WR;
+      for (int j : PathJoints(model, link)) {
+        const Joint& joint = model.joints()[j];
+        identity_factors += joint.X_PJ.isApprox(Eigen::Isometry3d::Identity(), 0.0) +
+                            joint.X_JC.isApprox(Eigen::Isometry3d::Identity(), 0.0);
+        X_WL = X_WL * JointTransform(joint, data.joint_value[j]);
+      }
+      ASSERT_TRUE(uamp::test::MatricesNear(data.X_WL[link].matrix(), X_WL.matrix(), 1e-12))
+          << "trial " << trial << ", link " << link;
+    }
+  }
+  EXPECT_GT(identity_factors, 1000);  // the skipped factors are exercised
+}
+
 TEST(Kinematics, ForwardKinematicsAlongAPathMatchesTheFullTree) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> u(-1.0, 1.0);

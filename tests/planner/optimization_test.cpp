@@ -238,6 +238,35 @@ void CheckConstraintJacobian(TrajectoryProblem* p, Rows rows, const Eigen::Vecto
     }
   };
   eval(z, &c, &J);
+  // The sparse form (what AUGLAG's callbacks use): on a zero matrix it writes the same values, and
+  // every non-zero entry lies inside a block it lists.
+  {
+    RowMajorMatrixXd sparse = RowMajorMatrixXd::Zero(m, N);
+    Eigen::VectorXd c_sparse(m);
+    std::vector<TrajectoryProblem::JacobianBlock> blocks;
+    if (eq) {
+      p->EqualityConstraints(z, c_sparse, sparse, &blocks);
+    } else {
+      p->InequalityConstraints(z, c_sparse, sparse, &blocks);
+    }
+    EXPECT_TRUE(c_sparse == c) << "values differ in the sparse form";
+    EXPECT_TRUE(sparse == J) << "largest difference " << (sparse - J).cwiseAbs().maxCoeff();
+    Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> listed =
+        Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic>::Constant(m, N, false);
+    for (const TrajectoryProblem::JacobianBlock& b : blocks) {
+      ASSERT_TRUE(b.row >= 0 && b.row < m && b.column >= 0 && b.length > 0 &&
+                  b.column + b.length <= N)
+          << "block (" << b.row << ", " << b.column << ", " << b.length << ")";
+      listed.row(b.row).segment(b.column, b.length).setConstant(true);
+    }
+    for (int r = 0; r < m; ++r) {
+      for (int i = 0; i < N; ++i) {
+        if (J(r, i) != 0.0) {
+          ASSERT_TRUE(listed(r, i)) << "entry (" << r << ", " << i << ") unlisted";
+        }
+      }
+    }
+  }
   RowMajorMatrixXd fd(m, N);
   for (int i = 0; i < N; ++i) {
     Eigen::VectorXd zp = z, zm = z;

@@ -17,8 +17,9 @@ inline Eigen::Isometry3d RandomPose(std::mt19937& rng, double scale) {
 }
 
 struct RandomTreeOptions {
-  bool with_mimic = true;           // the last movable joint mimics joint 0
-  bool with_joint_offsets = true;   // some joints get a non-identity X_JC
+  bool with_mimic = true;                // the last movable joint mimics joint 0
+  bool with_joint_offsets = true;        // some joints get a non-identity X_JC
+  bool identity_parent_offsets = false;  // every other joint gets X_PJ = identity
   std::string prefix = "l";
 };
 
@@ -35,6 +36,7 @@ inline Model RandomTree(std::mt19937& rng, int n, const RandomTreeOptions& optio
     joint.parent_link = std::uniform_int_distribution<int>(0, i - 1)(rng);
     joint.child_link = child;
     joint.X_PJ = RandomPose(rng, 0.3);
+    if (options.identity_parent_offsets && i % 2 == 0) joint.X_PJ = Eigen::Isometry3d::Identity();
     joint.X_JC = (options.with_joint_offsets && i % 3 == 0) ? RandomPose(rng, 0.2)
                                                              : Eigen::Isometry3d::Identity();
     joint.axis_J = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();

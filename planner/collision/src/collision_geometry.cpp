@@ -8,6 +8,7 @@ extern "C" {
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -88,6 +89,52 @@ void RequirePositive(double value, const char* quantity, const std::string& what
   }
 }
 
+// Each polytope's bounding box (its vertices' extent along G's axes).
+void SetPolytopeBoxes(ShapeGeometry* g) {
+  for (Polytope& p : g->polytopes) {
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (const Eigen::Vector3d& v : p.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    if (p.vertices.empty()) lo = hi = Eigen::Vector3d::Zero();
+    p.box_center = 0.5 * (lo + hi);
+    p.box_half = 0.5 * (hi - lo);
+    const int count = static_cast<int>(p.vertices.size());
+    std::vector<char> taken(count, 0);
+    p.scan_order.clear();
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          // The 6 axes and 8 diagonals, each way (the zero vector and the edge midpoints skipped).
+          const int nonzero = (dx != 0) + (dy != 0) + (dz != 0);
+          if (nonzero != 1 && nonzero != 3) continue;
+          const Eigen::Vector3d direction(dx, dy, dz);
+          int best = -1;
+          for (int i = 0; i < count; ++i) {
+            if (best < 0 || p.vertices[i].dot(direction) > p.vertices[best].dot(direction))
+              best = i;
+          }
+          if (best >= 0 && !taken[best]) {
+            taken[best] = 1;
+            p.scan_order.push_back(best);
+          }
+        }
+      }
+    }
+    for (int i = 0; i < count; ++i) {
+      if (!taken[i]) p.scan_order.push_back(i);
+    }
+    p.normal_support.clear();
+    for (const Eigen::Vector3d& normal : p.normals) {
+      double support = -std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& v : p.vertices) support = std::max(support, v.dot(normal));
+      p.normal_support.push_back(support);
+    }
+  }
+}
+
 std::shared_ptr<const ShapeGeometry> MakeMeshGeometry(const Geometry& geometry,
                                                       const std::string& what) {
   const TriangleMesh& mesh = *geometry.mesh;
@@ -136,6 +183,7 @@ std::shared_ptr<const ShapeGeometry> MakeMeshGeometry(const Geometry& geometry,
   }
   if (g->pieces.empty()) add_piece(ConvexHull(mesh.vertices));
   SetBoxFromPoints(all_points, g.get());
+  SetPolytopeBoxes(g.get());
   return g;
 }
 
@@ -287,6 +335,7 @@ std::shared_ptr<const ShapeGeometry> MakeShapeGeometry(const Geometry& geometry,
   }
   g->piece_spheres_G.push_back(g->sphere_G);
   g->piece_interior_G.push_back(Eigen::Vector3d::Zero());  // Primitives are centred on G.
+  SetPolytopeBoxes(g.get());
   return g;
 }
 

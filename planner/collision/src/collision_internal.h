@@ -28,6 +28,15 @@ struct Polytope {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3d> normals;
   std::vector<Eigen::Vector3d> directions;
+  // The vertices' bounding box along G's axes: centre and half extents.
+  Eigen::Vector3d box_center = Eigen::Vector3d::Zero();
+  Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
+  // Every vertex index once, the extreme vertices along the axes and diagonals of G first: the
+  // order in which the separating-axis test projects them, so that its partial extents are wide
+  // after a few vertices.
+  std::vector<int> scan_order;
+  // The support along each normal, max over the vertices of v·normal (the face's plane offset).
+  std::vector<double> normal_support;
 };
 
 // The FCL geometry of one Shape's Geometry, in the geometry frame G. Immutable; shared between
@@ -190,6 +199,7 @@ struct CollisionWorkspaceData {
   fcl::DistanceResultd distance_result;
 
   std::vector<Eigen::Vector3d> vertices_a, vertices_b;  // Separating-axis scratch.
+  std::vector<Eigen::Vector3d> directions_b;
   std::vector<PieceCandidate> candidates;
   std::vector<int> order;
   std::vector<double> group_best;

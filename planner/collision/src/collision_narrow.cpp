@@ -20,6 +20,7 @@
 #include <limits>
 
 #include "collision_internal.h"
+#include "uamp/model/demand.h"
 
 namespace uamp::planner::detail {
 namespace {
@@ -270,22 +271,42 @@ double SatPenetration(const Polytope& A, const Eigen::Isometry3d& X_WA, const Po
   vb.resize(B.vertices.size());
   for (std::size_t i = 0; i < va.size(); ++i) va[i] = X_WA * A.vertices[i];
   for (std::size_t i = 0; i < vb.size(); ++i) vb[i] = X_WB * B.vertices[i];
-  auto extent = [](const std::vector<Eigen::Vector3d>& v, const Eigen::Vector3d& axis, double* lo,
-                   double* hi) {
-    *lo = std::numeric_limits<double>::infinity();
-    *hi = -*lo;
-    for (const Eigen::Vector3d& p : v) {
-      const double s = p.dot(axis);
-      *lo = std::min(*lo, s);
-      *hi = std::max(*hi, s);
-    }
-  };
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3d best_axis = Eigen::Vector3d::UnitZ();
-  auto test = [&](const Eigen::Vector3d& axis) {
-    double a_lo, a_hi, b_lo, b_hi;
-    extent(va, axis, &a_lo, &a_hi);
-    extent(vb, axis, &b_lo, &b_hi);
+  // The overlaps along an axis, up = b_hi − a_lo and down = a_hi − b_lo, only grow as more
+  // vertices are projected: the two sets are scanned side by side, and once both partial overlaps
+  // reach the best depth so far the axis cannot lower it and is left (most axes of two large
+  // hulls are, after a few vertices). The axes that can are projected in full, so the result is
+  // that of the full scan of every axis.
+  // Along a polytope's own face normal its support is known in advance (the face's plane offset,
+  // moved with the polytope): a lower bound on a_hi or b_hi from the start, less a margin far above
+  // the rounding of either computation, so that a face that leaves the other polytope deep on its
+  // inner side is left after a few vertices instead of a scan for the face's own vertices.
+  constexpr double kSupportMargin = 1e-9;
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  const std::size_t na = va.size(), nb = vb.size();
+  UAMP_DEMAND(A.scan_order.size() == na && B.scan_order.size() == nb, "polytope scan order");
+  UAMP_DEMAND(
+      A.normal_support.size() == A.normals.size() && B.normal_support.size() == B.normals.size(),
+      "polytope normal supports");
+  auto test = [&](const Eigen::Vector3d& axis, double a_hi_bound, double b_hi_bound) {
+    double a_lo = std::numeric_limits<double>::infinity(), a_hi = -a_lo;
+    double b_lo = a_lo, b_hi = a_hi;
+    for (std::size_t i = 0; i < std::max(na, nb); ++i) {
+      if (i < na) {
+        const double s = va[A.scan_order[i]].dot(axis);
+        a_lo = std::min(a_lo, s);
+        a_hi = std::max(a_hi, s);
+      }
+      if (i < nb) {
+        const double s = vb[B.scan_order[i]].dot(axis);
+        b_lo = std::min(b_lo, s);
+        b_hi = std::max(b_hi, s);
+      }
+      if (std::max(b_hi, b_hi_bound) - a_lo >= best && std::max(a_hi, a_hi_bound) - b_lo >= best) {
+        return;
+      }
+    }
     const double up = b_hi - a_lo;    // Push A along +axis.
     const double down = a_hi - b_lo;  // Push A along −axis.
     if (std::min(up, down) < best) {
@@ -293,14 +314,24 @@ double SatPenetration(const Polytope& A, const Eigen::Isometry3d& X_WA, const Po
       best_axis = up <= down ? axis : Eigen::Vector3d(-axis);
     }
   };
-  for (const Eigen::Vector3d& normal : A.normals) test(X_WA.linear() * normal);
-  for (const Eigen::Vector3d& normal : B.normals) test(X_WB.linear() * normal);
+  for (std::size_t f = 0; f < A.normals.size(); ++f) {
+    const Eigen::Vector3d axis = X_WA.linear() * A.normals[f];
+    test(axis, A.normal_support[f] + X_WA.translation().dot(axis) - kSupportMargin, -inf);
+  }
+  for (std::size_t f = 0; f < B.normals.size(); ++f) {
+    const Eigen::Vector3d axis = X_WB.linear() * B.normals[f];
+    test(axis, -inf, B.normal_support[f] + X_WB.translation().dot(axis) - kSupportMargin);
+  }
+  // B's edge directions in the world, once (not once per edge of A).
+  std::vector<Eigen::Vector3d>& db_W = ws->directions_b;
+  db_W.resize(B.directions.size());
+  for (std::size_t i = 0; i < db_W.size(); ++i) db_W[i] = X_WB.linear() * B.directions[i];
   for (const Eigen::Vector3d& da : A.directions) {
     const Eigen::Vector3d da_W = X_WA.linear() * da;
-    for (const Eigen::Vector3d& db : B.directions) {
-      const Eigen::Vector3d cross = da_W.cross(X_WB.linear() * db);
+    for (const Eigen::Vector3d& db : db_W) {
+      const Eigen::Vector3d cross = da_W.cross(db);
       const double length = cross.norm();
-      if (length > 1e-9) test(cross / length);
+      if (length > 1e-9) test(cross / length, -inf, -inf);
     }
   }
   const Eigen::Vector3d& n = best_axis;

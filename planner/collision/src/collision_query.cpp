@@ -401,6 +401,48 @@ void EvaluatePiece(const CollisionWorldData& d, const std::vector<Eigen::Isometr
   out->status = DistanceStatus::kFallback;
 }
 
+// A lower bound on the signed distance of a piece pair of a shape with several convex pieces (an
+// imported mesh), from the pieces' boxes: a piece lies in its box, so along any axis u the pieces
+// are at least |Δc·u| − r_A(u) − r_B(u) apart (r the boxes' projected half widths) and, when
+// they overlap, penetrate by at most the boxes' overlap there — a penetration depth is at most the
+// overlap along every direction. The bound over the six face axes. Bounding spheres bound nothing
+// among pieces that overlap (hulls of a concave part, and the robot inside them): these boxes
+// leave the GJK or separating-axis evaluation to the pieces that can be the closest. −∞ for
+// single-piece pairs, where the shape-level box test already ran.
+double PieceBoxBound(const CollisionWorldData& d, const PieceCandidate& c,
+                     const CollisionWorkspaceData& ws) {
+  const MovingShape& ma = d.moving_shapes[c.moving_shape_a];
+  const ShapeGeometry& a = *ma.geometry;
+  const ShapeGeometry* b = nullptr;
+  const Eigen::Isometry3d* X_WB = nullptr;
+  if (c.self) {
+    b = d.moving_shapes[c.other_shape].geometry.get();
+    X_WB = &ws.X_WG[c.other_shape];
+  } else {
+    b = d.static_shapes[c.other_shape].geometry.get();
+    X_WB = &d.static_shapes[c.other_shape].X_WG;
+  }
+  if (a.polytopes.size() <= 1 && b->polytopes.size() <= 1) {
+    return -std::numeric_limits<double>::infinity();
+  }
+  const Eigen::Isometry3d& X_WA = ws.X_WG[c.moving_shape_a];
+  const detail::Polytope& pa = a.polytopes[c.piece_a];
+  const detail::Polytope& pb = b->polytopes[c.piece_b];
+  const Eigen::Matrix3d R_A = X_WA.linear();
+  const Eigen::Matrix3d R_B = X_WB->linear();
+  const Eigen::Vector3d delta = Apply(*X_WB, pb.box_center) - Apply(X_WA, pa.box_center);
+  double bound = -std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector3d u = k < 3 ? Eigen::Vector3d(R_A.col(k)) : Eigen::Vector3d(R_B.col(k - 3));
+    const Eigen::Vector3d ua = R_A.transpose() * u;
+    const Eigen::Vector3d ub = R_B.transpose() * u;
+    const double reach = pa.box_half.dot(ua.cwiseAbs()) + pb.box_half.dot(ub.cwiseAbs());
+    bound = std::max(bound, std::abs(delta.dot(u)) - reach);
+  }
+  // (Less a hair for rounding: the bound must never exceed the distance evaluated.)
+  return bound - a.radius - b->radius - 1e-9;
+}
+
 bool PairLess(const DistancePair& x, const DistancePair& y) {
   return std::tie(x.link_a, x.b.body, x.b.link, x.shape_a, x.shape_b, x.piece_a, x.piece_b) <
          std::tie(y.link_a, y.b.body, y.b.link, y.shape_a, y.shape_b, y.piece_a, y.piece_b);
@@ -489,6 +531,7 @@ double MinDistance(const CollisionWorld& world, const std::vector<Eigen::Isometr
     const PieceCandidate& c = ws.candidates[ws.order.back()];
     ws.order.pop_back();
     if (c.lower_bound >= best) break;  // No later pair can be closer.
+    if (PieceBoxBound(d, c, ws) >= best) continue;
     EvaluatePiece(d, X_WL, c, &ws, &pair);
     if (pair.distance < best) {
       best = pair.distance;
@@ -533,6 +576,7 @@ bool SignedDistances(const CollisionWorld& world, const std::vector<Eigen::Isome
       for (; i < ws.order.size() && ws.candidates[ws.order[i]].group == group; ++i) {
         const PieceCandidate& c = ws.candidates[ws.order[i]];
         if (c.lower_bound >= best) continue;
+        if (PieceBoxBound(d, c, ws) >= best) continue;
         EvaluatePiece(d, X_WL, c, &ws, &pair);
         if (pair.distance < best) {
           best = pair.distance;

@@ -29,27 +29,66 @@ double JointValue(const Model& model, const Joint& joint, const Eigen::Ref<const
   return 0.0;
 }
 
+// True when X is exactly the identity (the common X_JC of URDF joints, and X_PJ of the virtual
+// base's joints).
+bool IsIdentity(const Eigen::Isometry3d& X) {
+  const double* a = X.data();
+  for (int c = 0; c < 4; ++c) {
+    for (int r = 0; r < 3; ++r) {
+      if (a[4 * c + r] != (r == c ? 1.0 : 0.0)) return false;
+    }
+  }
+  return true;
+}
+
+// X_AC = X_AB · X_BC, with the very expressions of Eigen's Isometry product (so the same
+// arithmetic, coefficient for coefficient), written straight into the output.
+void Compose(const Eigen::Isometry3d& X_AB, const Eigen::Isometry3d& X_BC,
+             Eigen::Isometry3d* X_AC) {
+  X_AC->linear() = X_AB.linear() * X_BC.linear();
+  X_AC->translation() = X_AB.linear() * X_BC.translation() + X_AB.translation();
+  X_AC->makeAffine();
+}
+
 // The pose of joint j's child link from its parent link's (already computed) pose and the joint's
-// value; the joint's world axis and origin.
+// value; the joint's world axis and origin. X_WC = X_WP · X_PJ · M(q) · X_JC, evaluated left to
+// right; a factor that is exactly the identity (or, for a rotation, a translation part that is
+// exactly zero) is skipped: multiplying by it returns the other factor unchanged (up to the sign
+// of a zero), so the poses are those of the full product at a fraction of its cost.
 void UpdateJoint(const Joint& joint, int j, double value, KinematicsData* data) {
-  const Eigen::Isometry3d X_WJ0 = data->X_WL[joint.parent_link] * joint.X_PJ;
+  Eigen::Isometry3d& X_WC = data->X_WL[joint.child_link];
+  const Eigen::Isometry3d& X_WP = data->X_WL[joint.parent_link];
+  const bool moves = joint.type != JointType::kFixed;
+  const bool child_offset = !IsIdentity(joint.X_JC);
+  // X_WM = X_WP · X_PJ · M(q), built in X_WC unless X_JC still follows.
+  Eigen::Isometry3d scratch;
+  Eigen::Isometry3d& X_WM = child_offset ? scratch : X_WC;
+  Eigen::Isometry3d X_WJ0_storage;
+  const Eigen::Isometry3d* X_WJ0 = &X_WP;
+  if (!IsIdentity(joint.X_PJ)) {
+    Compose(X_WP, joint.X_PJ, moves ? &X_WJ0_storage : &X_WM);
+    X_WJ0 = moves ? &X_WJ0_storage : &X_WM;
+  } else if (!moves) {
+    X_WM = X_WP;
+  }
   // The joint's axis and origin do not move with its own motion (rotation about the axis, or
   // translation along it).
-  data->axis_W[j] = X_WJ0.linear() * joint.axis_J;
-  data->p_WJ[j] = X_WJ0.translation();
-  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-  switch (joint.type) {
-    case JointType::kFixed:
-      break;
-    case JointType::kRevolute:
-    case JointType::kContinuous:
-      motion.linear() = Eigen::AngleAxisd(value, joint.axis_J).toRotationMatrix();
-      break;
-    case JointType::kPrismatic:
+  data->axis_W[j] = X_WJ0->linear() * joint.axis_J;
+  data->p_WJ[j] = X_WJ0->translation();
+  if (moves) {
+    Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+    if (joint.type == JointType::kPrismatic) {
       motion.translation() = joint.axis_J * value;
-      break;
+      X_WM.linear() = X_WJ0->linear();
+      X_WM.translation() = X_WJ0->linear() * motion.translation() + X_WJ0->translation();
+    } else {  // revolute, continuous: M(q) has no translation
+      motion.linear() = Eigen::AngleAxisd(value, joint.axis_J).toRotationMatrix();
+      X_WM.linear() = X_WJ0->linear() * motion.linear();
+      X_WM.translation() = X_WJ0->translation();
+    }
+    X_WM.makeAffine();
   }
-  data->X_WL[joint.child_link] = X_WJ0 * motion * joint.X_JC;
+  if (child_offset) Compose(X_WM, joint.X_JC, &X_WC);
 }
 
 }  // namespace

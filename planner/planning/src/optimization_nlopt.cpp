@@ -26,7 +26,38 @@ struct CallbackData {
   double objective_scale = 1.0;
   Eigen::VectorXd c_eq;
   RowMajorMatrixXd jacobian_eq;
+  // AUGLAG (with L-BFGS) hands both constraint callbacks one gradient buffer of its own, which
+  // nothing but these callbacks writes, for the whole solve. The constraint rows are sparse (a
+  // waypoint's n columns, or a segment's 2n), so instead of clearing the whole m × N buffer at
+  // every evaluation only the blocks the previous call wrote are cleared. Any other buffer, or the
+  // other algorithms (whose buffers are their own working storage), get the whole buffer cleared.
+  bool reuse_gradient_buffer = false;
+  const double* gradient_buffer = nullptr;  // the buffer `written` describes
+  std::size_t zero_extent = 0;              // entries of it known to be zero outside `written`
+  std::vector<TrajectoryProblem::JacobianBlock> written;
 };
+
+// Makes the m × n row-major gradient buffer `grad` all zero and returns the list the constraint
+// function is to append its non-zero blocks to (null: the function clears the matrix itself).
+std::vector<TrajectoryProblem::JacobianBlock>* PrepareJacobian(CallbackData* d, double* grad,
+                                                               unsigned m, unsigned n) {
+  if (!d->reuse_gradient_buffer) return nullptr;
+  const std::size_t size = static_cast<std::size_t>(m) * n;
+  if (grad != d->gradient_buffer) {
+    d->gradient_buffer = grad;
+    d->zero_extent = 0;
+    d->written.clear();
+  }
+  for (const TrajectoryProblem::JacobianBlock& b : d->written) {
+    std::fill_n(grad + static_cast<std::size_t>(b.row) * n + b.column, b.length, 0.0);
+  }
+  d->written.clear();
+  if (size > d->zero_extent) {
+    std::fill(grad + d->zero_extent, grad + size, 0.0);
+    d->zero_extent = size;
+  }
+  return &d->written;
+}
 
 void PollCancel(CallbackData* d) {
   if (d->cancel && d->cancel->load(std::memory_order_relaxed) && !d->cancelled) {
@@ -52,7 +83,7 @@ void EqualityCallback(unsigned m, double* result, unsigned n, const double* x, d
   const Eigen::Map<const Eigen::VectorXd> z(x, n);
   Eigen::Map<Eigen::VectorXd> c(result, m);
   Eigen::Map<RowMajorMatrixXd> J(grad, grad ? m : 0, grad ? n : 0);
-  d->problem->EqualityConstraints(z, c, J);
+  d->problem->EqualityConstraints(z, c, J, grad ? PrepareJacobian(d, grad, m, n) : nullptr);
 }
 
 void InequalityCallback(unsigned m, double* result, unsigned n, const double* x, double* grad,
@@ -87,7 +118,8 @@ void InequalityCallback(unsigned m, double* result, unsigned n, const double* x,
   Eigen::Map<Eigen::VectorXd> c(result + offset, m_in);
   Eigen::Map<RowMajorMatrixXd> J(grad ? grad + static_cast<std::size_t>(offset) * n : nullptr,
                                  grad ? m_in : 0, grad ? n : 0);
-  p.InequalityConstraints(z, c, J);
+  // (offset > 0 only for CCSAQ, which never reuses its buffer.)
+  p.InequalityConstraints(z, c, J, grad && offset == 0 ? PrepareJacobian(d, grad, m, n) : nullptr);
 }
 
 // Owns an nlopt_opt.
@@ -182,6 +214,7 @@ SolveReport SolveTrajectoryProblem(TrajectoryProblem* problem,
     data.cancel = cancel;
     data.opt = outer.opt;
     data.equalities_as_inequalities = equalities_as_inequalities;
+    data.reuse_gradient_buffer = algorithm == NLOPT_AUGLAG;
     data.objective_scale = objective_scale;
     // Half the allowed chain error: the band must have an interior for CCSA's conservative steps.
     data.equality_band = 0.5 * options.max_chain_error;

@@ -418,7 +418,8 @@ int TrajectoryProblem::num_equality_constraints() const {
 
 void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
                                             Eigen::Ref<Eigen::VectorXd> c,
-                                            Eigen::Ref<RowMajorMatrixXd> jacobian) {
+                                            Eigen::Ref<RowMajorMatrixXd> jacobian,
+                                            std::vector<JacobianBlock>* written) {
   const int m = num_equality_constraints();
   UAMP_DEMAND(c.size() == m, "equality constraint vector size");
   const bool want_jacobian = jacobian.size() > 0;
@@ -426,7 +427,7 @@ void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::Vector
               "equality Jacobian size");
   if (m == 0) return;
   Update(z);
-  if (want_jacobian) jacobian.setZero();
+  if (want_jacobian && !written) jacobian.setZero();
   const int k = static_cast<int>(chain_axes_.size());
   for (int t = 1; t < num_waypoints_; ++t) {
     const WaypointCache& w = *cache_[t];
@@ -435,6 +436,7 @@ void TrajectoryProblem::EqualityConstraints(const Eigen::Ref<const Eigen::Vector
       c[row] = w.chain_h[chain_axes_[j]];
       if (want_jacobian) {
         jacobian.row(row).segment((t - 1) * n_, n_) = w.chain_J.row(chain_axes_[j]);
+        if (written) written->push_back({row, (t - 1) * n_, n_});
       }
     }
   }
@@ -458,7 +460,8 @@ double TrajectoryProblem::StepLimitValue(const StepLimitRow& row,
 
 void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
                                               Eigen::Ref<Eigen::VectorXd> c,
-                                              Eigen::Ref<RowMajorMatrixXd> jacobian) {
+                                              Eigen::Ref<RowMajorMatrixXd> jacobian,
+                                              std::vector<JacobianBlock>* written) {
   const int m = num_inequality_constraints();
   UAMP_DEMAND(c.size() == m, "inequality constraint vector size");
   const bool want_jacobian = jacobian.size() > 0;
@@ -466,7 +469,10 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
               "inequality Jacobian size");
   if (m == 0) return;
   Update(z);
-  if (want_jacobian) jacobian.setZero();
+  if (want_jacobian && !written) jacobian.setZero();
+  auto note = [&](int row, int column, int length) {
+    if (written) written->push_back({row, column, length});
+  };
   int row = 0;
   const int last = (num_waypoints_ - 2) * n_;  // column of x_{T−1}
   for (const GoalRow& g : goal_rows_) {
@@ -476,6 +482,7 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
     if (want_jacobian) {
       jacobian.row(row).segment(last, n_) =
           (e.transpose() * goal_jacobian_[g.target].middleRows<3>(offset)) / g.radius;
+      note(row, last, n_);
     }
     ++row;
   }
@@ -486,14 +493,17 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
       if (want_jacobian) {
         if (p.fraction == 0.0) {
           jacobian.row(row).segment((p.step - 1) * n_, n_) = p.row_gradients.col(j).transpose();
+          note(row, (p.step - 1) * n_, n_);
         } else {
           // x(s) = (1 − s) x_t + s x_{t+1}.
           if (p.step >= 1) {
             jacobian.row(row).segment((p.step - 1) * n_, n_) =
                 (1.0 - p.fraction) * p.row_gradients.col(j).transpose();
+            note(row, (p.step - 1) * n_, n_);
           }
           jacobian.row(row).segment(p.step * n_, n_) =
               p.fraction * p.row_gradients.col(j).transpose();
+          note(row, p.step * n_, n_);
         }
       }
       ++row;
@@ -506,14 +516,23 @@ void TrajectoryProblem::InequalityConstraints(const Eigen::Ref<const Eigen::Vect
       if (s.kind == StepLimitRow::Kind::kVelocity) {
         const double g = (WaypointValue(z, t + 1, i) - WaypointValue(z, t, i)) / max_step_;
         jacobian(row, t * n_ + i) += g;
-        if (t >= 1) jacobian(row, (t - 1) * n_ + i) -= g;
+        note(row, t * n_ + i, 1);
+        if (t >= 1) {
+          jacobian(row, (t - 1) * n_ + i) -= g;
+          note(row, (t - 1) * n_ + i, 1);
+        }
       } else {
         const double g = (WaypointValue(z, t + 1, i) - 2.0 * WaypointValue(z, t, i) +
                           WaypointValue(z, t - 1, i)) /
                          max_step_change_;
         jacobian(row, t * n_ + i) += g;
         jacobian(row, (t - 1) * n_ + i) -= 2.0 * g;
-        if (t >= 2) jacobian(row, (t - 2) * n_ + i) += g;
+        note(row, t * n_ + i, 1);
+        note(row, (t - 1) * n_ + i, 1);
+        if (t >= 2) {
+          jacobian(row, (t - 2) * n_ + i) += g;
+          note(row, (t - 2) * n_ + i, 1);
+        }
       }
     }
     ++row;

@@ -333,19 +333,33 @@ class TrajectoryProblem {
   /// The objective; `gradient` (size num_variables, or size 0 to skip) receives its gradient.
   double Objective(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> gradient);
 
+  /// A run of a constraint Jacobian's row that may hold non-zero entries: `length` columns from
+  /// `column` in row `row`.
+  struct JacobianBlock {
+    int row = 0;
+    int column = 0;
+    int length = 0;
+  };
+
   /// Equality constraints c(z) = 0 (the closed chain's weighted residual, per waypoint t ≥ 1).
   int num_equality_constraints() const;
   /// Fills c (size num_equality_constraints) and, unless it is 0 × 0, the Jacobian
-  /// (num_equality_constraints × num_variables).
-  void EqualityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> c,
-                           Eigen::Ref<RowMajorMatrixXd> jacobian);
+  /// (num_equality_constraints × num_variables). With `written` (may be null), the Jacobian must
+  /// be all zero on entry and only the entries inside the blocks appended to `written` are
+  /// written (the rows are sparse: a caller that keeps the matrix can clear just those blocks for
+  /// the next call instead of the whole matrix); without it, every entry is written.
+  void EqualityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
+                           Eigen::Ref<Eigen::VectorXd> c, Eigen::Ref<RowMajorMatrixXd> jacobian,
+                           std::vector<JacobianBlock>* written = nullptr);
   /// Inequality constraints c(z) ≤ 0: goal rows, then the clearance rows of every clearance point
   /// (waypoints t ≥ 1, then segment points; per point one row per tracked pair and one for all
   /// other pairs), then the enabled step-limit rows. The count changes only in RelaxToSeed,
   /// TrackClearancePairs, AddSegmentClearance and the Enable… calls.
   int num_inequality_constraints() const;
+  /// `written` as for EqualityConstraints.
   void InequalityConstraints(const Eigen::Ref<const Eigen::VectorXd>& z,
-                             Eigen::Ref<Eigen::VectorXd> c, Eigen::Ref<RowMajorMatrixXd> jacobian);
+                             Eigen::Ref<Eigen::VectorXd> c, Eigen::Ref<RowMajorMatrixXd> jacobian,
+                             std::vector<JacobianBlock>* written = nullptr);
   /// A readable name of an equality or inequality row, for messages ("chain t=4 rz", "goal pose 0
   /// position", "clearance t=7: gen1_rotor — pillar", "velocity t=3 x[5]").
   std::string EqualityName(int row) const;
