@@ -93,7 +93,8 @@ std::string StartStateDifferences(const planner::WorldState& expected,
   const int n = static_cast<int>(std::min(expected.objects.size(), world.X_WO.size()));
   for (int i = 0; i < n; ++i) {
     const planner::ObjectState& object = expected.objects[i];
-    if (!object.movable) continue;
+    const bool articulated = object.model->num_positions() > 0;
+    if (!object.movable && !articulated) continue;
     // A held object goes where the hand goes (within the tracking error): the grasp is checked.
     const bool held = !expected_held.empty() && object.name == expected_held &&
                       world.held_object == expected_held;
@@ -101,7 +102,8 @@ std::string StartStateDifferences(const planner::WorldState& expected,
     const double moved = (X_WO.translation() - world.X_WO[i].translation()).norm();
     const double turned =
         Eigen::AngleAxisd(X_WO.linear().transpose() * world.X_WO[i].linear()).angle();
-    if (!held && (moved > kStartPositionTolerance || turned > kStartAngleTolerance)) {
+    if (object.movable && !held &&
+        (moved > kStartPositionTolerance || turned > kStartAngleTolerance)) {
       found.push_back("'" + object.name + "' is " + Mm(moved) + " and " + Num(turned) +
                       " rad from where the plan expects it");
     }

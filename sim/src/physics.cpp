@@ -1012,7 +1012,9 @@ PhysicsWorld::PhysicsWorld(const planner::SceneInstance& scene, const PhysicsOpt
     s.instances.push_back(std::move(instance));
     ModelInstance& inst = s.instances.back();
     const bool articulated = model.num_positions() > 0;
-    const bool all_static = !object.movable;
+    // A fixed object is static; one with joints keeps them (it can still be operated: its root is
+    // static like every articulated object's).
+    const bool all_static = !object.movable && !articulated;
     s.BuildInstance(&inst, index, object.X_P_root,
                     all_static ? q : Eigen::VectorXd::Zero(model.num_positions()), articulated,
                     all_static, {}, {});

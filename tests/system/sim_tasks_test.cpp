@@ -13,6 +13,8 @@
 #include <thread>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "test_util.h"
 #include "uamp/planner/task_planner.h"
 #include "uamp/proto/sim_json.h"
@@ -149,6 +151,25 @@ TEST(DrawerTask, SucceedsPhysicallyWithNoiseAndDelay) {
 // square bore that fits the screw, its contact at the seat, and a chamfered mouth, and the
 // reference is carried 4 mm past the seat before the release (pressing the bulb onto the contact). Checked: seated (within the
 // tolerance, on the simulated state), the roll back holds, every step within 2 cm / 2° RMSE.
+// An operated object marked fixed (proto/README.md: it cannot be carried, but its joints can be
+// operated) keeps its joints in the simulator: the cabinet task with "fixed": true on the cabinet
+// flies as the unmarked one does.
+TEST(FixedOperatedObject, KeepsItsJointsAndFlies) {
+  nlohmann::json document =
+      nlohmann::json::parse(test::ReadFile(test::SourceDir() + "/examples/cabinet.json"));
+  for (nlohmann::json& object : document["scene"]) {
+    if (object["name"] == "cabinet") object["fixed"] = true;
+  }
+  const proto::TaskParseResult parsed = proto::ParseTask(
+      document.dump(), proto::TaskFileContext(test::SourceDir() + "/examples/cabinet.json"));
+  ASSERT_TRUE(parsed.ok()) << proto::FormatProblems(parsed.problems);
+  const planner::PlanResult plan = planner::PlanTask(*parsed.task);
+  ASSERT_EQ(plan.status, planner::PlanStatus::kSuccess) << plan.message;
+  const SimulationResult r = Simulate(*parsed.task, plan);
+  Report(r, "cabinet fixed");
+  EXPECT_EQ(r.status, SimulationStatus::kSuccess) << r.message;
+}
+
 TEST(BulbTask, SucceedsPhysicallyWithNoiseAndDelay) {
   const Planned& p = PlannedTask("bulb");
   ASSERT_EQ(p.plan.status, planner::PlanStatus::kSuccess) << p.plan.message;
