@@ -71,8 +71,11 @@ TEST(Generator, EveryFamilyWritesValidDocumentsPlacedAnywhereAndTurned) {
       EXPECT_EQ(task.planner.seed, seed);
       EXPECT_FALSE(task.steps.empty());
       EXPECT_FALSE(generated.description.empty());
+      // Each rejection names the rule: a clearance, or the planner's start check.
       for (const std::string& reason : generated.rejections) {
-        EXPECT_NE(reason.find(" m from "), std::string::npos) << reason;
+        EXPECT_TRUE(reason.find(" m from ") != std::string::npos ||
+                    reason.rfind("the start is invalid: ", 0) == 0)
+            << reason;
       }
       rejections += static_cast<int>(generated.rejections.size());
       // The document parses back to a valid task.
@@ -112,6 +115,26 @@ TEST(Generator, AnUnknownFamilyOrAMissingTemplateIsAnErrorNotAThrow) {
     EXPECT_FALSE(task.task);
     EXPECT_NE(task.error.find("template"), std::string::npos) << task.error;
   }
+}
+
+// Every generated start passes the planner's start check (a start drawn with a rotor in the
+// PartNet door's frame is redrawn), and the check names what a bad start touches.
+TEST(Generator, StartsPassThePlannersStartCheck) {
+  for (const char* family : kGeneratedFamilies) {
+    for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+      const GeneratedTask g = GenerateTask(Templates(), family, seed);
+      ASSERT_TRUE(g.task) << family << " " << seed << ": " << g.error;
+      EXPECT_EQ(StartProblem(*g.task), "") << family << " " << seed;
+    }
+  }
+  std::optional<Task> door = Templates().partnet_door;
+  ASSERT_TRUE(door);
+  EXPECT_EQ(StartProblem(*door), "");
+  // The start moved into the door's frame.
+  door->start.X_WB.translation() = door->scene[1].X_WO.translation();
+  const std::string problem = StartProblem(*door);
+  EXPECT_NE(problem.find("collision"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("door/"), std::string::npos) << problem;
 }
 
 TEST(Generator, FailureGroupsReplaceNumbers) {

@@ -8,7 +8,11 @@
 
 #include "scene_parts.h"
 #include "uamp/bench/benchmark.h"
+#include "uamp/collision/checker.h"
+#include "uamp/collision/collision.h"
 #include "uamp/model/task_transform.h"
+#include "uamp/model/world.h"
+#include "uamp/model_io/scene.h"
 
 namespace uamp::planner {
 
@@ -357,6 +361,10 @@ GeneratedTask GenerateTask(const GeneratorTemplates& templates, const std::strin
         GotoLayout(layout, draw);
         break;
     }
+    if (layout.rejection.empty()) {
+      if (const std::string problem = StartProblem(layout.task); !problem.empty())
+        layout.Reject("the start is invalid: " + problem);
+    }
     if (!layout.rejection.empty()) {
       out.rejections.push_back(layout.rejection);
       continue;
@@ -378,6 +386,27 @@ GeneratedTask GenerateTask(const GeneratorTemplates& templates, const std::strin
   out.error = "every one of " + std::to_string(kMaxLayoutDraws) +
               " layouts was rejected (the first: " + out.rejections.front() + ")";
   return out;
+}
+
+std::string StartProblem(const Task& task) {
+  try {
+    const SceneInstance scene = InstantiateScene(task);
+    auto vkc = std::make_shared<const Vkc>(BuildVkc(scene.start, scene.robot));
+    std::vector<StaticBody> statics;
+    for (int i = 0; i < static_cast<int>(scene.start.objects.size()); ++i) {
+      const ObjectState& o = scene.start.objects[i];
+      statics.push_back(MakeStaticBody(o.name, *o.model, ObjectRootPose(scene.start, i), o.q));
+    }
+    CollisionWorldOptions options;
+    options.safety_margin = task.planner.safety_distance;
+    options.allow_overlaps_at_reference = false;
+    options.allowed_pairs = RobotAllowedPairs(scene.robot);
+    CollisionWorld world(vkc->shared_model(), std::move(statics), options);
+    const ConfigurationChecker checker(vkc, std::move(world));
+    return checker.Explain(CurrentConfiguration(scene.start, *vkc));
+  } catch (const std::exception& e) {
+    return e.what();
+  }
 }
 
 std::string FailureGroup(const std::string& message) {

@@ -20,9 +20,10 @@
 ///   and goal heights and headings drawn.
 ///
 /// A layout is drawn, checked against the family's rules (clearances between the robot's start,
-/// the objects, the goals and the obstacles) and redrawn when a rule fails: every rejection is
-/// kept with its reason. Generation is pure: the same templates, family and seed give the same
-/// task.
+/// the objects, the goals and the obstacles; and the planner's own check of the start pose: no
+/// robot link within the safety distance of a scene object) and redrawn when a rule fails: every
+/// rejection is kept with its reason. Generation is pure: the same templates, family and seed give
+/// the same task.
 ///
 /// Frames: W the world, L a family's layout frame (z up, both); metres and radians.
 
@@ -79,6 +80,11 @@ GeneratedTask GenerateTask(const GeneratorTemplates& templates, const std::strin
 /// The k-th task (0-based) of a generated suite of first seed `seed`: family k mod 5, seed
 /// seed + k / 5 (so every family gets consecutive seeds).
 GeneratedTask GenerateSuiteTask(const GeneratorTemplates& templates, std::uint32_t seed, int k);
+
+/// Why the robot's start pose in `task` is not valid for the planner ("" when it is): a robot link
+/// within the task's safety distance of a scene object, or a start joint out of its limits; the
+/// check the planner makes before the first step, which the generator's layouts must pass.
+std::string StartProblem(const Task& task);
 
 /// `message` with each number replaced by '#' (cut after 160 characters), so that alike failures
 /// group together in a summary.
