@@ -3,6 +3,7 @@
 uamp_add_module(model
   SOURCES
     src/math.cpp
+    src/geometry_box.cpp
     src/model.cpp
     src/kinematics.cpp
     src/vkc.cpp

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "ode_runtime.h"
+#include "uamp/model/geometry_box.h"
 #include "uamp/model/kinematics.h"
 #include "uamp/model/math.h"
 #include "uamp/model_io/scene.h"
@@ -22,6 +23,10 @@ using planner::JointType;
 using planner::Model;
 
 constexpr double kMinBodyMass = 1e-3;     // [kg] for groups without inertia (pure frames).
+// [kg/m³] A link group without <inertial> (imported assets often have none) gets the mass of its
+// collision geometry's bounding box filled at this density (wood, fibreboard), not 1 g: a door leaf
+// of 1 g against dozens of convex contact pieces spins up to thousands of rad/s when touched.
+constexpr double kUnknownDensity = 500.0;
 constexpr double kMinBodyInertia = 1e-7;  // [kg·m²]
 constexpr int kMaxContactFeedback = 512;
 constexpr double kSleepSpeed = 1e-3;  // [m/s] and [rad/s]: a resting scene object falls asleep...
@@ -277,6 +282,33 @@ struct PhysicsWorld::Impl {
 
   // Builds the bodies and geoms of one model placed at configuration q (link poses `data`), and its
   // joints. Static links (static_root: the root's group; all_static: every link) become body-less geoms.
+  // The mass of link group gi of `instance` when none of its links has an inertial: its collision
+  // geometry's bounding box (in the group root's frame) filled at kUnknownDensity, a solid box's
+  // inertia, at least kMinBodyMass; a 1 cm sphere of kMinBodyMass when it has no collision geometry
+  // either (a pure frame).
+  static void MassFromCollisionBox(const Model& model, const ModelInstance& instance, int gi,
+                                   dMass* total) {
+    Eigen::AlignedBox3d box;
+    for (int l = 0; l < model.num_links(); ++l) {
+      if (instance.group_of_link[l] != gi) continue;
+      for (const planner::Shape& shape : model.link(l).collisions) {
+        const Eigen::AlignedBox3d g = planner::GeometryBox_G(shape.geometry);
+        if (g.isEmpty()) continue;
+        const Eigen::Isometry3d X = instance.X_Root_L[l] * shape.X_LG;
+        for (int c = 0; c < 8; ++c) box.extend(X * g.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+      }
+    }
+    if (box.isEmpty()) {
+      dMassSetSphereTotal(total, kMinBodyMass, 0.01);
+      return;
+    }
+    const Eigen::Vector3d size = box.sizes().cwiseMax(1e-3);
+    const double mass = std::max(kMinBodyMass, kUnknownDensity * size.prod());
+    dMassSetBoxTotal(total, mass, size.x(), size.y(), size.z());
+    const Eigen::Vector3d c = box.center();
+    dMassTranslate(total, c.x(), c.y(), c.z());
+  }
+
   void BuildInstance(ModelInstance* instance, int instance_index, const Eigen::Isometry3d& X_WR,
                      const Eigen::VectorXd& q_build, bool static_root, bool all_static,
                      const std::vector<int>& ring_links, const std::vector<int>& hand_links,
@@ -337,9 +369,7 @@ struct PhysicsWorld::Impl {
           dMassTranslate(&m, c.x(), c.y(), c.z());
           dMassAdd(&total, &m);
         }
-        if (total.mass < kMinBodyMass) {
-          dMassSetSphereTotal(&total, kMinBodyMass, 0.01);
-        }
+        if (total.mass < kMinBodyMass) MassFromCollisionBox(model, *instance, gi, &total);
         const Eigen::Vector3d c(total.c[0], total.c[1], total.c[2]);
         dMassTranslate(&total, -c.x(), -c.y(), -c.z());
         g.X_RootBody = Eigen::Isometry3d::Identity();

@@ -173,5 +173,29 @@ TEST_P(GeneratedFlight, OneOfTheFirstThreeTasksOfTheFamilyPlansAndFlies) {
 INSTANTIATE_TEST_SUITE_P(Families, GeneratedFlight,
                          ::testing::Values("cabinet", "drawer", "tables", "goto"));
 
+// The PartNet door's links have no <inertial>: the simulator gives each such link group the mass of
+// its collision box (sim/README.md), so the leaf does not spin up when the robot touches it (with
+// 1 g it reached ~3,600 rad/s in generated PartNet tasks 3 and 4 and the simulation diverged).
+// The flight itself may still fail (flyability, issue 21 item 5); the door must not diverge.
+TEST(GeneratedPartnet, TheTouchedDoorDoesNotDiverge) {
+  for (std::uint32_t seed : {3u, 4u}) {
+    const GeneratedTask generated = GenerateTask(Templates(), "partnet", seed);
+    ASSERT_TRUE(generated.task) << generated.error;
+    const Task& task = *generated.task;
+    PlanResult plan;
+    {
+      const ThreadOmplSeeds seeds(task.planner.seed);
+      plan = PlanTask(task);
+    }
+    ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
+    const sim::SimulationResult flight = sim::Simulate(task, plan);
+    // (A runaway of the vehicle is also kDiverged; what must not happen is the door's own bodies
+    // diverging.)
+    const bool door_diverged = flight.status == sim::SimulationStatus::kDiverged &&
+                               flight.message.find("'door/") != std::string::npos;
+    EXPECT_FALSE(door_diverged) << "seed " << seed << ": " << flight.message;
+  }
+}
+
 }  // namespace
 }  // namespace uamp::planner

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "uamp/model/geometry_box.h"
 #include "uamp/model/kinematics.h"
 #include "uamp/model/world.h"
 #include "uamp/model_io/scene.h"
@@ -40,33 +41,6 @@ std::string Vector(const Eigen::Vector3d& p) {
 }
 
 // Axis-aligned bounding box of a geometry in its own frame G; empty for a mesh not loaded.
-Eigen::AlignedBox3d GeometryBox_G(const Geometry& g) {
-  Eigen::AlignedBox3d box;
-  Eigen::Vector3d half = Eigen::Vector3d::Zero();
-  switch (g.type) {
-    case GeometryType::kBox:
-      half = 0.5 * g.box_size;
-      break;
-    case GeometryType::kCylinder:
-      half = Eigen::Vector3d(g.radius, g.radius, 0.5 * g.length);
-      break;
-    case GeometryType::kSphere:
-      half = Eigen::Vector3d::Constant(g.radius);
-      break;
-    case GeometryType::kCapsule:
-      half = Eigen::Vector3d(g.radius, g.radius, 0.5 * g.length + g.radius);
-      break;
-    case GeometryType::kMesh:
-      if (g.mesh) {
-        for (const Eigen::Vector3d& v : g.mesh->vertices) box.extend(v);
-      }
-      return box;
-  }
-  box.extend(-half);
-  box.extend(half);
-  return box;
-}
-
 Eigen::AlignedBox3d Transformed(const Eigen::AlignedBox3d& box, const Eigen::Isometry3d& X) {
   Eigen::AlignedBox3d out;
   if (box.isEmpty()) return out;
