@@ -40,7 +40,7 @@ std::string Vector(const Eigen::Vector3d& p) {
   return "[" + Number(p.x()) + ", " + Number(p.y()) + ", " + Number(p.z()) + "]";
 }
 
-// Axis-aligned bounding box of a geometry in its own frame G; empty for a mesh not loaded.
+// The bounding box of `box` (in a frame A) transformed by X (to a frame B).
 Eigen::AlignedBox3d Transformed(const Eigen::AlignedBox3d& box, const Eigen::Isometry3d& X) {
   Eigen::AlignedBox3d out;
   if (box.isEmpty()) return out;
