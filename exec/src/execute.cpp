@@ -80,8 +80,7 @@ std::string NeedsHeld(const planner::Step& step) {
 
 // How far an object joint may be from the plan's value at a step's start [rad or m].
 double StartTolerance(const planner::Joint& joint) {
-  return joint.type == planner::JointType::kPrismatic ? kStartSlideTolerance
-                                                      : kStartJointTolerance;
+  return joint.type == planner::JointType::kPrismatic ? kStartSlideTolerance : kStartJointTolerance;
 }
 
 // The differences between the expected world `expected` and the observation (empty: none).
@@ -307,8 +306,7 @@ class Executor {
                                             planned_task_steps_.end());
       Recoveries(c.world, from, remaining, &steps, &task_steps);
       steps.insert(steps.end(), remaining.begin(), remaining.end());
-      task_steps.insert(task_steps.end(), remaining_task_steps.begin(),
-                        remaining_task_steps.end());
+      task_steps.insert(task_steps.end(), remaining_task_steps.begin(), remaining_task_steps.end());
       FixHolding(c.world.held_object, &steps, &task_steps);
       replan.recovery_steps = static_cast<int>(steps.size() - remaining.size());
       task = flown_task_;
@@ -329,9 +327,9 @@ class Executor {
       if (step == 0) ready.clear();
       ready.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
     };
-    const planner::PlanResult plan = goals
-                                         ? planner::PlanGoalTaskFrom(task, MeasuredWorld(c), planning)
-                                         : planner::PlanTaskFrom(task, MeasuredWorld(c), planning);
+    const planner::PlanResult plan =
+        goals ? planner::PlanGoalTaskFrom(task, MeasuredWorld(c), planning)
+              : planner::PlanTaskFrom(task, MeasuredWorld(c), planning);
     replan.planning_time_s = std::chrono::duration<double>(Clock::now() - t0).count();
     result_.replan_time_s += replan.planning_time_s;
     replan.status = planner::PlanStatusName(plan.status);
@@ -361,10 +359,9 @@ class Executor {
     }
     result_.replans.push_back(replan);
     if (plan.status != planner::PlanStatus::kSuccess || steps.size() != plan.steps.size()) {
-      stop_message_ = "step " + std::to_string(first) + " (" +
-                      planner::StepActionName(steps_of_task_[first]) +
-                      ") could not be recovered: " + reason +
-                      "; the replan failed: " + plan.message;
+      stop_message_ =
+          "step " + std::to_string(first) + " (" + planner::StepActionName(steps_of_task_[first]) +
+          ") could not be recovered: " + reason + "; the replan failed: " + plan.message;
       return sim::Continuation{.stop = true};
     }
     if (goals) steps_of_task_.insert(steps_of_task_.end(), steps.begin(), steps.end());

@@ -280,8 +280,6 @@ struct PhysicsWorld::Impl {
     return nullptr;
   }
 
-  // Builds the bodies and geoms of one model placed at configuration q (link poses `data`), and its
-  // joints. Static links (static_root: the root's group; all_static: every link) become body-less geoms.
   // The mass of link group gi of `instance` when none of its links has an inertial: its collision
   // geometry's bounding box (in the group root's frame) filled at kUnknownDensity, a solid box's
   // inertia, at least kMinBodyMass; a 1 cm sphere of kMinBodyMass when it has no collision geometry
@@ -295,7 +293,9 @@ struct PhysicsWorld::Impl {
         const Eigen::AlignedBox3d g = planner::GeometryBox_G(shape.geometry);
         if (g.isEmpty()) continue;
         const Eigen::Isometry3d X = instance.X_Root_L[l] * shape.X_LG;
-        for (int c = 0; c < 8; ++c) box.extend(X * g.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+        for (int c = 0; c < 8; ++c) {
+          box.extend(X * g.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+        }
       }
     }
     if (box.isEmpty()) {
@@ -309,6 +309,9 @@ struct PhysicsWorld::Impl {
     dMassTranslate(total, c.x(), c.y(), c.z());
   }
 
+  // Builds the bodies and geoms of one model placed at configuration q (link poses `data`), and its
+  // joints. Static links (static_root: the root's group; all_static: every link) become body-less
+  // geoms.
   void BuildInstance(ModelInstance* instance, int instance_index, const Eigen::Isometry3d& X_WR,
                      const Eigen::VectorXd& q_build, bool static_root, bool all_static,
                      const std::vector<int>& ring_links, const std::vector<int>& hand_links,

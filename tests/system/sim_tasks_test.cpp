@@ -10,10 +10,9 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <thread>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "test_util.h"
 #include "uamp/planner/task_planner.h"
@@ -149,11 +148,11 @@ TEST(DrawerTask, SucceedsPhysicallyWithNoiseAndDelay) {
 // drawer needs) — the attitude gains are now scheduled by the thrust direction; and the bulb, ~6 mm
 // off the axis, jammed on the old socket's flat rim 20 mm short of its seat — the socket now has a
 // square bore that fits the screw, its contact at the seat, and a chamfered mouth, and the
-// reference is carried 4 mm past the seat before the release (pressing the bulb onto the contact). Checked: seated (within the
-// tolerance, on the simulated state), the roll back holds, every step within 2 cm / 2° RMSE.
-// An operated object marked fixed (proto/README.md: it cannot be carried, but its joints can be
-// operated) keeps its joints in the simulator: the cabinet task with "fixed": true on the cabinet
-// flies as the unmarked one does.
+// reference is carried 4 mm past the seat before the release (pressing the bulb onto the contact).
+// Checked: seated (within the tolerance, on the simulated state), the roll back holds, every step
+// within 2 cm / 2° RMSE. An operated object marked fixed (proto/README.md: it cannot be carried,
+// but its joints can be operated) keeps its joints in the simulator: the cabinet task with "fixed":
+// true on the cabinet flies as the unmarked one does.
 TEST(FixedOperatedObject, KeepsItsJointsAndFlies) {
   nlohmann::json document =
       nlohmann::json::parse(test::ReadFile(test::SourceDir() + "/examples/cabinet.json"));

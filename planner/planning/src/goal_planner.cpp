@@ -131,8 +131,8 @@ class Deriver {
     d_.start = scene.start;
     if (world_ != nullptr) {
       if (world_->objects.size() != scene.start.objects.size()) {
-        throw std::invalid_argument("the world state has " + std::to_string(world_->objects.size()) +
-                                    " objects, the task " +
+        throw std::invalid_argument("the world state has " +
+                                    std::to_string(world_->objects.size()) + " objects, the task " +
                                     std::to_string(scene.start.objects.size()));
       }
       d_.start = *world_;
@@ -163,8 +163,7 @@ class Deriver {
     // Initial places of the free objects; what the hand holds.
     const int held = w.held.empty() ? -1 : w.held.back().object;
     for (const std::string& o : d_.domain.spec.objects) {
-      d_.domain.spec.object_place[o] =
-          Index(o) == held ? "held" : InitialPlace(Index(o), d_.start);
+      d_.domain.spec.object_place[o] = Index(o) == held ? "held" : InitialPlace(Index(o), d_.start);
     }
     if (world_ != nullptr) {
       // The places the objects started on in the task stay places (somewhere to put a held
