@@ -107,6 +107,15 @@ json ToyMovedFaults(std::uint32_t seed) {
                        {"translation_m", {d * std::cos(a), d * std::sin(a), 0.0}}}});
 }
 
+// A fault that sets `object`'s joint `joint` to `value` as task step 3 (the toy's pick) starts.
+json JointPushedBeforeStep3(const std::string& object, const std::string& joint, double value) {
+  return json::array({{{"type", "object_joint_value"},
+                       {"before_step", 3},
+                       {"object", object},
+                       {"joint", joint},
+                       {"value", value}}});
+}
+
 class ToyMoved : public ::testing::TestWithParam<std::uint32_t> {};
 
 TEST_P(ToyMoved, FailsWithoutReplanningCompletesWithIt) {
@@ -127,11 +136,7 @@ TEST_P(ToyMoved, FailsWithoutReplanningCompletesWithIt) {
 INSTANTIATE_TEST_SUITE_P(Seeds, ToyMoved, ::testing::Values(1u, 2u, 3u));
 
 TEST(Execute, DoorPushedHalfClosedAfterTheRelease) {
-  const planner::Task task = CabinetWith(json::array({{{"type", "object_joint_value"},
-                                                       {"before_step", 3},
-                                                       {"object", "cabinet"},
-                                                       {"joint", "door_hinge"},
-                                                       {"value", 0.8}}}));
+  const planner::Task task = CabinetWith(JointPushedBeforeStep3("cabinet", "door_hinge", 0.8));
   const sim::SimulationResult fixed = FixedPlan(task);
   EXPECT_NE(fixed.status, sim::SimulationStatus::kSuccess) << fixed.message;
   EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
@@ -231,11 +236,7 @@ void ExpectCabinetGoalMet(const exec::ExecutionResult& r) {
 // holds in the measured world. The door pushed half shut before the toy's pick: the new steps open
 // it again, put the toy in, close it.
 TEST(ExecuteGoals, DoorPushedIsReopenedFromTheGoals) {
-  const planner::Task task = CabinetWith(json::array({{{"type", "object_joint_value"},
-                                                       {"before_step", 3},
-                                                       {"object", "cabinet"},
-                                                       {"joint", "door_hinge"},
-                                                       {"value", 0.5}}}),
+  const planner::Task task = CabinetWith(JointPushedBeforeStep3("cabinet", "door_hinge", 0.5),
                                          "cabinet_goal");
   ASSERT_FALSE(task.goals.empty());
   EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
@@ -293,11 +294,7 @@ TEST(ExecuteDrawer, ToyMovedBeforeItsPick) {
 // The drawer goal with the drawer pushed back to 0.12 m while the toy is picked: the goals planned
 // from the hand holding the toy put it down, open the drawer again, and finish.
 TEST(ExecuteDrawer, DrawerPushedWhileTheToyIsHeldIsReopenedFromTheGoals) {
-  const planner::Task task = CabinetWith(json::array({{{"type", "object_joint_value"},
-                                                       {"before_step", 3},
-                                                       {"object", "chest"},
-                                                       {"joint", "drawer_slider"},
-                                                       {"value", 0.12}}}),
+  const planner::Task task = CabinetWith(JointPushedBeforeStep3("chest", "drawer_slider", 0.12),
                                          "drawer_goal");
   EXPECT_EQ(ExecuteTask(task, 0).status, exec::ExecutionStatus::kFailed);
   const exec::ExecutionResult on = ExecuteTask(task, 3);

@@ -149,22 +149,34 @@ TEST(GoalFeedback, UnreachableGoalNamesTheUnmetFacts) {
   EXPECT_FALSE(plan.goal_planning->unreachable.empty());
 }
 
+// The plan of `task` and the world at the start of each of its (derived) steps.
+struct PlanWithStarts {
+  PlanResult plan;
+  std::map<int, WorldState> starts;
+};
+PlanWithStarts PlannedWithStarts(const Task& task) {
+  PlanWithStarts out;
+  PlanningContext context;
+  context.on_step_start = [&out](int step, const WorldState& world) { out.starts[step] = world; };
+  out.plan = PlanTask(task, context);
+  return out;
+}
+
 // Planning the goals again from a state part-way through the plan (PlanGoalTaskFrom, as an
 // execution does after a failure): from the world at the start of every derived step of the
 // cabinet goal, the facts that hold there give exactly the steps still to do, including where the
 // hand holds the door's handle (holding) or the toy (held).
 TEST(GoalReplan, FromEveryIntermediateStateDerivesTheRestOfThePlan) {
   const Task task = Load("cabinet_goal");
-  std::map<int, WorldState> starts;
-  PlanningContext context;
-  context.on_step_start = [&starts](int step, const WorldState& world) { starts[step] = world; };
-  const PlanResult plan = PlanTask(task, context);
+  const PlanWithStarts planned = PlannedWithStarts(task);
+  const PlanResult& plan = planned.plan;
+  const std::map<int, WorldState>& starts = planned.starts;
   ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
   ASSERT_TRUE(plan.goal_planning);
   const std::vector<Step>& steps = plan.goal_planning->steps;
   ASSERT_EQ(starts.size(), steps.size());
   for (std::size_t k = 1; k < steps.size(); ++k) {
-    const PlanResult rest = PlanGoalTaskFrom(task, starts[static_cast<int>(k)]);
+    const PlanResult rest = PlanGoalTaskFrom(task, starts.at(static_cast<int>(k)));
     ASSERT_EQ(rest.status, PlanStatus::kSuccess) << "from step " << k << ": " << rest.message;
     ASSERT_TRUE(rest.goal_planning);
     std::vector<std::string> expected, derived;
@@ -179,10 +191,9 @@ TEST(GoalReplan, FromEveryIntermediateStateDerivesTheRestOfThePlan) {
 // before the toy goes in, and close it at the end.
 TEST(GoalReplan, DoorPushedShutIsOpenedAgain) {
   const Task task = Load("cabinet_goal");
-  std::map<int, WorldState> starts;
-  PlanningContext context;
-  context.on_step_start = [&starts](int step, const WorldState& world) { starts[step] = world; };
-  const PlanResult plan = PlanTask(task, context);
+  const PlanWithStarts planned = PlannedWithStarts(task);
+  const PlanResult& plan = planned.plan;
+  const std::map<int, WorldState>& starts = planned.starts;
   ASSERT_EQ(plan.status, PlanStatus::kSuccess) << plan.message;
   ASSERT_TRUE(plan.goal_planning);
   ASSERT_TRUE(std::holds_alternative<PickStep>(plan.goal_planning->steps.at(3)));
