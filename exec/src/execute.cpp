@@ -265,8 +265,8 @@ class Executor {
     replan.time_s = c.world.time_s;
     replan.mode = goals ? "goals" : "steps";
     // A task with goals derives new steps at every replan: its replans are counted per action.
-    int& count = replans_of_step_[goals ? first_label : "step " + std::to_string(first)];
     const std::string what = goals ? first_label : "step " + std::to_string(first);
+    int& count = replans_of_step_[what];
     const double left = options_.replan_budget_s - result_.replan_time_s;
     if (count >= options_.max_replans_per_step || left <= 0.0) {
       replan.status = "refused";

@@ -290,12 +290,8 @@ struct PhysicsWorld::Impl {
     for (int l = 0; l < model.num_links(); ++l) {
       if (instance.group_of_link[l] != gi) continue;
       for (const planner::Shape& shape : model.link(l).collisions) {
-        const Eigen::AlignedBox3d g = planner::GeometryBox_G(shape.geometry);
-        if (g.isEmpty()) continue;
-        const Eigen::Isometry3d X = instance.X_Root_L[l] * shape.X_LG;
-        for (int c = 0; c < 8; ++c) {
-          box.extend(X * g.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
-        }
+        box.extend(planner::TransformedBox(planner::GeometryBox_G(shape.geometry),
+                                           instance.X_Root_L[l] * shape.X_LG));
       }
     }
     if (box.isEmpty()) {

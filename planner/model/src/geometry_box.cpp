@@ -29,4 +29,14 @@ Eigen::AlignedBox3d GeometryBox_G(const Geometry& g) {
   return box;
 }
 
+Eigen::AlignedBox3d TransformedBox(const Eigen::AlignedBox3d& box_A,
+                                   const Eigen::Isometry3d& X_BA) {
+  Eigen::AlignedBox3d box_B;
+  if (box_A.isEmpty()) return box_B;
+  for (int c = 0; c < 8; ++c) {
+    box_B.extend(X_BA * box_A.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
+  }
+  return box_B;
+}
+
 }  // namespace uamp::planner

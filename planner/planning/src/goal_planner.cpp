@@ -40,21 +40,11 @@ std::string Vector(const Eigen::Vector3d& p) {
   return "[" + Number(p.x()) + ", " + Number(p.y()) + ", " + Number(p.z()) + "]";
 }
 
-// The bounding box of `box` (in a frame A) transformed by X (to a frame B).
-Eigen::AlignedBox3d Transformed(const Eigen::AlignedBox3d& box, const Eigen::Isometry3d& X) {
-  Eigen::AlignedBox3d out;
-  if (box.isEmpty()) return out;
-  for (int c = 0; c < 8; ++c) {
-    out.extend(X * box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c)));
-  }
-  return out;
-}
-
 // The link's collision geometry's bounding box in the link frame L.
 Eigen::AlignedBox3d LinkBox_L(const Link& link) {
   Eigen::AlignedBox3d box;
   for (const Shape& shape : link.collisions)
-    box.extend(Transformed(GeometryBox_G(shape.geometry), shape.X_LG));
+    box.extend(TransformedBox(GeometryBox_G(shape.geometry), shape.X_LG));
   return box;
 }
 
@@ -65,7 +55,7 @@ Eigen::AlignedBox3d ObjectBox_W(const WorldState& world, int object) {
   CalcObjectLinkPoses(world, object, &kin);
   Eigen::AlignedBox3d box;
   for (int l = 0; l < model.num_links(); ++l) {
-    box.extend(Transformed(LinkBox_L(model.link(l)), kin.X_WL[l]));
+    box.extend(TransformedBox(LinkBox_L(model.link(l)), kin.X_WL[l]));
   }
   return box;
 }
@@ -411,7 +401,7 @@ class Deriver {
   // under walls that reach higher), else the top of the link's collision box.
   static double RestHeight_L(const Link& link) {
     for (const Shape& shape : link.collisions) {
-      const Eigen::AlignedBox3d box = Transformed(GeometryBox_G(shape.geometry), shape.X_LG);
+      const Eigen::AlignedBox3d box = TransformedBox(GeometryBox_G(shape.geometry), shape.X_LG);
       if (!box.isEmpty() && std::abs(box.max().z()) <= 1e-3) return 0.0;
     }
     const Eigen::AlignedBox3d box = LinkBox_L(link);
@@ -665,7 +655,7 @@ class Bindings {
     for (int l = 0; l < model.num_links(); ++l) box_O.extend(LinkBox_L(model.link(l)));
     if (box_O.isEmpty()) box_O.extend(Eigen::Vector3d::Zero());
     const Eigen::Matrix3d R_WO = X_WO_task.rotation();
-    const Eigen::AlignedBox3d box_rotated = Transformed(box_O, Eigen::Isometry3d(R_WO));
+    const Eigen::AlignedBox3d box_rotated = TransformedBox(box_O, Eigen::Isometry3d(R_WO));
     const double rest = -box_rotated.min().z() + kRestClearance;
     const Eigen::Vector2d half_xy(
         std::max(std::abs(box_rotated.min().x()), std::abs(box_rotated.max().x())),
